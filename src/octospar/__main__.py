@@ -1,0 +1,3 @@
+from octospar.cli.main import main
+
+main()

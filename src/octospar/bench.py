@@ -1,0 +1,56 @@
+"""Benchmarks (``octospar bench`` / ``make bench``): timings printed as JSON, never asserted.
+
+Each case runs in a fresh Python process so its peak resident memory (``ru_maxrss``) is its
+own; times are medians over repeats, measured around the search only.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import statistics
+import subprocess
+import sys
+from typing import Any
+
+_CASE = r"""
+import json, resource, sys, time, dataclasses
+from octospar.params import preset
+from octospar.design import search
+levels, prefilter, repeats = int(sys.argv[1]), sys.argv[2] == "1", int(sys.argv[3])
+cfg = preset("thesis")
+settings = dataclasses.replace(cfg.design, levels=levels, prefilter=prefilter)
+times = []
+for _ in range(repeats):
+    t0 = time.perf_counter()
+    r = search(cfg.vehicle, cfg.rotor, settings)
+    times.append(time.perf_counter() - t0)
+print(json.dumps({"times_s": times, "candidates": r.counts.candidates, "feasible": r.counts.feasible,
+                  "objective": r.objective, "peak_rss_MB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
+"""
+
+
+def _case(levels: int, prefilter: bool, repeats: int) -> dict[str, Any]:
+    env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", MKL_NUM_THREADS="1")
+    out = subprocess.run(
+        [sys.executable, "-c", _CASE, str(levels), "1" if prefilter else "0", str(repeats)],
+        capture_output=True, text=True, check=True, env=env,
+    )  # fmt: skip
+    data = json.loads(out.stdout)
+    times = data.pop("times_s")
+    return {"median_s": statistics.median(times), "min_s": min(times), "repeats": len(times), **data}
+
+
+def run(quick: bool = False) -> dict[str, Any]:
+    """Run the design benchmarks; ``quick`` runs each case once and skips the exhaustive 7-level one."""
+    r5, r7 = (1, 1) if quick else (15, 5)
+    results: dict[str, Any] = {
+        "machine": {"python": platform.python_version(), "cpus": os.cpu_count(), "threads": 1},
+        "design_5_levels": _case(5, True, r5),
+        "design_7_levels": _case(7, True, r7),
+        "design_5_levels_exhaustive": _case(5, False, r5 if quick else 5),
+    }
+    if not quick:
+        results["design_7_levels_exhaustive"] = _case(7, False, 1)
+    return results

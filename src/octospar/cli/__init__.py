@@ -1,0 +1,1 @@
+"""The ``octospar`` command line."""

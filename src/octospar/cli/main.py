@@ -1,0 +1,205 @@
+"""``octospar``: the command line. Every command reads ``--config FILE`` and exits 2 with one
+line on bad input."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+from pydantic import ValidationError
+from rich.console import Console
+
+from octospar.errors import InputError
+from octospar.params.config import describe_validation_error
+from octospar.params import from_dict, json_schema, load_config, preset, to_dict, to_yaml
+
+app = typer.Typer(
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+    rich_markup_mode=None,
+    help="Design, simulate, estimate, control and tune an over-actuated 8-rotor UAV for blade inspection.",
+)
+config_app = typer.Typer(no_args_is_help=True, help="Show presets and the config-file schema.")
+app.add_typer(config_app, name="config")
+
+ConfigOpt = Annotated[Optional[Path], typer.Option("--config", help="YAML config file (overrides a preset).")]
+JsonOpt = Annotated[bool, typer.Option("--json", help="Print machine-readable JSON instead of tables.")]
+PlotsOpt = Annotated[Optional[Path], typer.Option("--plots", help="Write figures into this folder.")]
+
+# Piped output gets a fixed width so tables do not wrap at 80 columns.
+_console = Console() if sys.stdout.isatty() else Console(width=132)
+
+
+def _emit(obj) -> None:
+    sys.stdout.write(json.dumps(obj, indent=2) + "\n")
+
+
+@config_app.command("show")
+def config_show(
+    name: Annotated[str, typer.Argument(help="Preset name: thesis or consistent.")] = "thesis",
+    config: ConfigOpt = None,
+) -> None:
+    """Print a preset (or a config file merged over it) as YAML."""
+    sys.stdout.write(to_yaml(load_config(config, preset_name=name) if config else preset(name)))
+
+
+@config_app.command("schema")
+def config_schema(config: ConfigOpt = None) -> None:
+    """Print the JSON Schema of config files."""
+    if config:
+        load_config(config)
+    _emit(json_schema())
+
+
+@app.command()
+def design(
+    config: ConfigOpt = None,
+    levels: Annotated[Optional[int], typer.Option(help="Grid levels per coefficient (overrides the config).")] = None,
+    refine: Annotated[Optional[bool], typer.Option("--refine/--no-refine", help="Continuous refinement.")] = None,
+    json_out: JsonOpt = False,
+    plots: PlotsOpt = None,
+) -> None:
+    """Rotor orientation design: grid search over the pairwise directions (§2.3)."""
+    from octospar.cli.tables import show_design
+    from octospar.pipeline import run_design
+    from octospar.report.serialize import design_dict
+
+    cfg = load_config(config)
+    changes = {k: v for k, v in (("levels", levels), ("refine", refine)) if v is not None}
+    if changes:
+        cfg = from_dict({**to_dict(cfg), "design": {**to_dict(cfg)["design"], **changes}}, source="options")
+    run = run_design(cfg)
+    if plots:
+        from octospar.report import figures
+
+        figures.thrust_vectors(run.grid.directions, cfg.vehicle.positions(normalised=True), plots)
+    if json_out:
+        _emit({"design": design_dict(run.grid, run.refinement)})
+    else:
+        show_design(_console, run)
+
+
+@app.command()
+def feasibility(config: ConfigOpt = None, json_out: JsonOpt = False, plots: PlotsOpt = None) -> None:
+    """Actuation across blade roll angles (Table B.3)."""
+    from octospar.cli.tables import show_feasibility
+    from octospar.pipeline import run_feasibility
+    from octospar.report.serialize import feasibility_list
+
+    cfg = load_config(config)
+    rows = run_feasibility(cfg, _grid(cfg))
+    if plots:
+        from octospar.report import figures
+
+        figures.feasibility_plot(rows, plots)
+    if json_out:
+        _emit({"feasibility": feasibility_list(rows)})
+    else:
+        show_feasibility(_console, rows)
+
+
+def _grid(cfg):
+    """The grid design alone (the later steps need only it)."""
+    from octospar.design import search
+
+    return search(cfg.vehicle, cfg.rotor, cfg.design)
+
+
+@app.command()
+def rotors(
+    config: ConfigOpt = None,
+    data: Annotated[
+        Optional[list[Path]], typer.Option("--data", help="Thrust-stand CSV log (RCbenchmark/Tyto); repeatable.")
+    ] = None,
+    shipped: Annotated[bool, typer.Option("--shipped/--no-shipped", help="Include the thesis's five sets.")] = True,
+    json_out: JsonOpt = False,
+    plots: PlotsOpt = None,
+) -> None:
+    """Fit thrust-stand data and choose the motor/propeller (§2.3.3, Table 2.3)."""
+    from octospar.cli.tables import show_rotors
+    from octospar.pipeline import run_rotors
+    from octospar.report.serialize import rotors_dict
+
+    cfg = load_config(config)
+    candidates, ranking = run_rotors(cfg, _grid(cfg), [str(p) for p in data or []], include_shipped=shipped)
+    if plots:
+        from octospar.report import figures
+
+        figures.force_fits(candidates, plots)
+        figures.coefficient_fits(next(c for c in candidates if c.id == ranking.chosen), plots)
+    if json_out:
+        _emit({"rotors": rotors_dict(candidates, ranking)})
+    else:
+        show_rotors(_console, candidates, ranking)
+
+
+@app.command()
+def sizing(config: ConfigOpt = None, json_out: JsonOpt = False) -> None:
+    """Size estimate, mass budget and cuboid inertia (§2.4-2.5)."""
+    from octospar.cli.tables import show_sizing
+    from octospar.pipeline import run_sizing
+    from octospar.report.serialize import sizing_dict
+
+    result = run_sizing(load_config(config))
+    if json_out:
+        _emit({"sizing": sizing_dict(result)})
+    else:
+        show_sizing(_console, result)
+
+
+@app.command()
+def mission(
+    config: ConfigOpt = None,
+    out: Annotated[Path, typer.Option("--out", help="Folder that receives the new run folder.")] = Path("runs"),
+    json_out: JsonOpt = False,
+) -> None:
+    """Run the pipeline end to end and write a run folder with a Markdown summary and figures."""
+    from octospar.mission import run_mission
+
+    folder = run_mission(load_config(config), out)
+    if json_out:
+        _emit({"run_folder": str(folder)})
+    else:
+        _console.print(f"mission written to {folder}/summary.md")
+
+
+@app.command()
+def bench(
+    config: ConfigOpt = None,
+    quick: Annotated[bool, typer.Option("--quick", help="One repeat per case; skip the slowest case.")] = False,
+) -> None:
+    """Benchmarks, printed as JSON (medians; nothing is asserted)."""
+    from octospar import bench as _bench
+
+    if config:
+        load_config(config)
+    _emit(_bench.run(quick=quick))
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Entry point: run the app; bad input becomes one line on stderr and exit status 2."""
+    try:
+        code = app(args=argv, standalone_mode=False)
+    except InputError as exc:
+        _fail(str(exc))
+    except ValidationError as exc:
+        _fail(describe_validation_error(exc, "options"))
+    except typer.Abort:
+        sys.stderr.write("aborted\n")
+        sys.exit(130)
+    except Exception as exc:
+        # Usage errors (bad option, missing argument) are click exceptions; typer may carry its
+        # own copy of click, so recognise them by their interface rather than their class.
+        if hasattr(exc, "format_message") and isinstance(getattr(exc, "exit_code", None), int):
+            _fail(" ".join(exc.format_message().split()))
+        raise
+    sys.exit(code if isinstance(code, int) else 0)
+
+
+def _fail(message: str) -> None:
+    sys.stderr.write(f"error: {message}\n")
+    sys.exit(2)

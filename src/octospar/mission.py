@@ -1,0 +1,67 @@
+"""``octospar mission``: run the whole pipeline and write a run folder.
+
+A run folder is new every time (a suffix is added rather than overwriting), and holds
+``results.json``, ``summary.md``, the ``config.yaml`` that produced it and the figures.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import json
+from pathlib import Path
+from typing import Any
+
+from octospar import __version__
+from octospar.params import Config, to_dict, to_yaml
+from octospar.pipeline import run_design, run_feasibility, run_rotors, run_sizing
+from octospar.report import figures
+from octospar.report.serialize import design_dict, feasibility_list, rotors_dict, sizing_dict
+from octospar.report.summary import mission_markdown
+
+
+def new_run_folder(root: Path, label: str) -> Path:
+    """Create and return a fresh folder ``root/YYYYmmdd-HHMMSS-label[-k]`` that did not exist."""
+    stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
+    root.mkdir(parents=True, exist_ok=True)
+    for k in range(1, 1000):
+        path = root / (f"{stamp}-{label}" + (f"-{k}" if k > 1 else ""))
+        try:
+            path.mkdir()
+            return path
+        except FileExistsError:
+            continue
+    raise RuntimeError(f"could not create a new run folder under {root}")
+
+
+def design_results(config: Config, data: list[str] | None = None) -> tuple[dict[str, Any], dict[str, Any]]:
+    """Run the design pipeline; return the JSON-ready results and the objects for plotting."""
+    run = run_design(config)
+    rows = run_feasibility(config, run.grid)
+    candidates, ranking = run_rotors(config, run.grid, data)
+    sizing = run_sizing(config)
+    results = {
+        "design": design_dict(run.grid, run.refinement),
+        "feasibility": feasibility_list(rows),
+        "rotors": rotors_dict(candidates, ranking),
+        "sizing": sizing_dict(sizing),
+    }
+    return results, {"run": run, "rows": rows, "candidates": candidates, "ranking": ranking}
+
+
+def run_mission(config: Config, out_root: Path, *, preset_name: str = "thesis") -> Path:
+    """Run the mission and write its folder; returns the folder."""
+    results, objs = design_results(config)
+    folder = new_run_folder(out_root, "mission")
+    fig_dir = folder / "figures"
+    grid = objs["run"].grid
+    paths = figures.thrust_vectors(grid.directions, config.vehicle.positions(normalised=True), fig_dir)
+    paths.append(figures.feasibility_plot(objs["rows"], fig_dir))
+    paths.append(figures.force_fits(objs["candidates"], fig_dir))
+    chosen = next(c for c in objs["candidates"] if c.id == objs["ranking"].chosen)
+    paths.append(figures.coefficient_fits(chosen, fig_dir))
+    results = {"version": __version__, "preset": preset_name, "config": to_dict(config), **results}
+    (folder / "config.yaml").write_text(to_yaml(config), encoding="utf-8")
+    (folder / "results.json").write_text(json.dumps(results, indent=2), encoding="utf-8")
+    rel = [str(p.relative_to(folder)) for p in paths]
+    (folder / "summary.md").write_text(mission_markdown(results, rel), encoding="utf-8")
+    return folder

@@ -1,0 +1,166 @@
+"""Named presets and YAML config files.
+
+A config file is a mapping of sections (``vehicle``, ``rotor``, ``design``, ...) whose keys
+override a base preset; ``preset: NAME`` at the top selects the base (default ``thesis``).
+Files are read with ``yaml.safe_load`` and validated once, here; every error names the
+field (or line) and ends up as one line on the terminal.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+from typing import Any
+
+import yaml
+from pydantic import TypeAdapter, ValidationError
+
+from octospar.errors import InputError
+from octospar.params.model import Config, SizingSettings, Vehicle
+
+_ADAPTER = TypeAdapter(Config)
+
+
+def _consistent() -> Config:
+    """Thesis values, but with the mass that Table 2.5's components actually sum to (E5)."""
+    budget = sum(c.listed_mass_kg or c.units * c.unit_mass_kg for c in SizingSettings().components)
+    return Config(vehicle=Vehicle(mass_kg=round(budget, 6)))
+
+
+PRESETS: dict[str, Any] = {
+    "thesis": Config,
+    "consistent": _consistent,
+}
+
+
+def preset(name: str = "thesis") -> Config:
+    """Return a named preset.
+
+    Parameters
+    ----------
+    name
+        ``thesis`` (SPEC.md §2, as flown in the thesis) or ``consistent`` (mass from the
+        component budget, erratum E5).
+    """
+    try:
+        return PRESETS[name]()
+    except KeyError:
+        raise InputError(f"unknown preset {name!r}; choose one of: {', '.join(PRESETS)}") from None
+
+
+def to_dict(config: Config) -> dict[str, Any]:
+    """Plain nested dict (lists, not tuples) of a config, ready for YAML or JSON."""
+    return _ADAPTER.dump_python(config, mode="json")
+
+
+def to_yaml(config: Config) -> str:
+    """The config as a YAML document that :func:`load_config` reads back to an equal config."""
+    return yaml.safe_dump(to_dict(config), sort_keys=False)
+
+
+def json_schema() -> dict[str, Any]:
+    """JSON Schema of a config file."""
+    return _ADAPTER.json_schema()
+
+
+def _merge(base: dict[str, Any], override: dict[str, Any]) -> dict[str, Any]:
+    out = dict(base)
+    for key, value in override.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = _merge(out[key], value)
+        else:
+            out[key] = value
+    return out
+
+
+def _describe(err: dict[str, Any]) -> str:
+    field = ".".join(str(p) for p in err["loc"]) or "(top level)"
+    if err["type"] in ("unexpected_keyword_argument", "extra_forbidden"):
+        return f"{field}: unknown key"
+    value = err.get("input")
+    shown = "" if isinstance(value, (dict, list)) else f" (got {value!r})"
+    msg = err["msg"].removeprefix("Value error, ")
+    return f"{field}: {msg}{shown}"
+
+
+def from_dict(data: dict[str, Any], *, source: str = "config") -> Config:
+    """Validate a nested mapping over its base preset.
+
+    Parameters
+    ----------
+    data
+        Sections to override; an optional ``preset`` key names the base.
+    source
+        Name used in error messages (usually the file path).
+
+    Raises
+    ------
+    InputError
+        One line naming the first invalid field.
+    """
+    if not isinstance(data, dict):
+        raise InputError(f"{source}: expected a mapping of sections, got {type(data).__name__}")
+    data = dict(data)
+    name = str(data.pop("preset", "thesis"))
+    if name not in PRESETS:
+        raise InputError(f"{source}: preset: unknown preset {name!r}; choose one of: {', '.join(PRESETS)}")
+    base = preset(name)
+    merged = _merge(to_dict(base), data)
+    try:
+        return _ADAPTER.validate_python(merged)
+    except ValidationError as exc:
+        raise InputError(describe_validation_error(exc, source)) from None
+
+
+def describe_validation_error(exc: ValidationError, source: str) -> str:
+    """One line for a pydantic error: the source, the first bad field and what is wrong."""
+    errors = exc.errors()
+    more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
+    return f"{source}: {_describe(errors[0])}{more}"
+
+
+def load_config(path: str | Path | None, *, preset_name: str = "thesis") -> Config:
+    """Load and validate a YAML config file; ``None`` gives the preset unchanged.
+
+    Raises
+    ------
+    InputError
+        File missing, not valid YAML (with its line), or a field out of range.
+    """
+    if path is None:
+        return preset(preset_name)
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise InputError(f"{path}: cannot read config ({exc.strerror})") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" line {mark.line + 1}" if mark is not None else ""
+        problem = getattr(exc, "problem", None) or "invalid YAML"
+        raise InputError(f"{path}:{where}: {problem}") from None
+    data = {} if data is None else data
+    if isinstance(data, dict):
+        data.setdefault("preset", preset_name)
+    _reject_nan(data, str(path))
+    return from_dict(data, source=str(path))
+
+
+def _reject_nan(node: Any, source: str, where: str = "") -> None:
+    # pydantic rejects NaN floats, but YAML ".nan" inside a list of floats deserves the same words.
+    if isinstance(node, dict):
+        for k, v in node.items():
+            _reject_nan(v, source, f"{where}.{k}" if where else str(k))
+    elif isinstance(node, list):
+        for i, v in enumerate(node):
+            _reject_nan(v, source, f"{where}.{i}")
+    elif isinstance(node, float) and not math.isfinite(node):
+        raise InputError(f"{source}: {where}: must be a finite number (got {node})")
+
+
+def replace(config: Config, **sections: Any) -> Config:
+    """Copy of ``config`` with whole sections replaced (e.g. ``design=DesignSettings(levels=7)``)."""
+    return dataclasses.replace(config, **sections)

@@ -1,0 +1,1 @@
+"""Reports: JSON-ready dictionaries, figures and run summaries."""

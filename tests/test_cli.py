@@ -1,0 +1,95 @@
+import json
+import subprocess
+import sys
+
+import numpy as np
+
+
+def test_design_json_keys(cli_json):
+    d = cli_json("design")["design"]
+    for key in ("cam", "cam_real", "condition_number", "hover_forces_N", "candidates", "feasible", "elapsed_s"):
+        assert key in d
+    assert np.shape(d["cam"]) == (6, 8) and np.shape(d["cam_real"]) == (6, 8)
+    assert len(d["hover_forces_N"]) == 8
+    assert d["candidates"] == 390_625 and d["feasible"] == 19
+    assert d["refinement"]["improved"] is True
+
+
+def test_design_levels_option(cli_json):
+    d = cli_json("design", "--levels", "6", "--no-refine")["design"]
+    assert d["candidates"] == 6**8 and "refinement" not in d
+
+
+def test_bad_levels_is_one_line(cli):
+    code, out, err = cli("design", "--levels", "1")
+    assert code == 2 and out == "" and err.count("\n") == 1 and "design.levels" in err
+
+
+def test_feasibility_json(cli_json):
+    rows = cli_json("feasibility")["feasibility"]
+    assert len(rows) == 19
+    assert set(rows[0]) == {"angle_deg", "vx", "vy", "vz", "vroll", "vpitch", "vyaw"}
+
+
+def test_rotors_json(cli_json):
+    r = cli_json("rotors")["rotors"]
+    assert r["chosen"] == {"id": 3, "name": "HQ Prop 5045"}
+    assert r["e4_mismatched_hover_rpm"] == [3, 4, 5]
+    for c in r["candidates"]:
+        for key in ("name", "fit_a", "fit_b", "K_F_N", "K_tau_Nm", "kappa_m", "hover_rpm", "max_force_N",
+                    "max_torque_Nm"):  # fmt: skip
+            assert key in c
+
+
+def test_sizing_json(cli_json):
+    s = cli_json("sizing")["sizing"]
+    assert round(s["L_rod_eq227_m"] * 1e3, 1) == 124.5
+
+
+def test_plots_are_written(tmp_path, cli):
+    for cmd in ("design", "feasibility", "rotors"):
+        code, _, err = cli(cmd, "--plots", str(tmp_path))
+        assert code == 0, err
+    names = {p.name for p in tmp_path.iterdir()}
+    assert {"thrust_vectors_planes.png", "thrust_vectors_3d.png", "feasibility.png", "rotor_force_fits.png",
+            "rotor_coefficients.png"} <= names  # fmt: skip
+
+
+def test_mission_writes_a_new_run_folder_each_time(tmp_path, cli):
+    code, out, err = cli("mission", "--out", str(tmp_path), "--json")
+    assert code == 0, err
+    first = json.loads(out)["run_folder"]
+    code, out, _ = cli("mission", "--out", str(tmp_path), "--json")
+    second = json.loads(out)["run_folder"]
+    assert first != second
+    for folder in (first, second):
+        summary = (tmp_path / folder.split("/")[-1] / "summary.md").read_text()
+        assert "Chosen: **3. HQ Prop 5045**" in summary
+    results = json.loads((tmp_path / first.split("/")[-1] / "results.json").read_text())
+    assert results["design"]["feasible"] == 19
+    assert len(list((tmp_path / first.split("/")[-1] / "figures").glob("*.png"))) == 5
+
+
+def test_unknown_command_and_option(cli):
+    for args in (["fly-to-mars"], ["design", "--levls", "3"]):
+        code, out, err = cli(*args)
+        assert code == 2 and err.count("\n") == 1 and err.startswith("error: ")
+
+
+def test_console_script_runs_without_traceback(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("rotor:\n  K_F_N: -3\n")
+    proc = subprocess.run([sys.executable, "-m", "octospar", "sizing", "--config", str(bad)],
+                          capture_output=True, text=True)  # fmt: skip
+    assert proc.returncode == 2
+    assert proc.stderr.strip().endswith("rotor.K_F_N: Input should be greater than 0 (got -3)")
+    assert "Traceback" not in proc.stderr
+
+
+def test_bench_quick_prints_json(cli):
+    code, out, err = cli("bench", "--quick")
+    assert code == 0, err
+    data = json.loads(out)
+    assert data["design_5_levels"]["candidates"] == 390_625
+    assert data["design_7_levels"]["candidates"] == 7**8
+    assert data["design_7_levels"]["peak_rss_MB"] > 0
