@@ -108,4 +108,4 @@ def show_sizing(console: Console, s: SizingResult) -> None:
         f"{s.cube_side_for_used_inertia_m:.4f} m"
     )
     for note in s.notes:
-        console.print(f"[yellow]note[/yellow] {note}")
+        console.print(f"note: {note}")

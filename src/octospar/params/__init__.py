@@ -2,6 +2,11 @@
 
 from octospar.params.config import from_dict, json_schema, load_config, preset, replace, to_dict, to_yaml
 from octospar.params.model import (
+    Blade,
+    Disturbance,
+    GroundEffect,
+    Sensors,
+    Simulation,
     Component,
     Config,
     DesignSettings,
@@ -14,6 +19,11 @@ from octospar.params.model import (
 )
 
 __all__ = [
+    "Blade",
+    "Disturbance",
+    "GroundEffect",
+    "Sensors",
+    "Simulation",
     "Component",
     "Config",
     "DesignSettings",

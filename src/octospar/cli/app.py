@@ -1,0 +1,34 @@
+"""The ``octospar`` Typer application and what its commands share."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+from rich.console import Console
+
+app = typer.Typer(
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+    rich_markup_mode=None,
+    help="Design, simulate, estimate, control and tune an over-actuated 8-rotor UAV for blade inspection.",
+)
+config_app = typer.Typer(no_args_is_help=True, help="Show presets and the config-file schema.")
+app.add_typer(config_app, name="config")
+
+ConfigOpt = Annotated[Optional[Path], typer.Option("--config", help="YAML config file (overrides a preset).")]
+JsonOpt = Annotated[bool, typer.Option("--json", help="Print machine-readable JSON instead of tables.")]
+PlotsOpt = Annotated[Optional[Path], typer.Option("--plots", help="Write figures into this folder.")]
+
+# Piped output gets a fixed width so tables do not wrap at 80 columns.
+# Markup is off: unit brackets such as "[m]" must print as they are.
+console = Console(markup=False) if sys.stdout.isatty() else Console(width=132, markup=False)
+
+
+def emit(obj) -> None:
+    """Print ``obj`` as JSON on stdout."""
+    sys.stdout.write(json.dumps(obj, indent=2, default=float) + "\n")

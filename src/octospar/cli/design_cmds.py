@@ -1,0 +1,157 @@
+"""Commands of the design pipeline: config, design, feasibility, rotors, sizing, mission, bench."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from octospar.cli.app import ConfigOpt, JsonOpt, PlotsOpt, app, config_app, emit
+from octospar.cli.app import console as _console
+from octospar.params import from_dict, json_schema, load_config, preset, to_dict, to_yaml
+
+
+@config_app.command("show")
+def config_show(
+    name: Annotated[str, typer.Argument(help="Preset name: thesis or consistent.")] = "thesis",
+    config: ConfigOpt = None,
+) -> None:
+    """Print a preset (or a config file merged over it) as YAML."""
+    sys.stdout.write(to_yaml(load_config(config, preset_name=name) if config else preset(name)))
+
+
+@config_app.command("schema")
+def config_schema(config: ConfigOpt = None) -> None:
+    """Print the JSON Schema of config files."""
+    if config:
+        load_config(config)
+    emit(json_schema())
+
+
+@app.command()
+def design(
+    config: ConfigOpt = None,
+    levels: Annotated[Optional[int], typer.Option(help="Grid levels per coefficient (overrides the config).")] = None,
+    refine: Annotated[Optional[bool], typer.Option("--refine/--no-refine", help="Continuous refinement.")] = None,
+    json_out: JsonOpt = False,
+    plots: PlotsOpt = None,
+) -> None:
+    """Rotor orientation design: grid search over the pairwise directions (§2.3)."""
+    from octospar.cli.tables import show_design
+    from octospar.pipeline import run_design
+    from octospar.report.serialize import design_dict
+
+    cfg = load_config(config)
+    changes = {k: v for k, v in (("levels", levels), ("refine", refine)) if v is not None}
+    if changes:
+        cfg = from_dict({**to_dict(cfg), "design": {**to_dict(cfg)["design"], **changes}}, source="options")
+    run = run_design(cfg)
+    if plots:
+        from octospar.report import figures
+
+        figures.thrust_vectors(run.grid.directions, cfg.vehicle.positions(normalised=True), plots)
+    if json_out:
+        emit({"design": design_dict(run.grid, run.refinement)})
+    else:
+        show_design(_console, run)
+
+
+@app.command()
+def feasibility(config: ConfigOpt = None, json_out: JsonOpt = False, plots: PlotsOpt = None) -> None:
+    """Actuation across blade roll angles (Table B.3)."""
+    from octospar.cli.tables import show_feasibility
+    from octospar.pipeline import run_feasibility
+    from octospar.report.serialize import feasibility_list
+
+    cfg = load_config(config)
+    rows = run_feasibility(cfg, _grid(cfg))
+    if plots:
+        from octospar.report import figures
+
+        figures.feasibility_plot(rows, plots)
+    if json_out:
+        emit({"feasibility": feasibility_list(rows)})
+    else:
+        show_feasibility(_console, rows)
+
+
+def _grid(cfg):
+    """The grid design alone (the later steps need only it)."""
+    from octospar.design import search
+
+    return search(cfg.vehicle, cfg.rotor, cfg.design)
+
+
+@app.command()
+def rotors(
+    config: ConfigOpt = None,
+    data: Annotated[
+        Optional[list[Path]], typer.Option("--data", help="Thrust-stand CSV log (RCbenchmark/Tyto); repeatable.")
+    ] = None,
+    shipped: Annotated[bool, typer.Option("--shipped/--no-shipped", help="Include the thesis's five sets.")] = True,
+    json_out: JsonOpt = False,
+    plots: PlotsOpt = None,
+) -> None:
+    """Fit thrust-stand data and choose the motor/propeller (§2.3.3, Table 2.3)."""
+    from octospar.cli.tables import show_rotors
+    from octospar.pipeline import run_rotors
+    from octospar.report.serialize import rotors_dict
+
+    cfg = load_config(config)
+    candidates, ranking = run_rotors(cfg, _grid(cfg), [str(p) for p in data or []], include_shipped=shipped)
+    if plots:
+        from octospar.report import figures
+
+        figures.force_fits(candidates, plots)
+        figures.coefficient_fits(next(c for c in candidates if c.id == ranking.chosen), plots)
+    if json_out:
+        emit({"rotors": rotors_dict(candidates, ranking)})
+    else:
+        show_rotors(_console, candidates, ranking)
+
+
+@app.command()
+def sizing(config: ConfigOpt = None, json_out: JsonOpt = False) -> None:
+    """Size estimate, mass budget and cuboid inertia (§2.4-2.5)."""
+    from octospar.cli.tables import show_sizing
+    from octospar.pipeline import run_sizing
+    from octospar.report.serialize import sizing_dict
+
+    result = run_sizing(load_config(config))
+    if json_out:
+        emit({"sizing": sizing_dict(result)})
+    else:
+        show_sizing(_console, result)
+
+
+@app.command()
+def mission(
+    config: ConfigOpt = None,
+    out: Annotated[Path, typer.Option("--out", help="Folder that receives the new run folder.")] = Path("runs"),
+    json_out: JsonOpt = False,
+) -> None:
+    """Run the pipeline end to end and write a run folder with a Markdown summary and figures."""
+    from octospar.mission import run_mission
+
+    folder = run_mission(load_config(config), out)
+    if json_out:
+        emit({"run_folder": str(folder)})
+    else:
+        _console.print(f"mission written to {folder}/summary.md")
+
+
+@app.command()
+def bench(
+    config: ConfigOpt = None,
+    quick: Annotated[bool, typer.Option("--quick", help="One repeat per case; skip the slowest case.")] = False,
+) -> None:
+    """Benchmarks, printed as JSON (medians; nothing is asserted)."""
+    from octospar import bench as _bench
+
+    if config:
+        load_config(config)
+    emit(_bench.run(quick=quick))
+
+

@@ -1,0 +1,122 @@
+"""Commands on the plant: openloop, ground-effect-demo, bandwidth."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+from typing import Annotated, Optional
+
+import numpy as np
+import typer
+
+from octospar.cli.app import ConfigOpt, JsonOpt, PlotsOpt, app, console, emit
+from octospar.errors import InputError
+from octospar.params import load_config
+
+OutOpt = Annotated[Optional[Path], typer.Option("--out", help="Save the time series (.npz, .csv, .mat) here.")]
+
+
+@app.command()
+def openloop(
+    config: ConfigOpt = None,
+    wrench: Annotated[
+        Optional[tuple[float, float, float, float, float, float]],
+        typer.Option("--wrench", help="Body wrench FX FY FZ MX MY MZ [N, N m], added to the hover force."),
+    ] = None,
+    case: Annotated[Optional[str], typer.Option("--case", help="hover|force-x|force-y|force-z|roll|pitch|yaw|drop")] = None,
+    duration: Annotated[float, typer.Option("--duration", help="Flight time [s].")] = 10.0,
+    ideal: Annotated[bool, typer.Option("--ideal", help="Inputs act instantly (no rotor model).")] = False,
+    disturbance: Annotated[float, typer.Option("--disturbance", help="Torque variance multiplier; 0: none.")] = 0.0,
+    no_hover: Annotated[bool, typer.Option("--no-hover", help="Do not add the hover force m g.")] = False,
+    walls: Annotated[Optional[bool], typer.Option("--walls/--no-walls", help="End the flight at a wall.")] = None,
+    y0: Annotated[float, typer.Option("--y0", help="Start depth in the blade [m].")] = 0.0,
+    seed: Annotated[int, typer.Option("--seed", help="Seed of the random torques and sensor noise.")] = 0,
+    json_out: JsonOpt = False,
+    plots: PlotsOpt = None,
+    out: OutOpt = None,
+) -> None:
+    """Open-loop flight with a constant body wrench (§3.4)."""
+    from octospar.report import plant_figures
+    from octospar.sim.openloop import CASES, run_openloop, with_options
+
+    if case is not None and case not in CASES:
+        raise InputError(f"--case: unknown case {case!r}; choose one of: {', '.join(CASES)}")
+    if case is not None and wrench is not None:
+        raise InputError("--case and --wrench exclude each other")
+    spec = CASES.get(case) if case else None
+    cfg = with_options(load_config(config), ideal=ideal, disturbance=disturbance,
+                       walls=walls if walls is not None else spec is None)  # fmt: skip
+    w = spec.wrench if spec else (wrench or (0, 0, 0, 0, 0, 0))
+    kwargs = dict(duration_s=duration, hover=not no_hover, y0=y0, seed=seed)
+    result = run_openloop(cfg, w, rotors_from_rest=bool(spec and spec.rotors_from_rest), **kwargs)
+    if plots:
+        stem = case or "openloop"
+        plant_figures.flight_states(result, plots, stem, stem)
+        plant_figures.rotor_forces(result, plots, stem)
+        if case == "drop":
+            ideal_cfg = with_options(cfg, ideal=True)
+            plant_figures.drop_comparison(run_openloop(ideal_cfg, w, rotors_from_rest=True, **kwargs), result, plots)
+    if out:
+        result.save(out)
+    summary = {
+        "case": case,
+        "final_state": result.final_state,
+        "events": result.events,
+        "elapsed_s": result.info["wall_time_s"],
+        "sim_time_s": float(result.t[-1]),
+        "compiled": result.info["compiled"],
+        "saturated_rotors": result.info["saturated_rotors"],
+        "rotor_sign_changes": result.rotor_sign_changes(),
+    }
+    if json_out:
+        emit(summary)
+        return
+    fs = result.final_state
+    console.print(f"flew {summary['sim_time_s']:.3f} s in {summary['elapsed_s'] * 1e3:.1f} ms "
+                  f"({'compiled' if summary['compiled'] else 'CasADi VM'})")  # fmt: skip
+    console.print("final position [m]: " + ", ".join(f"{k} {fs[k]:+.4f}" for k in "xyz"))
+    console.print("final quaternion: " + ", ".join(f"{fs[k]:+.5f}" for k in ("q0", "q1", "q2", "q3")))
+    for e in result.events:
+        console.print(f"event: {e}")
+
+
+@app.command("ground-effect-demo")
+def ground_effect_demo(
+    config: ConfigOpt = None,
+    seed: Annotated[int, typer.Option("--seed")] = 0,
+    json_out: JsonOpt = False,
+    plots: PlotsOpt = None,
+    out: OutOpt = None,
+) -> None:
+    """Fly into the ground/ceiling-effect zone with a constant force along y (Fig. 3.16)."""
+    from octospar.report import plant_figures
+    from octospar.sim.openloop import ground_effect_demo as demo
+
+    result, summary = demo(load_config(config), seed=seed)
+    if plots:
+        plant_figures.ground_effect(result, plots)
+    if out:
+        result.save(out)
+    if json_out:
+        emit(summary)
+        return
+    console.print(f"effect starts at t = {summary['effect_start_time_s']:.2f} s, y = {summary['effect_start_y_m']:.3f} m")
+    console.print(f"thrust before {summary['thrust_before_N']:.3f} N, peak {summary['thrust_max_N']:.3f} N")
+    for e in summary["events"]:
+        console.print(f"event: {e}")
+
+
+@app.command()
+def bandwidth(config: ConfigOpt = None, json_out: JsonOpt = False) -> None:
+    """Closed-loop bandwidths from the linearised model (§4.5, Table 4.2, E7)."""
+    from octospar.analysis import bandwidths
+
+    r = bandwidths(load_config(config))
+    if json_out:
+        clean = {o: {i: (None if not np.isfinite(v) else v) for i, v in row.items()} for o, row in r.pairs.items()}
+        emit({**{k: v for k, v in dataclasses.asdict(r).items() if k != "pairs"}, "pairs": clean})
+        return
+    console.print(f"translational (x from F_x): {r.translational_rad_s:.2f} rad/s   (Table 4.2: 1.6)")
+    console.print(f"rotational (roll angle from M_x): {r.rotational_rad_s:.2f} rad/s   (Table 4.2: 29.4)")
+    console.print(f"rotational (quaternion q1 from M_x): {r.rotational_quaternion_rad_s:.2f} rad/s   (E7)")
+    console.print(f"blade oscillation: {r.blade_rad_s:.2f} rad/s   (Eq. 4.18 prints 4.49, E7)")

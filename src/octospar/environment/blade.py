@@ -1,0 +1,111 @@
+"""The blade interior: oscillating centre line, walls and collisions (§1.2, §2.2, E10, Tables B.1-B.2).
+
+Two geometries:
+
+* ``thesis``: the linear tube of Eq. 3.41-3.42, walls at z = c_z +- (0.615 - 0.012 y) about the
+  moving centre line, a point vehicle, walls in z only (as the thesis flies);
+* ``spar``: the square box spar of Table B.2 (side H_cs(y), linear between sections), centred
+  on Table B.1's section centres (relative to the first section) plus the oscillation, with
+  the vehicle's radius; walls in x and z.
+
+The centre-line functions take ``sin`` so they build CasADi expressions as well as numbers.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from octospar.design.sizing import SPAR_HEIGHT_M, SPAR_LENGTH_M
+from octospar.params import Blade
+
+#: Table B.1: section centres x, z [m] (at the lengths of Table B.2).
+SECTION_X_M = np.array(
+    [-0.633, -0.596, -0.593, -0.598, -0.601, -0.572, -0.578, -0.531, -0.485, -0.495, -0.507, -0.492,
+     -0.504, -0.514, -0.525, -0.468, -0.481, -0.494, -0.508, -0.521, -0.535, -0.549, -0.568, -0.624]
+)  # fmt: skip
+SECTION_Z_M = np.array(
+    [1.85, 1.84, 1.83, 1.83, 1.82, 1.81, 1.80, 1.85, 1.88, 1.87, 1.88, 1.91,
+     1.91, 1.91, 1.91, 1.92, 1.92, 1.91, 1.91, 1.90, 1.90, 1.89, 1.88, 1.87]
+)  # fmt: skip
+
+
+def oscillation(blade: Blade, y, t, sin=np.sin):
+    """Deflection of the centre line (x, z) at depth y [m] and time t [s] (Eq. 2.1-2.2 or E10)."""
+    w = 2 * np.pi * blade.frequency_hz
+    s = (y / blade.length_m) ** 2
+    phase = w * (t - blade.phase_time_s)
+    if blade.trajectory == "code":  # App. G.2: half the deflection, x leads by pi/2
+        return 0.5 * blade.deflection_x_m * s * sin(phase + np.pi / 2), 0.5 * blade.deflection_z_m * s * sin(phase)
+    return blade.deflection_x_m * s * sin(phase), blade.deflection_z_m * s * sin(phase + np.pi / 2)
+
+
+def centre_line(blade: Blade, y, t):
+    """Centre (x, z) of the cross-section at depth y and time t, numeric [m]."""
+    dx, dz = oscillation(blade, y, t)
+    if blade.geometry == "spar":
+        dx = dx + np.interp(y, SPAR_LENGTH_M, SECTION_X_M) - SECTION_X_M[0]
+        dz = dz + np.interp(y, SPAR_LENGTH_M, SECTION_Z_M) - SECTION_Z_M[0]
+    return dx, dz
+
+
+def half_width(blade: Blade, y):
+    """Distance from the centre line to a wall at depth y [m] (<= 0 where the tube has closed)."""
+    if blade.geometry == "spar":
+        return np.interp(y, SPAR_LENGTH_M, SPAR_HEIGHT_M) / 2
+    return blade.wall_offset_m - blade.wall_slope * np.asarray(y)
+
+
+def centre_z_expr(blade: Blade, y, t):
+    """Symbolic (CasADi) z of the centre line, for the ground-effect model inside the plant [m]."""
+    _, dz = oscillation(blade, y, t, sin=ca.sin)
+    if blade.geometry == "spar":
+        yc = ca.fmin(ca.fmax(y, SPAR_LENGTH_M[0]), SPAR_LENGTH_M[-1])
+        dz = dz + ca.pw_lin(yc, SPAR_LENGTH_M, SECTION_Z_M) - SECTION_Z_M[0]
+    return dz
+
+
+def half_width_expr(blade: Blade, y):
+    """Symbolic (CasADi) :func:`half_width` [m]."""
+    if blade.geometry == "spar":
+        yc = ca.fmin(ca.fmax(y, SPAR_LENGTH_M[0]), SPAR_LENGTH_M[-1])
+        return ca.pw_lin(yc, SPAR_LENGTH_M, SPAR_HEIGHT_M) / 2
+    return blade.wall_offset_m - blade.wall_slope * y
+
+
+@dataclass(frozen=True)
+class Collision:
+    """The first contact with a wall: when, where, and which wall."""
+
+    time_s: float
+    y_m: float
+    wall: str
+    index: int
+
+
+def find_collision(blade: Blade, t: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.ndarray) -> Collision | None:
+    """First sample at which the vehicle touches a wall, or None.
+
+    Parameters
+    ----------
+    t, x, y, z
+        Time [s] and inertial position [m] samples, equal length.
+    """
+    cx, cz = centre_line(blade, y, t)
+    h = half_width(blade, y)
+    radius = blade.vehicle_radius_m if blade.geometry == "spar" else 0.0
+    ez = z - cz
+    hits = {"ceiling": ez + radius >= h, "floor": ez - radius <= -h}
+    if blade.geometry == "spar":
+        ex = x - cx
+        hits.update({"wall +x": ex + radius >= h, "wall -x": ex - radius <= -h})
+    first, which = None, None
+    for name, mask in hits.items():
+        idx = np.flatnonzero(mask)
+        if idx.size and (first is None or idx[0] < first):
+            first, which = int(idx[0]), name
+    if first is None:
+        return None
+    return Collision(float(t[first]), float(y[first]), which, first)

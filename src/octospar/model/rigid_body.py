@@ -1,0 +1,65 @@
+"""The 13-state rigid-body model (§3.2-3.3, §3.7, Eq. 3.55-3.60), written once.
+
+State order (Eq. 3.60): [vx vy vz x y z p q r q0 q1 q2 q3]: inertial velocity [m/s] and
+position [m], body rates [rad/s], attitude quaternion. The functions use CasADi operations
+and so evaluate on CasADi symbols (for the MPCs, the AKF Jacobians and the bandwidth
+analysis) and, through :func:`dynamics_function`, on numbers (the plant).
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+
+from octospar.model import quaternion
+
+STATE_NAMES = ("vx", "vy", "vz", "x", "y", "z", "p", "q", "r", "q0", "q1", "q2", "q3")
+N_STATES = 13
+VEL, POS, RATE, QUAT = slice(0, 3), slice(3, 6), slice(6, 9), slice(9, 13)
+
+
+def rhs(x, force_body, torque_body, *, mass, inertia, drag, gravity, force_world_extra=0.0):
+    """Time derivative of the state (Eq. 3.55, 3.57, 3.58).
+
+    Parameters
+    ----------
+    x
+        State, 13 entries in the order of :data:`STATE_NAMES`.
+    force_body
+        Rotor force resultant in the body frame, 3 entries [N].
+    torque_body
+        Torque about the centre of mass in the body frame, 3 entries [N m].
+    mass, inertia, drag, gravity
+        m [kg]; principal inertia (I_xx, I_yy, I_zz) [kg m^2]; translational drag C_d [N s/m];
+        g [m/s^2].
+    force_world_extra
+        Extra force in the inertial frame, 3 entries or 0 (e.g. ground effect) [N].
+
+    Returns
+    -------
+    casadi.SX or casadi.DM
+        13 entries [m/s^2, m/s, rad/s^2, 1/s].
+    """
+    v, w, q = x[VEL], x[RATE], x[QUAT]
+    J = ca.vertcat(inertia[0], inertia[1], inertia[2])
+    force_world = ca.mtimes(quaternion.rotation(q), force_body) + force_world_extra
+    acc = force_world / mass - ca.vertcat(0, 0, gravity) - drag * v / mass
+    w_dot = (torque_body - ca.cross(w, J * w)) / J
+    return ca.vertcat(acc, v, w_dot, quaternion.rate(q, w))
+
+
+def dynamics_function(*, mass, inertia, drag, gravity) -> ca.Function:
+    """CasADi function f(x[13], wrench_body[6], force_world_extra[3]) -> xdot[13] with fixed parameters."""
+    x = ca.SX.sym("x", N_STATES)
+    u = ca.SX.sym("wrench", 6)
+    d = ca.SX.sym("f_ext", 3)
+    xdot = rhs(x, u[:3], u[3:], mass=mass, inertia=inertia, drag=drag, gravity=gravity, force_world_extra=d)
+    return ca.Function("rigid_body", [x, u, d], [xdot], ["x", "wrench", "f_ext"], ["xdot"])
+
+
+def rk4(f, x, dt):
+    """One classical Runge-Kutta step of x' = f(x) (f a Python callable on CasADi expressions)."""
+    k1 = f(x)
+    k2 = f(x + dt / 2 * k1)
+    k3 = f(x + dt / 2 * k2)
+    k4 = f(x + dt * k3)
+    return x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)

@@ -1,0 +1,1 @@
+"""Simulation: the plant step, the multi-rate loop and its results."""

@@ -1,0 +1,93 @@
+"""The result of a simulation: time series, events and metrics, and how they are saved."""
+
+from __future__ import annotations
+
+import csv
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import scipy.io
+
+from octospar.model import STATE_NAMES
+
+
+@dataclass
+class SimResult:
+    """Time series at the plant rate, measurements at the sensor rate, events and metrics.
+
+    Attributes
+    ----------
+    t : numpy.ndarray
+        Plant time [s], shape (n,).
+    x : numpy.ndarray
+        True state, shape (n, 13), columns :data:`~octospar.model.STATE_NAMES`.
+    rotor_forces, commands : numpy.ndarray
+        Actual rotor forces and the (delayed, saturated) commands they follow, shape (n, 8) [N].
+    f_ext_z, thrust_z : numpy.ndarray
+        Ground/ceiling-effect force and the global-z rotor force it scales, shape (n,) [N].
+    torque_disturbance : numpy.ndarray
+        Random body torque, shape (n, 3) [N m].
+    t_meas, y_meas, meas_valid : numpy.ndarray
+        Sensor times (m,), measurements (m, 16) ([p, v, a, w, q]) and delivery flags (m,).
+    events : list of dict
+        Collisions, divergence, quaternion-norm faults, solver failures; each with ``type`` and ``time_s``.
+    info : dict
+        Seed, wall time, whether the plant ran compiled, and similar.
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    rotor_forces: np.ndarray
+    commands: np.ndarray
+    f_ext_z: np.ndarray
+    thrust_z: np.ndarray
+    torque_disturbance: np.ndarray
+    t_meas: np.ndarray
+    y_meas: np.ndarray
+    meas_valid: np.ndarray
+    events: list[dict[str, Any]] = field(default_factory=list)
+    info: dict[str, Any] = field(default_factory=dict)
+    extra: dict[str, np.ndarray] = field(default_factory=dict)
+
+    @property
+    def final_state(self) -> dict[str, float]:
+        """The last true state by name."""
+        return {name: float(v) for name, v in zip(STATE_NAMES, self.x[-1])}
+
+    @property
+    def collided(self) -> bool:
+        """Whether the flight ended against a wall."""
+        return any(e["type"] == "collision" for e in self.events)
+
+    def rotor_sign_changes(self) -> int:
+        """How many times any rotor's actual force changed sign."""
+        s = np.sign(self.rotor_forces)
+        return int(np.sum(s[1:] * s[:-1] < 0))
+
+    def _columns(self) -> dict[str, np.ndarray]:
+        cols = {"t": self.t}
+        cols.update({name: self.x[:, i] for i, name in enumerate(STATE_NAMES)})
+        cols.update({f"f{i + 1}": self.rotor_forces[:, i] for i in range(self.rotor_forces.shape[1])})
+        cols.update({f"u{i + 1}": self.commands[:, i] for i in range(self.commands.shape[1])})
+        cols.update(f_ext_z=self.f_ext_z, thrust_z=self.thrust_z)
+        cols.update({f"tau_d{k}": self.torque_disturbance[:, i] for i, k in enumerate("xyz")})
+        return cols
+
+    def save(self, folder: str | Path) -> list[Path]:
+        """Write ``timeseries.npz``, ``timeseries.csv``, ``timeseries.mat`` and ``events.json``."""
+        folder = Path(folder)
+        folder.mkdir(parents=True, exist_ok=True)
+        cols = self._columns()
+        meas = {"t_meas": self.t_meas, "y_meas": self.y_meas, "meas_valid": self.meas_valid, **self.extra}
+        paths = [folder / "timeseries.npz", folder / "timeseries.csv", folder / "timeseries.mat", folder / "events.json"]
+        np.savez_compressed(paths[0], **cols, **meas)
+        with paths[1].open("w", newline="") as fh:
+            writer = csv.writer(fh)
+            writer.writerow(cols)
+            writer.writerows(np.column_stack(list(cols.values())).tolist())
+        scipy.io.savemat(paths[2], {**cols, **meas}, do_compression=True)
+        paths[3].write_text(json.dumps({"events": self.events, "info": self.info}, indent=2, default=float))
+        return paths
