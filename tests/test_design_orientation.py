@@ -86,3 +86,18 @@ def test_refinement_beats_grid_and_stays_feasible(grid, thesis):
     assert out.objective > out.grid_objective
     assert np.all(_margins(out.result.directions, thesis.vehicle, thesis.rotor, thesis.design) > 0)
     assert out.result.objective == pytest.approx(out.objective)
+
+
+# Eq. 3.49 (real CAM, torque rows) as printed
+EQ_3_49_TORQUE = np.array([
+    [-0.0054, -0.0252, 0.0252, 0.0054, -0.0054, -0.0252, 0.0252, 0.0054],
+    [0.0441, -0.0327, -0.0327, 0.0441, -0.0441, 0.0327, 0.0327, -0.0441],
+    [-0.0202, 0.0261, -0.0261, 0.0202, 0.0202, -0.0261, 0.0261, -0.0202],
+])  # fmt: skip
+
+
+def test_e3_real_cam_against_eq_3_49(grid, thesis):
+    assert np.abs(grid.cam_real[3:] - EQ_3_49_TORQUE).max() < 9e-4
+    kappa_e3 = 0.0118
+    V = cam(grid.directions, thesis.vehicle.positions(), kappa_e3)
+    np.testing.assert_allclose(V[3:], EQ_3_49_TORQUE, atol=5e-5)  # to the printed digits

@@ -31,19 +31,53 @@ print(json.dumps({"times_s": times, "candidates": r.counts.candidates, "feasible
 """
 
 
-def _case(levels: int, prefilter: bool, repeats: int) -> dict[str, Any]:
+_PLANT = r"""
+import dataclasses, json, sys, time
+import numpy as np
+from octospar.params import preset
+from octospar.sim.openloop import run_openloop
+compiled, repeats = sys.argv[1] == "1", int(sys.argv[2])
+cfg = preset("thesis")
+# rotor model, random torques (x1) and ground effect all on; walls off and the ground-effect
+# factor capped so that the tumbling open-loop vehicle flies the whole minute (the cost of a
+# step does not depend on these values).
+cfg = dataclasses.replace(
+    cfg,
+    simulation=dataclasses.replace(cfg.simulation, compiled=compiled, collisions=False),
+    ground_effect=dataclasses.replace(cfg.ground_effect, max_factor=2.0),
+)
+run_openloop(cfg, (0,) * 6, duration_s=1.0, y0=24.0)  # build (and compile) once
+times, steps = [], 0
+for seed in range(repeats):
+    r = run_openloop(cfg, (0,) * 6, duration_s=60.0, y0=24.0, seed=seed)
+    times.append(r.info["wall_time_s"])
+    steps = len(r.t) - 1
+    assert not r.events, r.events
+print(json.dumps({"times_s": times, "steps": steps, "compiled": r.info["compiled"],
+                  "steps_per_s": steps / sorted(times)[len(times) // 2]}))
+"""
+
+
+def _run(script: str, *args: str) -> dict[str, Any]:
     env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", MKL_NUM_THREADS="1")
-    out = subprocess.run(
-        [sys.executable, "-c", _CASE, str(levels), "1" if prefilter else "0", str(repeats)],
-        capture_output=True, text=True, check=True, env=env,
-    )  # fmt: skip
-    data = json.loads(out.stdout)
+    out = subprocess.run([sys.executable, "-c", script, *args], capture_output=True, text=True, check=True, env=env)
+    return json.loads(out.stdout)
+
+
+def _plant(compiled: bool, repeats: int) -> dict[str, Any]:
+    data = _run(_PLANT, "1" if compiled else "0", str(repeats))
+    times = data.pop("times_s")
+    return {"flight_s": 60.0, "median_s": statistics.median(times), "repeats": len(times), **data}
+
+
+def _case(levels: int, prefilter: bool, repeats: int) -> dict[str, Any]:
+    data = _run(_CASE, str(levels), "1" if prefilter else "0", str(repeats))
     times = data.pop("times_s")
     return {"median_s": statistics.median(times), "min_s": min(times), "repeats": len(times), **data}
 
 
 def run(quick: bool = False) -> dict[str, Any]:
-    """Run the design benchmarks; ``quick`` runs each case once and skips the exhaustive 7-level one."""
+    """Run the benchmarks; ``quick`` runs each case once and skips the slowest ones."""
     r5, r7 = (1, 1) if quick else (15, 5)
     results: dict[str, Any] = {
         "machine": {"python": platform.python_version(), "cpus": os.cpu_count(), "threads": 1},
@@ -51,6 +85,8 @@ def run(quick: bool = False) -> dict[str, Any]:
         "design_7_levels": _case(7, True, r7),
         "design_5_levels_exhaustive": _case(5, False, r5 if quick else 5),
     }
+    results["plant_60s_compiled"] = _plant(True, 1 if quick else 5)
     if not quick:
         results["design_7_levels_exhaustive"] = _case(7, False, 1)
+        results["plant_60s_casadi_vm"] = _plant(False, 3)
     return results

@@ -102,7 +102,7 @@ def _compile(fn: ca.Function) -> ca.Function | None:
             c_file = Path(tmp) / "plant.c"
             c_file.write_bytes(code)
             out = Path(tmp) / lib.name
-            proc = subprocess.run([cc, "-O2", "-fPIC", "-shared", str(c_file), "-o", str(out)],
+            proc = subprocess.run([cc, "-O3", "-fPIC", "-shared", str(c_file), "-o", str(out)],
                                   capture_output=True, text=True)  # fmt: skip
             if proc.returncode != 0:
                 return None
