@@ -58,6 +58,36 @@ print(json.dumps({"times_s": times, "steps": steps, "compiled": r.info["compiled
 """
 
 
+_ESTIMATION = r"""
+import json, sys, time
+import numpy as np
+from octospar.params import preset
+from octospar.estimation import AKF, UKF
+from octospar.sim.simulator import vehicle_cam
+n = int(sys.argv[1])
+cfg = preset("thesis")
+cam = vehicle_cam(cfg.vehicle, cfg.rotor, cfg.design)
+rng = np.random.default_rng(0)
+out = {}
+for compiled in (True, False):
+    x0 = np.array([0, 24.75, 0, 1, 0, 0, 0.0])
+    ukf = UKF(cfg.ukf, cfg.vehicle, 0.01, x0, compiled=compiled)
+    akf = AKF(cfg.akf, cfg.vehicle, cfg.rotor, cam, 0.01, f0=np.ones(8), compiled=compiled)
+    v, w, F = rng.normal(size=(3, 3)) * 0.05
+    F = F + np.array([0, 0.01, 8.25])
+    z = x0 + rng.normal(size=7) * 0.02
+    q, f = np.array([1.0, 0, 0, 0]), np.ones(8)
+    tu, ta = [], []
+    for _ in range(n):
+        t0 = time.perf_counter(); ukf.predict(v, w, F); ukf.update(z); tu.append(time.perf_counter() - t0)
+        t0 = time.perf_counter(); akf.step(q, f, 0.0, 0.0); ta.append(time.perf_counter() - t0)
+    key = "compiled" if compiled else "numpy"
+    out[f"ukf_{key}_p50_us"] = float(np.median(tu) * 1e6)
+    out[f"akf_{key}_p50_us"] = float(np.median(ta) * 1e6)
+print(json.dumps(out))
+"""
+
+
 def _run(script: str, *args: str) -> dict[str, Any]:
     env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", MKL_NUM_THREADS="1")
     out = subprocess.run([sys.executable, "-c", script, *args], capture_output=True, text=True, check=True, env=env)
@@ -86,6 +116,7 @@ def run(quick: bool = False) -> dict[str, Any]:
         "design_5_levels_exhaustive": _case(5, False, r5 if quick else 5),
     }
     results["plant_60s_compiled"] = _plant(True, 1 if quick else 5)
+    results["estimation"] = _run(_ESTIMATION, "500" if quick else "10000")
     if not quick:
         results["design_7_levels_exhaustive"] = _case(7, False, 1)
         results["plant_60s_casadi_vm"] = _plant(False, 3)

@@ -2,6 +2,9 @@
 
 from octospar.params.config import from_dict, json_schema, load_config, preset, replace, to_dict, to_yaml
 from octospar.params.model import (
+    AKFSettings,
+    UKFSettings,
+    UKFTuning,
     Blade,
     Disturbance,
     GroundEffect,
@@ -19,6 +22,9 @@ from octospar.params.model import (
 )
 
 __all__ = [
+    "AKFSettings",
+    "UKFSettings",
+    "UKFTuning",
     "Blade",
     "Disturbance",
     "GroundEffect",

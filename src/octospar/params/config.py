@@ -28,9 +28,26 @@ def _consistent() -> Config:
     return Config(vehicle=Vehicle(mass_kg=round(budget, 6)))
 
 
+def _matched() -> Config:
+    """Thesis values, with both filters' covariances matched to the sensor noise (Table 3.5).
+
+    UKF: R = the measured variances, Q = what the measured velocity and rates put into one
+    step (sigma_v^2 T^2, sigma_w^2 T^2 / 4); it passes the NIS test, which Table 5.2 cannot.
+    AKF: N = the measured variances of z' and z, M small on z', z and 1e-3 N^2 on the force; it
+    settles on a force step within 1 s, where Table 5.3's tuning needs about 3 s.
+    """
+    from octospar.params.model import AKFSettings, UKFSettings
+
+    return Config(
+        ukf=UKFSettings(Q_T=1e-7, Q_R=1e-8, R_T=4e-4, R_R=4e-4),
+        akf=AKFSettings(M=(1e-4, 1e-6, 1e-3), N=(1e-3, 4e-4)),
+    )
+
+
 PRESETS: dict[str, Any] = {
     "thesis": Config,
     "consistent": _consistent,
+    "matched": _matched,
 }
 
 
@@ -40,8 +57,8 @@ def preset(name: str = "thesis") -> Config:
     Parameters
     ----------
     name
-        ``thesis`` (SPEC.md §2, as flown in the thesis) or ``consistent`` (mass from the
-        component budget, erratum E5).
+        ``thesis`` (SPEC.md §2, as flown in the thesis), ``consistent`` (mass from the
+        component budget, erratum E5) or ``matched`` (filters matched to the sensor noise).
     """
     try:
         return PRESETS[name]()

@@ -15,6 +15,7 @@ from octospar.rotors import Candidate  # noqa: E402
 
 
 def _save(fig, folder: Path, name: str) -> Path:
+    folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     path = folder / name
     fig.savefig(path, dpi=120, bbox_inches="tight")

@@ -9,16 +9,10 @@ cached on disk; otherwise CasADi's virtual machine runs it (same numbers, a few 
 
 from __future__ import annotations
 
-import hashlib
-import os
-import shutil
-import subprocess
-import tempfile
-from pathlib import Path
-
 import casadi as ca
 import numpy as np
 
+from octospar.codegen import compile_function
 from octospar.environment.blade import centre_z_expr, half_width_expr
 from octospar.environment.ground_effect import extra_force_z
 from octospar.model import N_STATES, rhs, rk4
@@ -77,42 +71,6 @@ def build_step(config: Config, cam_real: np.ndarray) -> ca.Function:
     return ca.Function("plant_step", [xa, u, tau_d], [ca.vertcat(x_next, f_out, since_new, t + dt), aux])
 
 
-def _cache_dir() -> Path:
-    root = os.environ.get("OCTOSPAR_CACHE") or os.path.join(os.path.expanduser("~"), ".cache", "octospar")
-    path = Path(root) / "plant"
-    path.mkdir(parents=True, exist_ok=True)
-    return path
-
-
-def _compile(fn: ca.Function) -> ca.Function | None:
-    """C-compile ``fn`` (cached by the hash of its code); None if no compiler works."""
-    cc = shutil.which("gcc") or shutil.which("cc")
-    if cc is None:
-        return None
-    with tempfile.TemporaryDirectory() as tmp:
-        src = Path(tmp) / "plant.c"
-        gen = ca.CodeGenerator("plant.c", {"with_header": False})
-        gen.add(fn)
-        gen.generate(tmp + os.sep)
-        code = src.read_bytes()
-    key = hashlib.sha256(code).hexdigest()[:16]
-    lib = _cache_dir() / f"plant_{key}.so"
-    if not lib.exists():
-        with tempfile.TemporaryDirectory(dir=lib.parent) as tmp:
-            c_file = Path(tmp) / "plant.c"
-            c_file.write_bytes(code)
-            out = Path(tmp) / lib.name
-            proc = subprocess.run([cc, "-O3", "-fPIC", "-shared", str(c_file), "-o", str(out)],
-                                  capture_output=True, text=True)  # fmt: skip
-            if proc.returncode != 0:
-                return None
-            os.replace(out, lib)  # atomic: parallel workers never load a half-written file
-    try:
-        return ca.external(fn.name(), str(lib))
-    except RuntimeError:
-        return None
-
-
 class PlantStepper:
     """Integrates the plant over chunks of steps.
 
@@ -134,7 +92,7 @@ class PlantStepper:
         """The step mapped over ``n`` steps (compiled if possible)."""
         if n not in self._chunks:
             fn = self.step.mapaccum(f"plant_chunk_{n}", n, 1)
-            compiled = _compile(fn) if self._compiled else None
+            compiled = compile_function(fn, "plant") if self._compiled else None
             self.is_compiled = compiled is not None
             self._chunks[n] = compiled or fn
         return self._chunks[n]

@@ -1,0 +1,101 @@
+"""CasADi functions compiled to C (cached on disk) and called through preallocated buffers.
+
+CasADi's ordinary Python call costs tens of microseconds; a function's ``buffer()`` interface
+costs about one. :class:`FastFunction` binds numpy arrays to a function's inputs and outputs
+once, so a filter or a plant step can run thousands of times a second from Python.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+
+def cache_dir(kind: str) -> Path:
+    """Folder for compiled code (``$OCTOSPAR_CACHE`` or ``~/.cache/octospar``)."""
+    root = os.environ.get("OCTOSPAR_CACHE") or os.path.join(os.path.expanduser("~"), ".cache", "octospar")
+    path = Path(root) / kind
+    path.mkdir(parents=True, exist_ok=True)
+    return path
+
+
+def compile_function(fn: ca.Function, kind: str = "functions") -> ca.Function | None:
+    """C-compile ``fn`` with gcc -O3 (cached by the hash of its code); None if no compiler works."""
+    cc = shutil.which("gcc") or shutil.which("cc")
+    if cc is None:
+        return None
+    with tempfile.TemporaryDirectory() as tmp:
+        gen = ca.CodeGenerator("gen.c", {"with_header": False})
+        gen.add(fn)
+        gen.generate(tmp + os.sep)
+        code = (Path(tmp) / "gen.c").read_bytes()
+    key = hashlib.sha256(code).hexdigest()[:16]
+    lib = cache_dir(kind) / f"{fn.name()}_{key}.so"
+    if not lib.exists():
+        with tempfile.TemporaryDirectory(dir=lib.parent) as tmp:
+            c_file = Path(tmp) / "gen.c"
+            c_file.write_bytes(code)
+            out = Path(tmp) / lib.name
+            proc = subprocess.run([cc, "-O3", "-fPIC", "-shared", str(c_file), "-o", str(out)],
+                                  capture_output=True, text=True)  # fmt: skip
+            if proc.returncode != 0:
+                return None
+            os.replace(out, lib)  # atomic: parallel workers never load a half-written file
+    try:
+        return ca.external(fn.name(), str(lib))
+    except RuntimeError:
+        return None
+
+
+_NATIVE: dict[tuple[str, str, bool], ca.Function] = {}
+
+
+def native(fn: ca.Function, compiled: bool = True, kind: str = "functions") -> tuple[ca.Function, bool]:
+    """``fn`` compiled (once per process and name), or ``fn`` itself; and whether it is compiled."""
+    key = (fn.name(), kind, compiled)
+    if key not in _NATIVE:
+        _NATIVE[key] = (compile_function(fn, kind) if compiled else None) or fn
+    out = _NATIVE[key]
+    return out, out is not fn
+
+
+class FastFunction:
+    """A CasADi function bound to numpy buffers.
+
+    Parameters
+    ----------
+    fn
+        The function; compiled when ``compiled`` and a C compiler is available.
+    compiled
+        Try to compile it.
+
+    Calling it copies the arguments into the input buffers, runs the function and returns the
+    output buffers (arrays that the next call overwrites: copy what you keep).
+    """
+
+    def __init__(self, fn: ca.Function, compiled: bool = True, kind: str = "functions"):
+        self.fn, self.is_compiled = native(fn, compiled, kind)
+        shape = lambda sp: (sp.size1(),) if sp.size2() == 1 else (sp.size1(), sp.size2())  # noqa: E731
+        self.inputs = [np.zeros(shape(fn.sparsity_in(i)), order="F") for i in range(fn.n_in())]
+        self.outputs = [np.zeros(shape(fn.sparsity_out(i)), order="F") for i in range(fn.n_out())]
+        for i in range(fn.n_in()):
+            if fn.sparsity_in(i).nnz() != self.inputs[i].size:
+                raise ValueError(f"{fn.name()}: input {i} must be dense")
+        self._buf, self._trigger = self.fn.buffer()
+        for i, a in enumerate(self.inputs):
+            self._buf.set_arg(i, memoryview(a.reshape(-1, order="F")))
+        for i, a in enumerate(self.outputs):
+            self._buf.set_res(i, memoryview(a.reshape(-1, order="F")))
+
+    def __call__(self, *args) -> list[np.ndarray]:
+        for dst, src in zip(self.inputs, args):
+            dst[...] = src
+        self._trigger()
+        return self.outputs

@@ -1,0 +1,102 @@
+"""The UKF and AKF steps as CasADi functions (compiled once, called through buffers).
+
+They compute what the numpy reference code in :mod:`octospar.estimation.ukf` and
+:mod:`octospar.estimation.akf` computes, in one native call each. Every number that a
+setting can change (weights, Q, R, mass, sample time, ...) is an input, so one compiled
+library serves every tuning candidate. The filters fall back to the numpy code when a step
+returns non-finite numbers (a covariance that lost definiteness).
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import casadi as ca
+
+from octospar.model.quaternion import rotation
+
+L = 7
+#: UKF parameter vector: c, Wm0, Wm_i, Wc0, Wc_i, mass, gravity, drag, dt.
+UKF_PARAMS = ("c", "Wm0", "Wmi", "Wc0", "Wci", "mass", "gravity", "drag", "dt")
+
+
+def _quat_step(w, dt):
+    """Matrix M with q (x) exp(w dt / 2) = M q."""
+    n = ca.norm_2(w)
+    half = 0.5 * n * dt
+    s = ca.if_else(n > 1e-12, ca.sin(half) / ca.fmax(n, 1e-300), 0.5 * dt)
+    a, b, c, d = ca.cos(half), s * w[0], s * w[1], s * w[2]
+    return ca.vertcat(ca.horzcat(a, -b, -c, -d), ca.horzcat(b, a, d, -c), ca.horzcat(c, -d, a, b),
+                      ca.horzcat(d, c, -b, a))  # fmt: skip
+
+
+@lru_cache(maxsize=None)
+def ukf_predict_function() -> ca.Function:
+    """(x, P, v, w, F, q_diag, p) -> (x, P): the unscented prediction of :meth:`UKF.predict`."""
+    x, P = ca.SX.sym("x", L), ca.SX.sym("P", L, L)
+    v, w, F = ca.SX.sym("v", 3), ca.SX.sym("w", 3), ca.SX.sym("F", 3)
+    qd, p = ca.SX.sym("q_diag", L), ca.SX.sym("p", len(UKF_PARAMS))
+    c, Wm0, Wmi, Wc0, Wci, mass, gravity, drag, dt = (p[i] for i in range(len(UKF_PARAMS)))
+    R = ca.chol(c * P)  # upper triangular, R^T R = c P: its rows are the sigma offsets
+    M = _quat_step(w, dt)
+    points = [x] + [x + R[i, :].T for i in range(L)] + [x - R[i, :].T for i in range(L)]
+    Y = []
+    for chi in points:
+        q = chi[3:]
+        acc = ca.mtimes(rotation(q), F) / mass - drag * v / mass - ca.vertcat(0, 0, gravity)
+        Y.append(ca.vertcat(chi[:3] + v * dt + 0.5 * dt * dt * acc, ca.mtimes(M, q)))
+    mean = Y[0] + Wmi * sum(Y[i] - Y[0] for i in range(1, 2 * L + 1))
+    cov = ca.diag(qd)
+    for i, y in enumerate(Y):
+        e = y - mean
+        cov = cov + (Wc0 if i == 0 else Wci) * ca.mtimes(e, e.T)
+    mean = ca.vertcat(mean[:3], mean[3:] / ca.norm_2(mean[3:]))
+    del Wm0  # the central weight is implied: the sum is taken about Y[0]
+    return ca.Function("ukf_predict", [x, P, v, w, F, qd, p], [mean, cov])
+
+
+@lru_cache(maxsize=None)
+def ukf_update_function() -> ca.Function:
+    """(x, P, z, r_diag) -> (x, P, innovation, S, nis): the Kalman update of :meth:`UKF.update`."""
+    x, P, z, rd = ca.SX.sym("x", L), ca.SX.sym("P", L, L), ca.SX.sym("z", L), ca.SX.sym("r_diag", L)
+    flip = ca.if_else(ca.dot(z[3:], x[3:]) < 0, -1.0, 1.0)
+    nu = ca.vertcat(z[:3], flip * z[3:]) - x
+    S = P + ca.diag(rd)
+    Sinv = ca.inv(S)
+    K = ca.mtimes(P, Sinv)
+    xn = x + ca.mtimes(K, nu)
+    Pn = P - ca.mtimes(ca.mtimes(K, S), K.T)
+    Pn = 0.5 * (Pn + Pn.T)
+    xn = ca.vertcat(xn[:3], xn[3:] / ca.norm_2(xn[3:]))
+    nis = ca.mtimes(ca.mtimes(nu.T, Sinv), nu)
+    return ca.Function("ukf_update", [x, P, z, rd], [xn, Pn, nu, S, nis])
+
+
+#: AKF parameter vector: mass, drag, gravity, dt, b0, a1, a2, full (0/1), M (3), N (2).
+AKF_PARAMS = 13
+
+
+@lru_cache(maxsize=None)
+def akf_step_function() -> ca.Function:
+    """(x, P, q, f_des, f1, f2, VF, z_rate, z, do_update, p) -> (x, P, f_p, nu, nis)."""
+    x, P = ca.SX.sym("x", 3), ca.SX.sym("P", 3, 3)
+    q, f_des, f1, f2 = ca.SX.sym("q", 4), ca.SX.sym("f", 8), ca.SX.sym("f1", 8), ca.SX.sym("f2", 8)
+    VF = ca.SX.sym("VF", 3, 8)
+    zr, zz, upd, p = ca.SX.sym("zr"), ca.SX.sym("z"), ca.SX.sym("upd"), ca.SX.sym("p", AKF_PARAMS)
+    mass, drag, gravity, dt, b0, a1, a2, full = (p[i] for i in range(8))
+    f_p = b0 * f_des + a1 * f1 + a2 * f2
+    body = ca.mtimes(VF, f_p)
+    Rz = rotation(q)[2, :]
+    fz = ca.if_else(full > 0.5, ca.mtimes(Rz, body), Rz[2] * body[2])
+    Ad = ca.SX.eye(3) + dt * ca.vertcat(ca.horzcat(-drag / mass, 0, 1 / mass), ca.horzcat(1, 0, 0), ca.horzcat(0, 0, 0))
+    xp = ca.mtimes(Ad, x) + ca.vertcat(dt * (fz / mass - gravity), 0, 0)
+    Pp = ca.mtimes(ca.mtimes(Ad, P), Ad.T) + ca.diag(p[8:11])
+    nu = ca.vertcat(zr, zz) - xp[:2]
+    S = Pp[:2, :2] + ca.diag(p[11:13])
+    Sinv = ca.inv(S)
+    K = ca.mtimes(Pp[:, :2], Sinv)
+    on = upd > 0.5
+    xu = ca.if_else(on, xp + ca.mtimes(K, nu), xp)
+    Pu = ca.if_else(on, Pp - ca.mtimes(K, Pp[:2, :]), Pp)
+    nis = ca.mtimes(ca.mtimes(nu.T, Sinv), nu)
+    return ca.Function("akf_step", [x, P, q, f_des, f1, f2, VF, zr, zz, upd, p], [xu, Pu, f_p, nu, nis])

@@ -1,0 +1,181 @@
+import dataclasses
+
+import numpy as np
+import pytest
+
+from octospar.estimation import AKF, UKF, sqrt_psd
+from octospar.estimation.experiment import SETUP, fly_setup, metrics, run_estimators, setup_config
+from octospar.params import preset
+from octospar.sim.simulator import vehicle_cam
+
+
+@pytest.fixture(scope="module")
+def setup5():
+    cfg = setup_config(preset())
+    result = fly_setup(cfg, 5.0, seed=0)
+    return cfg, result
+
+
+def test_ukf_beats_raw_quaternion_measurements(setup5):
+    cfg, result = setup5
+    m = metrics(run_estimators(cfg, result))
+    assert m["rmse_est_q"] < 0.5 * m["rmse_meas_q"]
+    assert m["rmse_est_p_m"] < m["rmse_meas_p_m"]
+    assert m["nan_count"] == 0 and m["samples"] == 500
+
+
+def test_thesis_tuning_is_not_nis_consistent_and_a_consistent_one_is(setup5):
+    cfg, result = setup5
+    thesis = metrics(run_estimators(cfg, result))
+    lo, hi = thesis["nis_band"]
+    assert thesis["nis_mean"] < 1e-2 * lo  # R_T = 1 m^2 and R_R = 100 against 4e-4 of real noise
+    m = metrics(run_estimators(cfg, result, preset("matched").ukf))
+    assert lo <= m["nis_mean"] <= hi
+    assert m["rmse_est_p_m"] < thesis["rmse_est_p_m"]
+
+
+def test_compiled_ukf_matches_the_numpy_reference():
+    cfg = preset()
+    x0 = np.array([0, 24, 0, 1, 0, 0, 0.0])
+    a = UKF(cfg.ukf, cfg.vehicle, 0.01, x0)
+    b = UKF(cfg.ukf, cfg.vehicle, 0.01, x0, compiled=False)
+    rng = np.random.default_rng(0)
+    for _ in range(100):
+        v, w = rng.normal(size=3) * 0.1, rng.normal(size=3) * 0.2
+        F, z = np.array([0, 0.01, 8.25]) + rng.normal(size=3) * 0.1, x0 + rng.normal(size=7) * 0.02
+        for f in (a, b):
+            f.predict(v, w, F)
+            f.update(z)
+    np.testing.assert_allclose(a.x, b.x, atol=1e-8)
+    np.testing.assert_allclose(a.P, b.P, atol=1e-10)
+    assert a.nis == pytest.approx(b.nis, rel=1e-6) and a.fallbacks == 0
+    assert np.linalg.norm(a.x[3:]) == pytest.approx(1.0)
+
+
+def test_ukf_survives_a_near_singular_covariance():
+    cfg = preset()
+    f = UKF(cfg.ukf, cfg.vehicle, 0.01, np.array([0, 0, 0, 1, 0, 0, 0.0]))
+    f.P = np.zeros((7, 7))
+    f.P[0, 0] = -1e-18  # lost definiteness: Cholesky fails, the eigen fallback takes over
+    f.predict(np.zeros(3), np.zeros(3), np.array([0, 0, 8.25]))
+    assert np.all(np.isfinite(f.x)) and np.all(np.isfinite(f.P))
+    S = sqrt_psd(np.diag([1.0, 0.0, -1e-16]))
+    np.testing.assert_allclose(S @ S.T, np.diag([1.0, 0.0, 0.0]), atol=1e-12)
+
+
+def test_quaternion_sign_is_identified():
+    cfg = preset()
+    f = UKF(cfg.ukf, cfg.vehicle, 0.01, np.array([0, 0, 0, 1, 0, 0, 0.0]))
+    f.update(np.array([0, 0, 0, -1, 0, 0, 0.0]))
+    np.testing.assert_allclose(f.x[3:], [1, 0, 0, 0], atol=1e-12)
+
+
+def akf_truth(step_N=0.3, t_step=1.0, T=0.01, n=400, seed=0):
+    cfg = preset()
+    m, cd, g = cfg.vehicle.mass_kg, cfg.vehicle.drag_N_s_m, cfg.vehicle.gravity_m_s2
+    rng = np.random.default_rng(seed)
+    v = z = 0.0
+    zs, vs, Fs = [], [], []
+    for k in range(n):
+        F = step_N if k * T >= t_step else 0.0
+        a = F / m - cd * v / m  # the rotors hold the weight exactly
+        v, z = v + T * a, z + T * v
+        zs.append(z + rng.normal() * 0.02)
+        vs.append(v + rng.normal() * np.sqrt(1e-3))
+        Fs.append(F)
+    return cfg, np.array(zs), np.array(vs), np.array(Fs)
+
+
+def akf_step_response(akf_settings, n=600):
+    cfg, z, v, F = akf_truth(n=n)
+    cam = vehicle_cam(cfg.vehicle, cfg.rotor, cfg.design)
+    hover = np.linalg.pinv(cam) @ np.array([0, 0, cfg.vehicle.hover_force_N, 0, 0, 0])
+    akf = AKF(akf_settings, cfg.vehicle, cfg.rotor, cam, 0.01, f0=hover)
+    est = []
+    for k in range(len(z)):
+        akf.step(np.array([1.0, 0, 0, 0]), hover, v[k], z[k])
+        est.append(akf.force)
+    t = np.arange(len(z)) * 0.01
+    return t, np.array(est)
+
+
+@pytest.mark.parametrize("variant", ["thesis", "full"])
+def test_matched_akf_settles_on_a_force_step_within_one_second(variant):
+    # a 0.3 N step at t = 1 s; the 0.5 s window from 1 s after it averages out the estimate noise
+    t, est = akf_step_response(dataclasses.replace(preset("matched").akf, variant=variant))
+    assert abs(est[(t > 0.5) & (t < 1.0)].mean()) < 0.03
+    assert est[(t >= 2.0) & (t < 2.5)].mean() == pytest.approx(0.3, abs=0.03)
+
+
+def test_table_5_3_akf_converges_but_slower():
+    # Table 5.3 puts M_1 = 1.3 on z' (>> m_3's effect through dt/m), so a change of z' is mostly
+    # explained as noise on z' itself: the force estimate needs about 3 s (docs/errata.md, E22)
+    t, est = akf_step_response(preset("thesis").akf)
+    one_s_after = est[(t >= 2.0) & (t < 2.5)].mean()
+    assert 0.15 < one_s_after < 0.25
+    assert est[(t >= 4.0) & (t < 6.0)].mean() == pytest.approx(0.3, abs=0.03)
+
+
+def test_akf_follows_the_ground_ceiling_force():
+    cfg = setup_config(preset("matched"))
+    old = SETUP["force_y_N"]
+    SETUP["force_y_N"] = 0.1  # Fig. 5.6: F_gen = [0, 0.1, m g, 0, 0, 0]
+    try:
+        s = run_estimators(cfg, fly_setup(cfg, 3.0))
+    finally:
+        SETUP["force_y_N"] = old
+    on = s.true_force > 0.01
+    assert on.any() and (~on).any()
+    settled = ~on & (s.t > 0.3)  # after the start-up transient from P0
+    assert abs(s.akf_force[settled].mean()) < 0.01
+    late = on & (s.t > s.t[on][0] + 0.5)
+    assert s.akf_force[late].mean() == pytest.approx(s.true_force[late].mean(), rel=0.15)
+
+
+def test_dropout_predicts_only_and_recovers():
+    cfg = setup_config(preset(), dropout=(2.0, 1.0))
+    s = run_estimators(cfg, fly_setup(cfg, 5.0))
+    m = metrics(s)
+    assert m["nan_count"] == 0
+    gap = (s.t >= 2.0) & (s.t < 3.0)
+    assert not s.valid[gap].any() and np.all(np.isnan(s.nis[gap]))
+    err = np.linalg.norm(s.ukf[:, :3] - s.truth[:, :3], axis=1)
+    assert err[(s.t > 3.5)].mean() < 2 * err[s.t < 2.0].mean()
+
+
+def test_same_seed_same_estimates():
+    cfg = setup_config(preset())
+    a = run_estimators(cfg, fly_setup(cfg, 1.0, seed=4))
+    b = run_estimators(cfg, fly_setup(cfg, 1.0, seed=4))
+    np.testing.assert_array_equal(a.ukf, b.ukf)
+
+
+def test_estimate_cli(cli, cli_json):
+    out = cli_json("estimate", "--duration", "2")
+    for key in ("rmse_meas_p_m", "rmse_est_p_m", "rmse_meas_q", "rmse_est_q", "akf_rmse_N", "nis_mean", "nis_band",
+                "nan_count"):  # fmt: skip
+        assert key in out
+    code, _, err = cli("estimate", "--duration", "2", "--dropout", "1.5", "1")
+    assert code == 2 and "--dropout: the window 1.5..2.5 s ends after the run" in err and err.count("\n") == 1
+
+
+def test_non_positive_covariance_in_config(tmp_path, cli):
+    bad = tmp_path / "ukf.yaml"
+    bad.write_text("ukf:\n  R_T: 0\n")
+    code, _, err = cli("estimate", "--config", str(bad))
+    assert code == 2 and "ukf.R_T: Input should be greater than 0" in err
+    bad.write_text("akf:\n  M: [1.3, -2, 1]\n")
+    code, _, err = cli("estimate", "--config", str(bad))
+    assert code == 2 and "akf.M.1: Input should be greater than 0" in err
+
+
+def test_tune_ukf_improves_on_table_5_2_and_writes_a_config(tmp_path, cli, cli_json):
+    path = tmp_path / "tuned.yaml"
+    r = cli_json("tune-ukf", "--levels", "3", "--resolution", "1", "--resolution", "0.25", "--workers", "2",
+                 "--out", str(path))  # fmt: skip
+    assert r["evaluations"] == 2 * 3**4
+    assert r["sse"] < r["sse_with_config_ukf"]
+    tuned = cli_json("estimate", "--config", str(path))
+    assert tuned["sse"] == pytest.approx(r["sse"], rel=1e-9)
+    code, _, err = cli("tune-ukf", "--levels", "2", "--out", str(path))
+    assert code == 2 and "exists" in err
