@@ -31,16 +31,19 @@ def compile_function(fn: ca.Function, kind: str = "functions") -> ca.Function | 
     cc = shutil.which("gcc") or shutil.which("cc")
     if cc is None:
         return None
+    # The C file's name prefixes every helper symbol: it must differ between functions, or two
+    # loaded libraries would resolve each other's helpers (the dynamic linker takes the first).
+    stem = fn.name()
     with tempfile.TemporaryDirectory() as tmp:
-        gen = ca.CodeGenerator("gen.c", {"with_header": False})
+        gen = ca.CodeGenerator(f"{stem}.c", {"with_header": False})
         gen.add(fn)
         gen.generate(tmp + os.sep)
-        code = (Path(tmp) / "gen.c").read_bytes()
+        code = (Path(tmp) / f"{stem}.c").read_bytes()
     key = hashlib.sha256(code).hexdigest()[:16]
     lib = cache_dir(kind) / f"{fn.name()}_{key}.so"
     if not lib.exists():
         with tempfile.TemporaryDirectory(dir=lib.parent) as tmp:
-            c_file = Path(tmp) / "gen.c"
+            c_file = Path(tmp) / f"{stem}.c"
             c_file.write_bytes(code)
             out = Path(tmp) / lib.name
             proc = subprocess.run([cc, "-O3", "-fPIC", "-shared", str(c_file), "-o", str(out)],
@@ -52,6 +55,15 @@ def compile_function(fn: ca.Function, kind: str = "functions") -> ca.Function | 
         return ca.external(fn.name(), str(lib))
     except RuntimeError:
         return None
+
+
+def _dense_outputs(fn: ca.Function) -> ca.Function:
+    """``fn`` with every output made dense (a buffer holds all entries, not just the nonzeros)."""
+    if all(fn.sparsity_out(i).is_dense() for i in range(fn.n_out())):
+        return fn
+    ins = fn.sx_in() if fn.is_a("SXFunction") else fn.mx_in()
+    outs = fn.call(ins)
+    return ca.Function(fn.name(), ins, [ca.densify(o) for o in outs], fn.name_in(), fn.name_out())
 
 
 _NATIVE: dict[tuple[str, str, bool], ca.Function] = {}
@@ -81,6 +93,7 @@ class FastFunction:
     """
 
     def __init__(self, fn: ca.Function, compiled: bool = True, kind: str = "functions"):
+        fn = _dense_outputs(fn)
         self.fn, self.is_compiled = native(fn, compiled, kind)
         shape = lambda sp: (sp.size1(),) if sp.size2() == 1 else (sp.size1(), sp.size2())  # noqa: E731
         self.inputs = [np.zeros(shape(fn.sparsity_in(i)), order="F") for i in range(fn.n_in())]
@@ -88,6 +101,9 @@ class FastFunction:
         for i in range(fn.n_in()):
             if fn.sparsity_in(i).nnz() != self.inputs[i].size:
                 raise ValueError(f"{fn.name()}: input {i} must be dense")
+        for i in range(fn.n_out()):
+            if fn.sparsity_out(i).nnz() != self.outputs[i].size:
+                raise ValueError(f"{fn.name()}: output {i} must be dense")
         self._buf, self._trigger = self.fn.buffer()
         for i, a in enumerate(self.inputs):
             self._buf.set_arg(i, memoryview(a.reshape(-1, order="F")))

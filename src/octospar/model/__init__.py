@@ -1,9 +1,19 @@
 """The one dynamic model: rigid body, quaternions, rotor dynamics (plant and MPC/estimator forms)."""
 
-from octospar.model.rigid_body import N_STATES, STATE_NAMES, dynamics_function, rhs, rk4
+from octospar.model.rigid_body import (
+    N_STATES,
+    STATE_NAMES,
+    angular_acceleration,
+    dynamics_function,
+    rhs,
+    rk4,
+    translational_acceleration,
+)
 from octospar.model.rotors import fopdt_step, second_order_coefficients, second_order_response
 
 __all__ = [
+    "angular_acceleration",
+    "translational_acceleration",
     "N_STATES",
     "STATE_NAMES",
     "dynamics_function",

@@ -17,6 +17,18 @@ N_STATES = 13
 VEL, POS, RATE, QUAT = slice(0, 3), slice(3, 6), slice(6, 9), slice(9, 13)
 
 
+def translational_acceleration(q, v, force_body, *, mass, drag, gravity, force_world_extra=0.0):
+    """p'' = (Q(q) F_b + F_ext) / m - g e - C_d p' / m (Eq. 3.55, 6.14) [m/s^2]."""
+    force_world = ca.mtimes(quaternion.rotation(q), force_body) + force_world_extra
+    return force_world / mass - ca.vertcat(0, 0, gravity) - drag * v / mass
+
+
+def angular_acceleration(w, torque_body, *, inertia):
+    """w' = J^-1 (tau_b - w x J w) for a diagonal J (Eq. 3.57) [rad/s^2]."""
+    J = ca.vertcat(inertia[0], inertia[1], inertia[2])
+    return (torque_body - ca.cross(w, J * w)) / J
+
+
 def rhs(x, force_body, torque_body, *, mass, inertia, drag, gravity, force_world_extra=0.0):
     """Time derivative of the state (Eq. 3.55, 3.57, 3.58).
 
@@ -40,11 +52,9 @@ def rhs(x, force_body, torque_body, *, mass, inertia, drag, gravity, force_world
         13 entries [m/s^2, m/s, rad/s^2, 1/s].
     """
     v, w, q = x[VEL], x[RATE], x[QUAT]
-    J = ca.vertcat(inertia[0], inertia[1], inertia[2])
-    force_world = ca.mtimes(quaternion.rotation(q), force_body) + force_world_extra
-    acc = force_world / mass - ca.vertcat(0, 0, gravity) - drag * v / mass
-    w_dot = (torque_body - ca.cross(w, J * w)) / J
-    return ca.vertcat(acc, v, w_dot, quaternion.rate(q, w))
+    acc = translational_acceleration(q, v, force_body, mass=mass, drag=drag, gravity=gravity,
+                                     force_world_extra=force_world_extra)  # fmt: skip
+    return ca.vertcat(acc, v, angular_acceleration(w, torque_body, inertia=inertia), quaternion.rate(q, w))
 
 
 def dynamics_function(*, mass, inertia, drag, gravity) -> ca.Function:

@@ -2,6 +2,9 @@
 
 from octospar.params.config import from_dict, json_schema, load_config, preset, replace, to_dict, to_yaml
 from octospar.params.model import (
+    AttitudeMPCSettings,
+    LoopSettings,
+    PositionMPCSettings,
     AKFSettings,
     UKFSettings,
     UKFTuning,
@@ -22,6 +25,9 @@ from octospar.params.model import (
 )
 
 __all__ = [
+    "AttitudeMPCSettings",
+    "LoopSettings",
+    "PositionMPCSettings",
     "AKFSettings",
     "UKFSettings",
     "UKFTuning",

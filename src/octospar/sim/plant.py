@@ -9,10 +9,12 @@ cached on disk; otherwise CasADi's virtual machine runs it (same numbers, a few 
 
 from __future__ import annotations
 
+import hashlib
+
 import casadi as ca
 import numpy as np
 
-from octospar.codegen import compile_function
+from octospar.codegen import FastFunction
 from octospar.environment.blade import centre_z_expr, half_width_expr
 from octospar.environment.ground_effect import extra_force_z
 from octospar.model import N_STATES, rhs, rk4
@@ -83,22 +85,26 @@ class PlantStepper:
     """
 
     def __init__(self, config: Config, cam_real: np.ndarray):
-        self.step = build_step(config, cam_real)
+        # everything baked into the step goes into its name, so equal names mean equal functions
+        # (codegen.native caches by name; mapaccum derives its functions' names from the step's)
+        baked = repr((config.vehicle, config.rotor, config.blade, config.ground_effect, config.simulation))
+        self._key = hashlib.sha1(baked.encode() + np.ascontiguousarray(cam_real).tobytes()).hexdigest()[:12]
+        step = build_step(config, cam_real)
+        ins = step.sx_in()
+        self.step = ca.Function(f"plant_step_{self._key}", ins, step.call(ins))
         self._compiled = config.simulation.compiled
-        self._chunks: dict[int, ca.Function] = {}
+        self._chunks: dict[int, FastFunction] = {}
         self.is_compiled = False
 
-    def chunk_function(self, n: int) -> ca.Function:
-        """The step mapped over ``n`` steps (compiled if possible)."""
+    def chunk_function(self, n: int) -> FastFunction:
+        """The step mapped over ``n`` steps (compiled if possible), bound to buffers."""
         if n not in self._chunks:
-            fn = self.step.mapaccum(f"plant_chunk_{n}", n, 1)
-            compiled = compile_function(fn, "plant") if self._compiled else None
-            self.is_compiled = compiled is not None
-            self._chunks[n] = compiled or fn
+            fn = self.step.mapaccum(f"{self.step.name()}_chunk{n}", n, 1)
+            self._chunks[n] = FastFunction(fn, compiled=self._compiled, kind="plant")
+            self.is_compiled = self._chunks[n].is_compiled
         return self._chunks[n]
 
     def run(self, x_aug: np.ndarray, commands: np.ndarray, torques: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Advance ``commands.shape[1]`` steps; returns the states after each step (N_AUG, n) and aux (6, n)."""
-        n = commands.shape[1]
-        xs, aux = self.chunk_function(n)(x_aug, commands, torques)
-        return np.asarray(xs), np.asarray(aux)
+        xs, aux = self.chunk_function(commands.shape[1])(x_aug, commands, torques)
+        return xs.copy(), aux.copy()

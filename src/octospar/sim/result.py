@@ -32,6 +32,8 @@ class SimResult:
         Random body torque, shape (n, 3) [N m].
     t_meas, y_meas, meas_valid : numpy.ndarray
         Sensor times (m,), measurements (m, 16) ([p, v, a, w, q]) and delivery flags (m,).
+    since_reversal : numpy.ndarray
+        Time since each rotor's force last changed sign, (n, 8) [s].
     events : list of dict
         Collisions, divergence, quaternion-norm faults, solver failures; each with ``type`` and ``time_s``.
     info : dict
@@ -48,6 +50,7 @@ class SimResult:
     t_meas: np.ndarray
     y_meas: np.ndarray
     meas_valid: np.ndarray
+    since_reversal: np.ndarray | None = None
     events: list[dict[str, Any]] = field(default_factory=list)
     info: dict[str, Any] = field(default_factory=dict)
     extra: dict[str, np.ndarray] = field(default_factory=dict)

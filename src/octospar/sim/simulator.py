@@ -88,7 +88,8 @@ class Simulator:
         self.dead_steps = 0 if config.simulation.ideal_rotors else int(round(config.rotor.dead_time_s / dt))
 
     def run(self, duration_s: float, *, initial: InitialState, commands: np.ndarray | None = None,
-            controller: Controller | None = None, seed: int = 0, progress=None) -> SimResult:  # fmt: skip
+            controller: Controller | None = None, seed: int = 0, progress=None,
+            control_period_s: float | None = None) -> SimResult:  # fmt: skip
         """Fly for ``duration_s`` seconds.
 
         Parameters
@@ -100,7 +101,10 @@ class Simulator:
         commands
             Constant rotor force commands (8) [N], when there is no controller.
         controller
-            Called every tick with the measurement; returns rotor force commands (8) [N].
+            Called every control tick with the new measurement (None between sensor samples);
+            returns rotor force commands (8) [N].
+        control_period_s
+            Control tick [s]; must divide the sensor period (default: the sensor period).
         seed
             Seeds the torque and sensor generators (independent streams).
         progress
@@ -110,6 +114,12 @@ class Simulator:
         if (commands is None) == (controller is None):
             raise ValueError("give either constant commands or a controller")
         dt, K = cfg.simulation.dt_s, self.steps_per_tick
+        sensor_every = 1
+        if controller is not None and control_period_s is not None:
+            K = max(1, int(round(control_period_s / dt)))
+            if self.steps_per_tick % K:
+                raise ValueError("the control period must divide the sensor period")
+            sensor_every = self.steps_per_tick // K
         n_ticks = int(round(duration_s / (dt * K)))
         torque_rng, sensor_rng = (np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(2))
         torques = TorqueProcess(cfg.disturbance, dt, torque_rng)
@@ -139,20 +149,25 @@ class Simulator:
             nt = min(ticks_per_chunk, n_ticks - tick)
             start = tick * K
             if controller is not None:
+                m = None
                 if tick == 0:
                     m = first_measurement
-                else:
+                elif tick % sensor_every == 0:
                     m = sensors.measure(start * dt, xa[LAYOUT.rigid], accel0)
-                meas_t.append(m.t)
-                meas_y.append(m.vector)
-                meas_ok.append(m.valid)
+                if m is not None:
+                    meas_t.append(m.t)
+                    meas_y.append(m.vector)
+                    meas_ok.append(m.valid)
                 if tick > 0:
-                    u = np.asarray(controller.step(m.t, m), dtype=float)
+                    u = np.asarray(controller.step(start * dt, m), dtype=float)
                     if not np.all(np.isfinite(u)):
-                        events.append({"type": "nonfinite_command", "time_s": m.t})
+                        events.append({"type": "nonfinite_command", "time_s": start * dt})
                         u = history_cmds[-1]
                     history_steps.append(start)
                     history_cmds.append(np.clip(u, -kf, kf))
+                # commands older than the dead time matter only through the last of them
+                while len(history_steps) > 2 and history_steps[1] <= start - self.dead_steps:
+                    del history_steps[0], history_cmds[0]
             steps = np.arange(start, start + nt * K)
             idx = np.searchsorted(np.array(history_steps), steps - self.dead_steps, side="right") - 1
             cmd = np.array(history_cmds)[np.maximum(idx, 0)].T
@@ -194,6 +209,7 @@ class Simulator:
             t_meas=np.array(meas_t),
             y_meas=np.array(meas_y).reshape(-1, 16),
             meas_valid=np.array(meas_ok, dtype=bool),
+            since_reversal=X[:, LAYOUT.since],
             events=events,
             info={"seed": seed, "wall_time_s": time.perf_counter() - wall0, "compiled": self.plant.is_compiled,
                   "dt_s": dt, "sensor_rate_hz": cfg.sensors.rate_hz},  # fmt: skip
@@ -213,7 +229,12 @@ class Simulator:
             events.append({"type": "quaternion_norm", "time_s": float((steps[0] + i + 1) * dt), "error": float(qerr[i])})
         if not self.config.simulation.collisions:
             return n, False
-        hit = find_collision(self.config.blade, xs[LAYOUT.time], xs[3], xs[4], xs[5])
+        # a short chunk moves the vehicle by millimetres: test its last sample, scan it only on a hit
+        last = slice(n - 1, n) if n <= 10 else slice(0, n)
+        b = self.config.blade
+        if find_collision(b, xs[LAYOUT.time, last], xs[3, last], xs[4, last], xs[5, last]) is None:
+            return n, False
+        hit = find_collision(b, xs[LAYOUT.time], xs[3], xs[4], xs[5])
         if hit is not None:
             t_hit = round((steps[0] + hit.index + 1) * dt, 9)
             events.append({"type": "collision", "time_s": t_hit, "y_m": hit.y_m, "wall": hit.wall})

@@ -1,0 +1,73 @@
+"""Control allocation (§4.4) and the input bounds it implies (E15).
+
+The wrench [F_b, tau_b] is mapped to rotor forces with the Moore-Penrose pseudo-inverse of the
+real CAM and clipped at +-K_F; saturations and rotor sign changes are counted.
+
+E15: App. G.1 bounds the torques at +-15 N m, far beyond what the rotors can give. Here the
+bounds come from the rotors: with the hover force allocated, each rotor has K_F - |f_hover,i|
+left; ``torque_share`` of it goes to a box of torques |tau_i| <= b_tau, the rest to a box of
+body-force deviations |F_i - F_hover,i| <= b_F, so that every corner of both boxes together
+stays within +-K_F.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class InputBounds:
+    """Boxes for the MPCs: torques |tau_i| <= torque_Nm; body force F_hover +- force_dev_N (per axis)."""
+
+    torque_Nm: float
+    force_dev_N: float
+    hover_force_N: np.ndarray
+
+
+def derive_bounds(cam_real: np.ndarray, K_F: float, weight_N: float, torque_share: float) -> InputBounds:
+    """Largest uniform torque and force-deviation boxes that the rotors can always realise (E15)."""
+    P = np.linalg.pinv(cam_real)
+    hover = np.array([0.0, 0.0, weight_N])
+    spare = K_F - np.abs(P[:, :3] @ hover)  # per rotor
+    if np.any(spare <= 0):
+        raise ValueError("the rotors cannot hold the vehicle's weight")
+    torque_gain = np.abs(P[:, 3:]).sum(axis=1)  # rotor force per N m of a full torque box corner
+    force_gain = np.abs(P[:, :3]).sum(axis=1)
+    b_tau = float(np.min(torque_share * spare / torque_gain))
+    b_F = float(np.min((1 - torque_share) * spare / force_gain))
+    return InputBounds(b_tau, b_F, hover)
+
+
+class Allocator:
+    """pinv(V) allocation with saturation and counters.
+
+    Attributes
+    ----------
+    saturations : int
+        Rotor commands clipped at +-K_F so far.
+    sign_changes : int
+        Changes of sign of the rotor commands so far.
+    """
+
+    def __init__(self, cam_real: np.ndarray, K_F: float):
+        self.P = np.linalg.pinv(cam_real)
+        self.V = cam_real
+        self.K_F = K_F
+        self.saturations = 0
+        self.sign_changes = 0
+        self._last = None
+
+    def __call__(self, wrench: np.ndarray) -> np.ndarray:
+        """Rotor force commands [N] for a body wrench [N, N m]."""
+        w = np.asarray(wrench, dtype=float)
+        f = self.P @ w
+        f = f + self.P @ (w - self.V @ f)  # one refinement step (see octospar.sim.simulator.allocate)
+        over = np.abs(f) > self.K_F
+        self.saturations += int(over.sum())
+        f = np.clip(f, -self.K_F, self.K_F)
+        if self._last is not None:
+            self.sign_changes += int(np.sum(np.sign(f) * np.sign(self._last) < 0))
+        self._last = f
+        return f

@@ -1,0 +1,114 @@
+"""A Gauss-Newton SQP for least-squares OCPs with box bounds, on CasADi.
+
+The MPCs' costs are sums of squares, J(u) = ||r(u, p)||^2, of a residual built from the one
+symbolic model. Each iteration linearises r (the residual and its Jacobian come from one
+compiled CasADi function), solves the box-constrained QP
+    min_d  1/2 d^T (J^T J) d + (J^T r)^T d   s.t.  lb - u <= d <= ub - u
+with CasADi's ``qrqp``, and takes the step with a backtracking line search on J. Both native
+functions are called through preallocated buffers (:class:`~octospar.codegen.FastFunction`),
+so a solve of the thesis's OCPs costs tens of microseconds per iteration.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from octospar.codegen import FastFunction
+
+
+@dataclass
+class SolveInfo:
+    """What one solve did: ``status`` is ``ok``, ``max_iter``, ``qp_failed``, ``nonfinite`` or ``overrun``."""
+
+    status: str
+    iterations: int
+    cost: float
+    solve_time_s: float
+
+    @property
+    def success(self) -> bool:
+        """True when the returned plan came from this solve."""
+        return self.status in ("ok", "max_iter")
+
+
+class GaussNewtonSQP:
+    """Minimise ||r(u, p)||^2 over lb <= u <= ub.
+
+    Parameters
+    ----------
+    residual
+        CasADi function (u, p) -> r.
+    lb, ub
+        Bounds on u.
+    max_iter, tol
+        Iteration limit and step tolerance (infinity norm).
+    time_budget_s
+        A solve that takes longer is reported as ``overrun`` (its plan is not used).
+    compiled
+        Compile the residual/Jacobian function to C.
+    """
+
+    def __init__(self, residual: ca.Function, lb: np.ndarray, ub: np.ndarray, *, max_iter: int = 5,
+                 tol: float = 1e-6, time_budget_s: float = np.inf, compiled: bool = True):  # fmt: skip
+        u, p = residual.mx_in()
+        r = residual(u, p)
+        n = u.shape[0]
+        self.n = n
+        name = residual.name()
+        rj = ca.Function(f"{name}_rj", [u, p], [r, ca.jacobian(r, u)]).expand()
+        self._rj = FastFunction(rj, compiled=compiled, kind="mpc")
+        self._r = FastFunction(ca.Function(f"{name}_r", [u, p], [r]).expand(), compiled=compiled, kind="mpc")
+        qp = ca.conic(f"{name}_qp", "qrqp", {"h": ca.Sparsity.dense(n, n), "a": ca.Sparsity(0, n)},
+                      {"print_iter": False, "print_header": False, "print_info": False, "error_on_fail": False})  # fmt: skip
+        self._qp = FastFunction(qp, compiled=False, kind="mpc")
+        self.lb, self.ub = np.asarray(lb, dtype=float), np.asarray(ub, dtype=float)
+        self.max_iter, self.tol, self.time_budget_s = max_iter, tol, time_budget_s
+
+    def cost(self, u: np.ndarray, p: np.ndarray) -> float:
+        """J(u) = ||r(u, p)||^2."""
+        (r,) = self._r(u, p)
+        return float(r @ r)
+
+    def solve(self, u0: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, SolveInfo]:
+        """Solve from the initial guess ``u0`` (clipped into the bounds)."""
+        t0 = time.perf_counter()
+        u = np.clip(np.asarray(u0, dtype=float), self.lb, self.ub)
+        status, it = "max_iter", 0
+        r, Jm = self._rj(u, p)
+        cost = float(r @ r)
+        for it in range(1, self.max_iter + 1):
+            if not (np.isfinite(cost) and np.isfinite(Jm).all()):
+                status = "nonfinite"
+                break
+            H = Jm.T @ Jm
+            g = Jm.T @ r
+            (d, *_rest) = self._qp(H, g, 0, 0, 0, self.lb - u, self.ub - u, 0, 0, 0, 0, 0)
+            if not np.isfinite(d).all():
+                status = "qp_failed"
+                break
+            d = d.copy()
+            step, new = 1.0, np.inf
+            while step > 1e-3:
+                trial = np.clip(u + step * d, self.lb, self.ub)
+                new = self.cost(trial, p)
+                if new <= cost:
+                    break
+                step *= 0.5
+            if not new <= cost:
+                status = "ok"  # no descent along the GN direction: converged to working precision
+                break
+            u = trial
+            done = np.max(np.abs(step * d)) < self.tol
+            r, Jm = self._rj(u, p)
+            cost = float(r @ r)
+            if done:
+                status = "ok"
+                break
+        elapsed = time.perf_counter() - t0
+        if status in ("ok", "max_iter") and elapsed > self.time_budget_s:
+            status = "overrun"
+        return u, SolveInfo(status, it, cost, elapsed)
