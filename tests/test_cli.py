@@ -56,10 +56,10 @@ def test_plots_are_written(tmp_path, cli):
 
 
 def test_mission_writes_a_new_run_folder_each_time(tmp_path, cli):
-    code, out, err = cli("mission", "--out", str(tmp_path), "--json")
+    code, out, err = cli("mission", "--out", str(tmp_path), "--json", "--flight-duration", "2", "--compare", "none")
     assert code == 0, err
     first = json.loads(out)["run_folder"]
-    code, out, _ = cli("mission", "--out", str(tmp_path), "--json")
+    code, out, _ = cli("mission", "--out", str(tmp_path), "--json", "--no-flights")
     second = json.loads(out)["run_folder"]
     assert first != second
     for folder in (first, second):
@@ -67,6 +67,11 @@ def test_mission_writes_a_new_run_folder_each_time(tmp_path, cli):
         assert "Chosen: **3. HQ Prop 5045**" in summary
     results = json.loads((tmp_path / first.split("/")[-1] / "results.json").read_text())
     assert results["design"]["feasible"] == 19
+    assert [(f["scenario"], f["disturbance"]) for f in results["flights"]] == [
+        (s, d) for s in ("stabilization", "normal", "worst-case") for d in (10, 30)]
+    table = (tmp_path / first.split("/")[-1] / "reproduction.md").read_text()
+    assert table.count("\n| ") == 6 + 1  # header and six flights
+    assert "flights" not in json.loads((tmp_path / second.split("/")[-1] / "results.json").read_text())
     assert len(list((tmp_path / first.split("/")[-1] / "figures").glob("*.png"))) == 5
 
 

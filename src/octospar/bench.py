@@ -88,6 +88,44 @@ print(json.dumps(out))
 """
 
 
+_FLIGHT = r"""
+import json, sys
+import numpy as np
+from octospar.params import preset
+from octospar.sim.flights import fly
+from octospar.control.slsqp import solve_slsqp
+duration, n_slsqp = float(sys.argv[1]), int(sys.argv[2])
+cfg = preset("thesis")
+fly(cfg, "worst-case", disturbance=10, duration_s=1.0)  # build and compile once
+import octospar.control.mpc as mpc_mod
+orig = mpc_mod.RecedingHorizon.__init__
+def recording(self, *a, **k):
+    orig(self, *a, **k)
+    self.record = []
+mpc_mod.RecedingHorizon.__init__ = recording
+f = fly(cfg, "worst-case", disturbance=10, duration_s=duration)
+m = f.metrics
+att = f.controller.att
+problems = att.horizon.record[:: max(1, len(att.horizon.record) // n_slsqp)][:n_slsqp]
+ours, theirs, gaps = [], [], []
+for p, guess in problems:
+    _, info = att.horizon.solver.solve(guess, p)
+    _, cost, t = solve_slsqp(att, p, guess, cfg.vehicle.inertia_kg_m2)
+    ours.append(info.solve_time_s); theirs.append(t); gaps.append((info.cost - cost) / max(abs(cost), 1e-12))
+print(json.dumps({
+    "mpc_att": {k: m["mpc_att"][k] for k in ("p50_ms", "p99_ms", "max_ms", "calls", "failures")},
+    "mpc_pos": {k: m["mpc_pos"][k] for k in ("p50_ms", "p99_ms", "max_ms", "calls", "failures")},
+    "slsqp_att": {"p50_ms": float(np.median(theirs) * 1e3), "problems": len(problems),
+                  "octospar_same_problems_p50_ms": float(np.median(ours) * 1e3),
+                  "median_relative_cost_gap": float(np.median(gaps))},
+    "speedup_vs_slsqp": float(np.median(theirs) / np.median(ours)),
+    "realtime_factor_worst_case": m["realtime_factor"],
+    "worst_case_flight": {"sim_time_s": m["sim_time_s"], "wall_time_s": m["wall_time_s"], "collided": m["collided"],
+                          "distance_m": m["distance_m"]},
+}))
+"""
+
+
 def _run(script: str, *args: str) -> dict[str, Any]:
     env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", MKL_NUM_THREADS="1")
     out = subprocess.run([sys.executable, "-c", script, *args], capture_output=True, text=True, check=True, env=env)
@@ -117,6 +155,7 @@ def run(quick: bool = False) -> dict[str, Any]:
     }
     results["plant_60s_compiled"] = _plant(True, 1 if quick else 5)
     results["estimation"] = _run(_ESTIMATION, "500" if quick else "10000")
+    results.update(_run(_FLIGHT, "3" if quick else "60", "5" if quick else "50"))
     if not quick:
         results["design_7_levels_exhaustive"] = _case(7, False, 1)
         results["plant_60s_casadi_vm"] = _plant(False, 3)

@@ -18,6 +18,16 @@ import casadi as ca
 import numpy as np
 
 
+def keyed_name(prefix: str, *baked) -> str:
+    """A function name that changes with everything baked into the function.
+
+    :func:`native` caches functions by name, so a function whose body depends on settings must
+    carry them in its name.
+    """
+    parts = [np.ascontiguousarray(b).tobytes() if isinstance(b, np.ndarray) else repr(b).encode() for b in baked]
+    return f"{prefix}_{hashlib.sha1(b''.join(parts)).hexdigest()[:12]}"
+
+
 def cache_dir(kind: str) -> Path:
     """Folder for compiled code (``$OCTOSPAR_CACHE`` or ``~/.cache/octospar``)."""
     root = os.environ.get("OCTOSPAR_CACHE") or os.path.join(os.path.expanduser("~"), ".cache", "octospar")

@@ -48,7 +48,30 @@ def design_results(config: Config, data: list[str] | None = None) -> tuple[dict[
     return results, {"run": run, "rows": rows, "candidates": candidates, "ranking": ranking}
 
 
-def run_mission(config: Config, out_root: Path, *, preset_name: str = "thesis") -> Path:
+FLIGHTS = [(s, d) for s in ("stabilization", "normal", "worst-case") for d in (10.0, 30.0)]
+
+
+def run_flights(config: Config, folder: Path, duration_s: float, progress=None, label: str = "") -> list[dict]:
+    """The six thesis flights; each gets a subfolder with its metrics, time series and figures."""
+    from octospar.report.flight_figures import flight_figures
+    from octospar.sim.flights import fly
+
+    rows = []
+    for k, (scenario, mult) in enumerate(FLIGHTS):
+        flight = fly(config, scenario, disturbance=mult, duration_s=duration_s, seed=0)
+        sub = folder / "flights" / f"{label}{scenario}_x{mult:g}"
+        flight.result.save(sub)
+        (sub / "metrics.json").write_text(json.dumps(flight.metrics, indent=2, default=float))
+        flight_figures(flight, sub)
+        rows.append(flight.metrics)
+        if progress is not None:
+            progress((k + 1) / len(FLIGHTS))
+    return rows
+
+
+def run_mission(config: Config, out_root: Path, *, preset_name: str = "thesis", flights: bool = True,
+                flight_duration_s: float = 60.0, progress=None, compare: Config | None = None,
+                compare_name: str = "") -> Path:  # fmt: skip
     """Run the mission and write its folder; returns the folder."""
     results, objs = design_results(config)
     folder = new_run_folder(out_root, "mission")
@@ -61,7 +84,24 @@ def run_mission(config: Config, out_root: Path, *, preset_name: str = "thesis") 
     paths.append(figures.coefficient_fits(chosen, fig_dir))
     results = {"version": __version__, "preset": preset_name, "config": to_dict(config), **results}
     (folder / "config.yaml").write_text(to_yaml(config), encoding="utf-8")
-    (folder / "results.json").write_text(json.dumps(results, indent=2), encoding="utf-8")
     rel = [str(p.relative_to(folder)) for p in paths]
-    (folder / "summary.md").write_text(mission_markdown(results, rel), encoding="utf-8")
+    table = None
+    if flights:
+        from octospar.report.flight_figures import reproduction_table
+
+        share = (lambda f: progress(f / 2)) if (progress and compare) else progress  # noqa: E731
+        rows = run_flights(config, folder, flight_duration_s, share)
+        results["flights"] = rows
+        table = reproduction_table(rows)
+        text = f"# Six thesis flights, config `{preset_name}`: octospar (thesis)\n\n{table}\n"
+        if compare is not None:
+            late = (lambda f: progress(0.5 + f / 2)) if progress else None  # noqa: E731
+            other = run_flights(compare, folder, flight_duration_s, late, label=f"{compare_name}_")
+            results[f"flights_{compare_name}"] = other
+            extra = f"\n\n### Preset `{compare_name}`: octospar (thesis)\n\n{reproduction_table(other)}"
+            table += extra
+            text += extra + "\n"
+        (folder / "reproduction.md").write_text(text)
+    (folder / "results.json").write_text(json.dumps(results, indent=2, default=float), encoding="utf-8")
+    (folder / "summary.md").write_text(mission_markdown(results, rel, table), encoding="utf-8")
     return folder

@@ -8,6 +8,7 @@ from typing import Annotated, Optional
 
 import typer
 
+from octospar.errors import InputError
 from octospar.cli.app import ConfigOpt, JsonOpt, PlotsOpt, app, config_app, emit
 from octospar.cli.app import console as _console
 from octospar.params import from_dict, json_schema, load_config, preset, to_dict, to_yaml
@@ -130,12 +131,28 @@ def sizing(config: ConfigOpt = None, json_out: JsonOpt = False) -> None:
 def mission(
     config: ConfigOpt = None,
     out: Annotated[Path, typer.Option("--out", help="Folder that receives the new run folder.")] = Path("runs"),
+    flights: Annotated[bool, typer.Option("--flights/--no-flights", help="Fly the six thesis flights.")] = True,
+    flight_duration: Annotated[float, typer.Option("--flight-duration", help="Length of each flight [s].")] = 60.0,
+    compare: Annotated[str, typer.Option("--compare", help="Also fly this preset ('none': do not).")] = "matched",
     json_out: JsonOpt = False,
 ) -> None:
     """Run the pipeline end to end and write a run folder with a Markdown summary and figures."""
     from octospar.mission import run_mission
 
-    folder = run_mission(load_config(config), out)
+    cfg = load_config(config)
+    if flight_duration <= 0:
+        raise InputError(f"--flight-duration: must be > 0 s (got {flight_duration:g})")
+    other = None if compare == "none" else preset(compare)
+    kwargs = dict(flights=flights, flight_duration_s=flight_duration, compare=other, compare_name=compare,
+                  preset_name=str(config) if config else "thesis")  # fmt: skip
+    if json_out or not flights:
+        folder = run_mission(cfg, out, **kwargs)
+    else:
+        from rich.progress import Progress
+
+        with Progress(console=_console, transient=True) as bar:
+            task = bar.add_task("thesis flights", total=1.0)
+            folder = run_mission(cfg, out, progress=lambda f: bar.update(task, completed=f), **kwargs)
     if json_out:
         emit({"run_folder": str(folder)})
     else:

@@ -8,7 +8,7 @@ import sys
 import typer
 from pydantic import ValidationError
 
-from octospar.cli import design_cmds, estimation_cmds, plant_cmds  # noqa: F401  (register the commands)
+from octospar.cli import design_cmds, estimation_cmds, flight_cmds, plant_cmds  # noqa: F401  (register the commands)
 from octospar.cli.app import app
 from octospar.errors import InputError
 from octospar.params.config import describe_validation_error

@@ -11,6 +11,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from octospar.codegen import keyed_name
 from octospar.control.mpc import RecedingHorizon, held_inputs, input_change
 from octospar.model import angular_acceleration
 from octospar.model.quaternion import rate as quaternion_rate
@@ -36,7 +37,7 @@ def attitude_residual(s: AttitudeMPCSettings, vehicle: Vehicle, rotor: Rotor) ->
         w, q = (w + s.sample_time_s * angular_acceleration(w, tau, inertia=vehicle.inertia_kg_m2),
                 q + s.sample_time_s * quaternion_rate(q, w))  # fmt: skip
         res += [sw * w, sq * (q - q_ref), sr * u, sd * input_change(U, k, 3, s.Nc, u_last, s.du)]
-    return ca.Function("attitude_ocp", [U, p], [ca.vertcat(*res)])
+    return ca.Function(keyed_name("attitude_ocp", s, vehicle.inertia_kg_m2, rotor), [U, p], [ca.vertcat(*res)])
 
 
 class AttitudeMPC:

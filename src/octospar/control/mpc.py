@@ -69,6 +69,7 @@ class RecedingHorizon:
         self.plan = np.tile(np.clip(np.zeros(nu), lb, ub), Nc)
         self.stats = MPCStats()
         self.fail_next = False  # test hook: make the next solve fail
+        self.record: list[tuple[np.ndarray, np.ndarray]] | None = None  # (parameters, guess) per solve, if a list
 
     def _shifted(self) -> np.ndarray:
         return np.concatenate([self.plan[self.nu :], self.plan[-self.nu :]])
@@ -76,6 +77,8 @@ class RecedingHorizon:
     def solve(self, p: np.ndarray) -> tuple[np.ndarray, SolveInfo]:
         """New plan from the shifted previous one; on failure the shifted previous plan is kept."""
         guess = self._shifted()
+        if self.record is not None:
+            self.record.append((p.copy(), guess.copy()))
         if self.fail_next:
             self.fail_next = False
             info = SolveInfo("forced_failure", 0, float("nan"), 0.0)

@@ -14,6 +14,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from octospar.codegen import keyed_name
 from octospar.control.mpc import RecedingHorizon, held_inputs, input_change
 from octospar.model import translational_acceleration
 from octospar.model.rotors import second_order_coefficients
@@ -50,7 +51,7 @@ def position_residual(s: PositionMPCSettings, vehicle: Vehicle, rotor: Rotor) ->
         v, pos = v + s.sample_time_s * acc, pos + s.sample_time_s * v
         res += [sq * (ca.vertcat(v, pos) - ref[6 * k : 6 * k + 6]), sr * u,
                 sd * input_change(U, k, 3, s.Nc, u_last, s.du)]  # fmt: skip
-    return ca.Function("position_ocp", [U, p], [ca.vertcat(*res)])
+    return ca.Function(keyed_name("position_ocp", s, vehicle, rotor), [U, p], [ca.vertcat(*res)])
 
 
 class PositionMPC:

@@ -59,7 +59,8 @@ class GaussNewtonSQP:
         n = u.shape[0]
         self.n = n
         name = residual.name()
-        rj = ca.Function(f"{name}_rj", [u, p], [r, ca.jacobian(r, u)]).expand()
+        J = ca.jacobian(r, u)
+        rj = ca.Function(f"{name}_rj", [u, p], [r, ca.mtimes(J.T, J), ca.mtimes(J.T, r)]).expand()
         self._rj = FastFunction(rj, compiled=compiled, kind="mpc")
         self._r = FastFunction(ca.Function(f"{name}_r", [u, p], [r]).expand(), compiled=compiled, kind="mpc")
         qp = ca.conic(f"{name}_qp", "qrqp", {"h": ca.Sparsity.dense(n, n), "a": ca.Sparsity(0, n)},
@@ -78,14 +79,12 @@ class GaussNewtonSQP:
         t0 = time.perf_counter()
         u = np.clip(np.asarray(u0, dtype=float), self.lb, self.ub)
         status, it = "max_iter", 0
-        r, Jm = self._rj(u, p)
+        r, H, g = self._rj(u, p)
         cost = float(r @ r)
         for it in range(1, self.max_iter + 1):
-            if not (np.isfinite(cost) and np.isfinite(Jm).all()):
+            if not (np.isfinite(cost) and np.isfinite(H).all()):
                 status = "nonfinite"
                 break
-            H = Jm.T @ Jm
-            g = Jm.T @ r
             (d, *_rest) = self._qp(H, g, 0, 0, 0, self.lb - u, self.ub - u, 0, 0, 0, 0, 0)
             if not np.isfinite(d).all():
                 status = "qp_failed"
@@ -103,7 +102,7 @@ class GaussNewtonSQP:
                 break
             u = trial
             done = np.max(np.abs(step * d)) < self.tol
-            r, Jm = self._rj(u, p)
+            r, H, g = self._rj(u, p)
             cost = float(r @ r)
             if done:
                 status = "ok"

@@ -35,12 +35,16 @@ def _matched() -> Config:
     step (sigma_v^2 T^2, sigma_w^2 T^2 / 4); it passes the NIS test, which Table 5.2 cannot.
     AKF: N = the measured variances of z' and z, M small on z', z and 1e-3 N^2 on the force; it
     settles on a force step within 1 s, where Table 5.3's tuning needs about 3 s.
+    Attitude MPC (E26): App. G.6.2's weights put Table 7.3's 10^4.83 on the quaternions and a
+    rate weight inside its search span [1, 100]; 10^1.75 holds the stabilisation flights, where
+    Table 7.3 read literally (10^4.75 on the rates) lets the attitude drift.
     """
-    from octospar.params.model import AKFSettings, UKFSettings
+    from octospar.params.model import AKFSettings, AttitudeMPCSettings, UKFSettings
 
     return Config(
         ukf=UKFSettings(Q_T=1e-7, Q_R=1e-8, R_T=4e-4, R_R=4e-4),
         akf=AKFSettings(M=(1e-4, 1e-6, 1e-3), N=(1e-3, 4e-4)),
+        attitude_mpc=AttitudeMPCSettings(Q_q=10**4.83, Q_w=10**1.75),
     )
 
 
@@ -58,7 +62,8 @@ def preset(name: str = "thesis") -> Config:
     ----------
     name
         ``thesis`` (SPEC.md §2, as flown in the thesis), ``consistent`` (mass from the
-        component budget, erratum E5) or ``matched`` (filters matched to the sensor noise).
+        component budget, erratum E5) or ``matched`` (filters matched to the sensor noise, attitude
+        weights as App. G.6.2 applies them, E22/E23/E26).
     """
     try:
         return PRESETS[name]()

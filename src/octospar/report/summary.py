@@ -26,7 +26,7 @@ def _md_matrix(M: Any) -> str:
     return "\n".join([head, sep, *rows])
 
 
-def mission_markdown(results: dict[str, Any], figures: list[str]) -> str:
+def mission_markdown(results: dict[str, Any], figures: list[str], flights_table: str | None = None) -> str:
     """Summary of the design pipeline, with the thesis's printed values beside ours."""
     d, rot, siz = results["design"], results["rotors"], results["sizing"]
     cam = np.asarray(d["cam"])
@@ -98,5 +98,8 @@ def mission_markdown(results: dict[str, Any], figures: list[str]) -> str:
         "",
     ]
     lines += [f"- {n}" for n in siz["notes"]]
+    if flights_table:
+        lines += ["", "## The six thesis flights (§7.4): octospar (thesis)", "", flights_table, "",
+                  "Time series, metrics and figures of each flight are in `flights/`.", ""]  # fmt: skip
     lines += ["", "## Figures", ""] + [f"![{f}]({f})" for f in figures] + [""]
     return "\n".join(lines)

@@ -9,12 +9,10 @@ cached on disk; otherwise CasADi's virtual machine runs it (same numbers, a few 
 
 from __future__ import annotations
 
-import hashlib
-
 import casadi as ca
 import numpy as np
 
-from octospar.codegen import FastFunction
+from octospar.codegen import FastFunction, keyed_name
 from octospar.environment.blade import centre_z_expr, half_width_expr
 from octospar.environment.ground_effect import extra_force_z
 from octospar.model import N_STATES, rhs, rk4
@@ -87,11 +85,11 @@ class PlantStepper:
     def __init__(self, config: Config, cam_real: np.ndarray):
         # everything baked into the step goes into its name, so equal names mean equal functions
         # (codegen.native caches by name; mapaccum derives its functions' names from the step's)
-        baked = repr((config.vehicle, config.rotor, config.blade, config.ground_effect, config.simulation))
-        self._key = hashlib.sha1(baked.encode() + np.ascontiguousarray(cam_real).tobytes()).hexdigest()[:12]
+        name = keyed_name("plant_step", config.vehicle, config.rotor, config.blade, config.ground_effect,
+                          config.simulation, cam_real)  # fmt: skip
         step = build_step(config, cam_real)
         ins = step.sx_in()
-        self.step = ca.Function(f"plant_step_{self._key}", ins, step.call(ins))
+        self.step = ca.Function(name, ins, step.call(ins))
         self._compiled = config.simulation.compiled
         self._chunks: dict[int, FastFunction] = {}
         self.is_compiled = False

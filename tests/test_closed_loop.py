@@ -1,0 +1,135 @@
+import dataclasses
+
+import numpy as np
+import pytest
+
+from octospar.control.flight import FlightController, control_period
+from octospar.control.reference import Reference
+from octospar.params import preset
+from octospar.sim.flights import fly, scenario_config
+from octospar.sim.simulator import InitialState, Simulator, vehicle_cam
+
+
+@pytest.fixture(scope="module")
+def short():
+    return fly(preset(), "stabilization", disturbance=10.0, duration_s=3.0, seed=1)
+
+
+def run_from(initial: InitialState, duration: float = 3.0, **cfg_changes):
+    cfg = scenario_config(preset(), "stabilization", disturbance=0.0)
+    cfg = dataclasses.replace(cfg, **cfg_changes) if cfg_changes else cfg
+    cam = vehicle_cam(cfg.vehicle, cfg.rotor, cfg.design)
+    ctrl = FlightController(cfg, cam, Reference(cfg.blade, 0.0))
+    r = Simulator(cfg, cam).run(duration, initial=initial, controller=ctrl, control_period_s=control_period(cfg))
+    return r, ctrl
+
+
+def test_the_loop_closes_position_and_attitude_errors_shrink():
+    start = InitialState.hover_at(x=0.1, y=0.0, z=-0.1)
+    q = np.array([0.995, 0.0, 0.0998, 0.0])
+    start.x[9:13] = q / np.linalg.norm(q)
+    r, _ = run_from(start, 4.0)
+    err_p = np.linalg.norm(r.x[:, 3:6], axis=1)
+    err_q = np.abs(r.x[:, 11])
+    assert err_p[-1] < 0.3 * err_p[0]
+    # Table 7.3 on the correctly scaled model corrects attitude slowly (time constant ~30 s, see docs)
+    assert err_q[-1] < 0.95 * err_q[0]
+    assert not r.events
+
+
+def test_multi_rate_schedule(short):
+    m, c = short.metrics, short.controller
+    T = m["sim_time_s"]
+    assert control_period(preset()) == pytest.approx(0.005)
+    assert m["mpc_att"]["calls"] == pytest.approx(T / 0.015, abs=1)
+    assert m["mpc_pos"]["calls"] == pytest.approx(T / 0.12, abs=1)
+    assert len(c.log_t) == pytest.approx(T / 0.01, abs=1)  # UKF/AKF at 100 Hz
+    np.testing.assert_allclose(np.diff(c.log_t), 0.01, atol=1e-9)
+
+
+def test_same_seed_same_metrics(short):
+    again = fly(preset(), "stabilization", disturbance=10.0, duration_s=3.0, seed=1)
+    for key in ("peak_q_error", "rms_q_error", "peak_pos_error_m", "sse", "distance_m", "rotor_sign_changes"):
+        assert again.metrics[key] == short.metrics[key]
+    other = fly(preset(), "stabilization", disturbance=10.0, duration_s=3.0, seed=2)
+    assert other.metrics["sse"] != short.metrics["sse"]
+
+
+def test_stabilization_holds_with_disturbance(short):
+    m = short.metrics
+    assert not m["collided"]
+    assert m["peak_pos_error_m"] < 0.1 and m["peak_q_error"] < 0.15
+    assert m["mpc_att"]["failures"] == 0 and m["mpc_pos"]["failures"] == 0
+
+
+def test_forced_solver_failure_is_a_counted_fallback():
+    cfg = scenario_config(preset(), "stabilization", disturbance=10.0)
+    cam = vehicle_cam(cfg.vehicle, cfg.rotor, cfg.design)
+    ctrl = FlightController(cfg, cam, Reference(cfg.blade, 0.0))
+    ctrl.att.horizon.step_plan = None
+    for _ in range(3):
+        ctrl.step(0.0, None)
+    before = ctrl.att.horizon.plan.copy()
+    ctrl.att.horizon.fail_next = True
+    ctrl.ticks = 0  # an attitude tick
+    torque, _ = ctrl.att.step(0.0, np.array([0.3, 0, 0]), np.array([1.0, 0, 0, 0]))
+    assert ctrl.att.horizon.stats.summary()["failures"] == 1
+    np.testing.assert_array_equal(torque, before[3:6])  # the shifted previous plan
+
+
+def test_nonfinite_parameters_fall_back_instead_of_crashing():
+    cfg = scenario_config(preset(), "stabilization", disturbance=0.0)
+    cam = vehicle_cam(cfg.vehicle, cfg.rotor, cfg.design)
+    ctrl = FlightController(cfg, cam, Reference(cfg.blade, 0.0))
+    torque, info = ctrl.att.step(0.0, np.array([np.nan, 0, 0]), np.array([1.0, 0, 0, 0]))
+    assert info.status == "nonfinite" and np.all(np.isfinite(torque))
+    assert ctrl.att.horizon.stats.summary()["failures"] == 1
+
+
+def test_nan_state_ends_the_flight_with_an_event():
+    start = InitialState.hover_at()
+    start.x[6] = np.nan
+    r, _ = run_from(start, 1.0)
+    assert any(e["type"] == "divergence" for e in r.events)
+    assert r.t[-1] < 0.1
+
+
+def test_quaternion_leaving_the_unit_sphere_is_recorded():
+    start = InitialState.hover_at()
+    start.x[6:9] = [3000.0, -2000.0, 1500.0]  # rad/s: one RK4 step moves |q| off 1 by more than 1e-3
+    r, _ = run_from(start, 0.2)
+    assert any(e["type"] == "quaternion_norm" for e in r.events)
+    np.testing.assert_allclose(np.linalg.norm(r.x[np.all(np.isfinite(r.x), axis=1), 9:13], axis=1), 1.0, atol=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["fly", "hover"], "unknown scenario 'hover'"),
+        (["fly", "normal", "--disturbance", "-1"], "--disturbance: must be >= 0"),
+        (["fly", "normal", "--geometry", "tube"], "--geometry: must be thesis or spar"),
+    ],
+)
+def test_fly_bad_input(cli, args, message):
+    code, out, err = cli(*args)
+    assert code == 2 and out == "" and err.count("\n") == 1 and message in err
+
+
+def test_fly_rejects_nc_above_np(tmp_path, cli):
+    bad = tmp_path / "mpc.yaml"
+    bad.write_text("attitude_mpc:\n  Nc: 12\n")
+    code, _, err = cli("fly", "stabilization", "--config", str(bad))
+    assert code == 2 and "attitude_mpc: Nc = 12 must not exceed Np = 10" in err
+
+
+def test_fly_json(cli_json, tmp_path):
+    out = cli_json("fly", "worst-case", "--duration", "2", "--seed", "3", "--out", str(tmp_path / "run"))
+    for key in ("scenario", "disturbance", "seed", "collided", "collision_time_s", "distance_m", "peak_q_error",
+                "rms_q_error", "peak_pos_error_m", "rms_pos_error_m", "sse", "rotor_sign_changes", "mpc_att",
+                "mpc_pos", "sim_time_s", "wall_time_s", "realtime_factor", "events"):  # fmt: skip
+        assert key in out
+    for k in ("p50_ms", "p99_ms", "max_ms", "calls", "failures"):
+        assert k in out["mpc_att"] and k in out["mpc_pos"]
+    assert out["distance_m"] > 0.5  # the ramp started after 1 s
+    assert (tmp_path / "run" / "metrics.json").exists()
+    assert (tmp_path / "run" / "worst-case_x10_positions.png").exists()
