@@ -133,3 +133,26 @@ def test_fly_json(cli_json, tmp_path):
     assert out["distance_m"] > 0.5  # the ramp started after 1 s
     assert (tmp_path / "run" / "metrics.json").exists()
     assert (tmp_path / "run" / "worst-case_x10_positions.png").exists()
+
+
+def test_shipped_example_config_is_the_matched_preset():
+    from pathlib import Path
+
+    from octospar.params import load_config
+
+    assert load_config(Path(__file__).parents[1] / "configs" / "matched.yaml") == preset("matched")
+
+
+@pytest.mark.parametrize("mult", [10.0, 30.0])
+def test_matched_preset_holds_stabilization_for_60_s(mult):
+    m = fly(preset("matched"), "stabilization", disturbance=mult, duration_s=60.0).metrics
+    assert not m["collided"]
+    assert m["peak_pos_error_m"] < 0.2 and m["peak_q_error"] < 0.2  # thesis: 0.06 / 0.2 m, 0.1 / 0.4
+
+
+@pytest.mark.parametrize(("scenario", "mult"), [("normal", 10.0), ("worst-case", 30.0)])
+def test_travelling_flights_reach_two_thirds_of_the_thesis_distance(scenario, mult):
+    from octospar.sim.flights import SCENARIOS
+
+    m = fly(preset(), scenario, disturbance=mult, duration_s=60.0).metrics
+    assert m["distance_m"] >= 2 / 3 * SCENARIOS[scenario].thesis[int(mult)]["distance_m"]

@@ -76,16 +76,16 @@ def _dense_outputs(fn: ca.Function) -> ca.Function:
     return ca.Function(fn.name(), ins, [ca.densify(o) for o in outs], fn.name_in(), fn.name_out())
 
 
-_NATIVE: dict[tuple[str, str, bool], ca.Function] = {}
+_NATIVE: dict[tuple[str, str, bool], tuple[ca.Function, bool]] = {}
 
 
 def native(fn: ca.Function, compiled: bool = True, kind: str = "functions") -> tuple[ca.Function, bool]:
     """``fn`` compiled (once per process and name), or ``fn`` itself; and whether it is compiled."""
     key = (fn.name(), kind, compiled)
     if key not in _NATIVE:
-        _NATIVE[key] = (compile_function(fn, kind) if compiled else None) or fn
-    out = _NATIVE[key]
-    return out, out is not fn
+        lib = compile_function(fn, kind) if compiled else None
+        _NATIVE[key] = (lib, True) if lib is not None else (fn, False)
+    return _NATIVE[key]
 
 
 class FastFunction:
