@@ -66,13 +66,11 @@ def test_forced_solver_failure_is_a_counted_fallback():
     cfg = scenario_config(preset(), "stabilization", disturbance=10.0)
     cam = vehicle_cam(cfg.vehicle, cfg.rotor, cfg.design)
     ctrl = FlightController(cfg, cam, Reference(cfg.blade, 0.0))
-    ctrl.att.horizon.step_plan = None
-    for _ in range(3):
-        ctrl.step(0.0, None)
+    ctrl.att.step(0.0, np.array([0.3, 0, 0]), np.array([1.0, 0, 0, 0]))  # a plan to fall back on
     before = ctrl.att.horizon.plan.copy()
     ctrl.att.horizon.fail_next = True
-    ctrl.ticks = 0  # an attitude tick
-    torque, _ = ctrl.att.step(0.0, np.array([0.3, 0, 0]), np.array([1.0, 0, 0, 0]))
+    torque, info = ctrl.att.step(0.0, np.array([0.3, 0, 0]), np.array([1.0, 0, 0, 0]))
+    assert info.status == "forced_failure"
     assert ctrl.att.horizon.stats.summary()["failures"] == 1
     np.testing.assert_array_equal(torque, before[3:6])  # the shifted previous plan
 

@@ -72,7 +72,7 @@ def test_quaternion_sign_is_identified():
 
 def akf_truth(step_N=0.3, t_step=1.0, T=0.01, n=400, seed=0):
     cfg = preset()
-    m, cd, g = cfg.vehicle.mass_kg, cfg.vehicle.drag_N_s_m, cfg.vehicle.gravity_m_s2
+    m, cd = cfg.vehicle.mass_kg, cfg.vehicle.drag_N_s_m
     rng = np.random.default_rng(seed)
     v = z = 0.0
     zs, vs, Fs = [], [], []

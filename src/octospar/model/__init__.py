@@ -6,7 +6,6 @@ from octospar.model.rigid_body import (
     angular_acceleration,
     dynamics_function,
     rhs,
-    rk4,
     translational_acceleration,
 )
 from octospar.model.rotors import fopdt_step, second_order_coefficients, second_order_response
@@ -19,7 +18,6 @@ __all__ = [
     "dynamics_function",
     "fopdt_step",
     "rhs",
-    "rk4",
     "second_order_coefficients",
     "second_order_response",
 ]

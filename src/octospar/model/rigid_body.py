@@ -64,12 +64,3 @@ def dynamics_function(*, mass, inertia, drag, gravity) -> ca.Function:
     d = ca.SX.sym("f_ext", 3)
     xdot = rhs(x, u[:3], u[3:], mass=mass, inertia=inertia, drag=drag, gravity=gravity, force_world_extra=d)
     return ca.Function("rigid_body", [x, u, d], [xdot], ["x", "wrench", "f_ext"], ["xdot"])
-
-
-def rk4(f, x, dt):
-    """One classical Runge-Kutta step of x' = f(x) (f a Python callable on CasADi expressions)."""
-    k1 = f(x)
-    k2 = f(x + dt / 2 * k1)
-    k3 = f(x + dt / 2 * k2)
-    k4 = f(x + dt * k3)
-    return x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)

@@ -1,28 +1,18 @@
 """Parameters: frozen validated dataclasses, named presets and YAML config files."""
 
 from octospar.params.config import from_dict, json_schema, load_config, preset, replace, to_dict, to_yaml
-from octospar.params.model import (
-    AttitudeMPCSettings,
-    LoopSettings,
-    PositionMPCSettings,
-    AKFSettings,
-    UKFSettings,
-    UKFTuning,
-    Blade,
-    Disturbance,
-    GroundEffect,
-    Sensors,
-    Simulation,
+from octospar.params.control import AttitudeMPCSettings, LoopSettings, PositionMPCSettings
+from octospar.params.design import (
     Component,
-    Config,
     DesignSettings,
     FeasibilitySettings,
     RankingWeights,
-    Rotor,
     RotorSelection,
     SizingSettings,
-    Vehicle,
 )
+from octospar.params.environment import Blade, Disturbance, GroundEffect, Sensors, Simulation
+from octospar.params.estimation import AKFSettings, UKFSettings, UKFTuning
+from octospar.params.model import Config, Rotor, Vehicle
 
 __all__ = [
     "AttitudeMPCSettings",

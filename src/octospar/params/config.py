@@ -17,7 +17,8 @@ import yaml
 from pydantic import TypeAdapter, ValidationError
 
 from octospar.errors import InputError
-from octospar.params.model import Config, SizingSettings, Vehicle
+from octospar.params.design import SizingSettings
+from octospar.params.model import Config, Vehicle
 
 _ADAPTER = TypeAdapter(Config)
 
@@ -39,7 +40,8 @@ def _matched() -> Config:
     rate weight inside its search span [1, 100]; 10^1.75 holds the stabilisation flights, where
     Table 7.3 read literally (10^4.75 on the rates) lets the attitude drift.
     """
-    from octospar.params.model import AKFSettings, AttitudeMPCSettings, UKFSettings
+    from octospar.params.control import AttitudeMPCSettings
+    from octospar.params.estimation import AKFSettings, UKFSettings
 
     return Config(
         ukf=UKFSettings(Q_T=1e-7, Q_R=1e-8, R_T=4e-4, R_R=4e-4),

@@ -15,7 +15,7 @@ import numpy as np
 from octospar.codegen import FastFunction, keyed_name
 from octospar.environment.blade import centre_z_expr, half_width_expr
 from octospar.environment.ground_effect import extra_force_z
-from octospar.model import N_STATES, rhs, rk4
+from octospar.model import N_STATES, rhs
 from octospar.model.quaternion import rotation
 from octospar.model.rotors import fopdt_step
 from octospar.params import Config

@@ -1,0 +1,82 @@
+"""Settings of the controllers: attitude and position NMPC and the closed loop (§6-7)."""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import Field, model_validator
+from pydantic.dataclasses import dataclass
+
+from octospar.params._types import NonNeg, STRICT
+
+
+def _check_horizons(obj):
+    if obj.Nc > obj.Np:
+        raise ValueError(f"Nc = {obj.Nc} must not exceed Np = {obj.Np}")
+    return obj
+
+
+@dataclass(frozen=True, config=STRICT)
+class AttitudeMPCSettings:
+    """Attitude NMPC on [w, q] with torque inputs (§6.2, Eq. 6.6-6.11, Table 7.3, E11, E15)."""
+
+    sample_time_s: Annotated[float, Field(gt=0, le=1, description="T_s,att [s]")] = 0.015
+    Np: Annotated[int, Field(ge=1, le=200, description="prediction horizon N_p [samples]")] = 10
+    Nc: Annotated[int, Field(ge=1, le=200, description="control horizon N_c [samples]")] = 4
+    Q_q: Annotated[float, Field(ge=0, description="weight on each quaternion error (10^4.75)")] = 10**4.75
+    Q_w: Annotated[float, Field(ge=0, description="weight on each body-rate error (10^4.83)")] = 10**4.83
+    R: Annotated[float, Field(ge=0, description="weight on each torque (10^3.09)")] = 10**3.09
+    R_d: Annotated[float, Field(ge=0, description="weight on each torque change (10^5)")] = 1e5
+    du: Annotated[
+        Literal["previous", "first"],
+        Field(description="du_k = u_k - u_{k-1} (previous, u_{-1} the last applied) or u_k - u_0 (first, App. G.1)"),
+    ] = "previous"
+    torque_bound_Nm: Annotated[
+        float | None, Field(gt=0, description="|tau_i| bound [N m]; null: from the rotor saturation (E15)")
+    ] = None
+    max_iter: Annotated[int, Field(ge=1, le=100, description="Gauss-Newton SQP iterations per solve")] = 4
+    time_budget_s: Annotated[
+        float | None, Field(gt=0, description="a slower solve falls back to the previous plan; null: T_s")
+    ] = None
+
+    @model_validator(mode="after")
+    def _horizons(self):
+        return _check_horizons(self)
+
+
+@dataclass(frozen=True, config=STRICT)
+class PositionMPCSettings:
+    """Position NMPC on [p', p] with body-force inputs (§6.3, Eq. 6.12-6.16, Table 7.6, E9)."""
+
+    sample_time_s: Annotated[float, Field(gt=0, le=5, description="T_s,pos [s]")] = 0.12
+    Np: Annotated[int, Field(ge=1, le=200)] = 10
+    Nc: Annotated[int, Field(ge=1, le=200)] = 4
+    Q_pos: Annotated[tuple[NonNeg, NonNeg, NonNeg], Field(description="Q_x, Q_y, Q_z of Table 7.6")] = (
+        10**4.64, 10**4.51, 10**4.87)  # fmt: skip
+    Q_vel: Annotated[tuple[NonNeg, NonNeg, NonNeg], Field(description="Q_dx, Q_dy, Q_dz of Table 7.6")] = (
+        10**7.73, 10**7.69, 10**7.81)  # fmt: skip
+    weights_as_flown: Annotated[
+        bool, Field(description="E9: apply Q_pos to the velocities and Q_vel to the positions, as App. G.6.3 flew")
+    ] = True
+    R: Annotated[tuple[NonNeg, NonNeg, NonNeg], Field(description="R_x, R_y, R_z")] = (10**4.96, 10**4.74, 10**4.91)
+    R_d: Annotated[tuple[NonNeg, NonNeg, NonNeg], Field(description="R_dx, R_dy, R_dz")] = (10**2.73, 10**4.74, 10**2.9)
+    du: Literal["previous", "first"] = "previous"
+    use_disturbance_estimate: Annotated[bool, Field(description="feed the AKF's F_ext,z to the prediction")] = True
+    max_iter: Annotated[int, Field(ge=1, le=100)] = 4
+    time_budget_s: Annotated[float | None, Field(gt=0)] = None
+
+    @model_validator(mode="after")
+    def _horizons(self):
+        return _check_horizons(self)
+
+
+@dataclass(frozen=True, config=STRICT)
+class LoopSettings:
+    """Which blocks the closed loop uses (Figs. 3.19, 4.2)."""
+
+    state_estimator: Annotated[Literal["ukf", "none"], Field(description="none: raw measurements")] = "ukf"
+    disturbance_estimator: Annotated[Literal["akf", "none"], Field(description="none: F_ext,z = 0")] = "akf"
+    torque_share: Annotated[
+        float, Field(gt=0, lt=1, description="share of the rotors' spare force given to torques (E15)")
+    ] = 0.5
+    compiled: Annotated[bool, Field(description="compile the MPCs' and filters' functions to C")] = True
