@@ -60,7 +60,8 @@ def run_flights(config: Config, folder: Path, duration_s: float, progress=None, 
     for k, (scenario, mult) in enumerate(FLIGHTS):
         flight = fly(config, scenario, disturbance=mult, duration_s=duration_s, seed=0)
         sub = folder / "flights" / f"{label}{scenario}_x{mult:g}"
-        flight.result.save(sub)
+        # 100 Hz, compressed: the mission keeps a minute per flight small; `octospar fly --out` writes it all
+        flight.result.save(sub, formats=("npz",), every=10)
         (sub / "metrics.json").write_text(json.dumps(flight.metrics, indent=2, default=float))
         flight_figures(flight, sub)
         rows.append(flight.metrics)

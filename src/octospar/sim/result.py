@@ -79,18 +79,30 @@ class SimResult:
         cols.update({f"tau_d{k}": self.torque_disturbance[:, i] for i, k in enumerate("xyz")})
         return cols
 
-    def save(self, folder: str | Path) -> list[Path]:
-        """Write ``timeseries.npz``, ``timeseries.csv``, ``timeseries.mat`` and ``events.json``."""
+    def save(self, folder: str | Path, formats: tuple[str, ...] = ("npz", "csv", "mat"), every: int = 1) -> list[Path]:
+        """Write ``timeseries.{npz,csv,mat}`` (the ``formats`` asked for) and ``events.json``.
+
+        ``every`` keeps every k-th plant sample of the plant-rate series (sensor-rate series are
+        kept whole).
+        """
         folder = Path(folder)
         folder.mkdir(parents=True, exist_ok=True)
-        cols = self._columns()
-        meas = {"t_meas": self.t_meas, "y_meas": self.y_meas, "meas_valid": self.meas_valid, **self.extra}
-        paths = [folder / "timeseries.npz", folder / "timeseries.csv", folder / "timeseries.mat", folder / "events.json"]
-        np.savez_compressed(paths[0], **cols, **meas)
-        with paths[1].open("w", newline="") as fh:
-            writer = csv.writer(fh)
-            writer.writerow(cols)
-            writer.writerows(np.column_stack(list(cols.values())).tolist())
-        scipy.io.savemat(paths[2], {**cols, **meas}, do_compression=True)
-        paths[3].write_text(json.dumps({"events": self.events, "info": self.info}, indent=2, default=float))
+        cols = {k: v[::every] for k, v in self._columns().items()}
+        extra = {k: v[::every] if len(v) == len(self.t) else v for k, v in self.extra.items()}
+        meas = {"t_meas": self.t_meas, "y_meas": self.y_meas, "meas_valid": self.meas_valid, **extra}
+        paths = []
+        if "npz" in formats:
+            paths.append(folder / "timeseries.npz")
+            np.savez_compressed(paths[-1], **cols, **meas)
+        if "csv" in formats:
+            paths.append(folder / "timeseries.csv")
+            with paths[-1].open("w", newline="") as fh:
+                writer = csv.writer(fh)
+                writer.writerow(cols)
+                writer.writerows(np.column_stack(list(cols.values())).tolist())
+        if "mat" in formats:
+            paths.append(folder / "timeseries.mat")
+            scipy.io.savemat(paths[-1], {**cols, **meas}, do_compression=True)
+        paths.append(folder / "events.json")
+        paths[-1].write_text(json.dumps({"events": self.events, "info": self.info}, indent=2, default=float))
         return paths
