@@ -40,6 +40,17 @@ def derive_bounds(cam_real: np.ndarray, K_F: float, weight_N: float, torque_shar
     return InputBounds(b_tau, b_F, hover)
 
 
+def least_norm(P: np.ndarray, V: np.ndarray, wrench: np.ndarray) -> np.ndarray:
+    """pinv(V) w with one step of iterative refinement, P = pinv(V) [N].
+
+    The refinement takes the wrench residual from ~1e-15 to ~1e-17, so a trimmed hover stays
+    put to 1e-9 m over 10 s instead of drifting on rounding error.
+    """
+    w = np.asarray(wrench, dtype=float)
+    f = P @ w
+    return f + P @ (w - V @ f)
+
+
 class Allocator:
     """pinv(V) allocation with saturation and counters.
 
@@ -61,9 +72,7 @@ class Allocator:
 
     def __call__(self, wrench: np.ndarray) -> np.ndarray:
         """Rotor force commands [N] for a body wrench [N, N m]."""
-        w = np.asarray(wrench, dtype=float)
-        f = self.P @ w
-        f = f + self.P @ (w - self.V @ f)  # one refinement step (see octospar.sim.simulator.allocate)
+        f = least_norm(self.P, self.V, wrench)
         over = np.abs(f) > self.K_F
         self.saturations += int(over.sum())
         f = np.clip(f, -self.K_F, self.K_F)

@@ -17,6 +17,7 @@ from typing import Protocol
 
 import numpy as np
 
+from octospar.control.allocation import least_norm
 from octospar.design import search
 from octospar.environment import TorqueProcess, find_collision
 from octospar.params import Config
@@ -40,15 +41,8 @@ def vehicle_cam(vehicle, rotor, design) -> np.ndarray:
 
 
 def allocate(cam_real: np.ndarray, wrench_body: np.ndarray) -> np.ndarray:
-    """Least-norm rotor forces for a body wrench, pinv(V) w (§4.4) [N].
-
-    One step of iterative refinement takes the wrench residual from ~1e-15 to ~1e-17, so a
-    trimmed hover stays put to 1e-9 m over 10 s instead of drifting on rounding error.
-    """
-    w = np.asarray(wrench_body, dtype=float)
-    P = np.linalg.pinv(cam_real)
-    f = P @ w
-    return f + P @ (w - cam_real @ f)
+    """Least-norm rotor forces for a body wrench, pinv(V) w (§4.4), unsaturated [N]."""
+    return least_norm(np.linalg.pinv(cam_real), cam_real, wrench_body)
 
 
 @dataclass
