@@ -85,6 +85,9 @@ class GaussNewtonSQP:
             if not (np.isfinite(cost) and np.isfinite(H).all()):
                 status = "nonfinite"
                 break
+            if np.max(np.abs(g)) < 0.1 * self.tol * max(np.max(np.diag(H)), 1e-300):
+                status = "ok"  # the Newton step would be far below tol: converged (and QPs with g ~ 0 are slow)
+                break
             (d, *_rest) = self._qp(H, g, 0, 0, 0, self.lb - u, self.ub - u, 0, 0, 0, 0, 0)
             if not np.isfinite(d).all():
                 status = "qp_failed"
