@@ -15,13 +15,13 @@ $(STAMP): pyproject.toml
 install: $(STAMP)
 
 run: $(STAMP)
-	$(BIN)/octospar mission
+	@$(BIN)/octospar mission
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
 
 bench: $(STAMP)
-	$(BIN)/octospar bench
+	@$(BIN)/octospar bench
 
 clean:
 	rm -rf $(VENV) build src/*.egg-info .pytest_cache
