@@ -97,13 +97,7 @@ from octospar.control.slsqp import solve_slsqp
 duration, n_slsqp = float(sys.argv[1]), int(sys.argv[2])
 cfg = preset("thesis")
 fly(cfg, "worst-case", disturbance=10, duration_s=1.0)  # build and compile once
-import octospar.control.mpc as mpc_mod
-orig = mpc_mod.RecedingHorizon.__init__
-def recording(self, *a, **k):
-    orig(self, *a, **k)
-    self.record = []
-mpc_mod.RecedingHorizon.__init__ = recording
-f = fly(cfg, "worst-case", disturbance=10, duration_s=duration)
+f = fly(cfg, "worst-case", disturbance=10, duration_s=duration, record_problems=True)
 m = f.metrics
 att = f.controller.att
 problems = att.horizon.record[:: max(1, len(att.horizon.record) // n_slsqp)][:n_slsqp]

@@ -8,7 +8,6 @@ r = [sqrt(Q) e_k, sqrt(R) u_k, sqrt(R_d) du_k] for k = 1..N_p.
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass, field
 
 import casadi as ca
@@ -91,10 +90,3 @@ class RecedingHorizon:
         self.stats.times_s.append(info.solve_time_s)
         self.stats.statuses.append(info.status)
         return U[: self.nu].copy(), info
-
-
-def timed(fn):
-    """Call ``fn`` and return (result, seconds)."""
-    t0 = time.perf_counter()
-    out = fn()
-    return out, time.perf_counter() - t0

@@ -19,7 +19,7 @@ from octospar.estimation.akf import AKF
 from octospar.estimation.ukf import UKF
 from octospar.model.quaternion import error as quat_error
 from octospar.params import Config, UKFSettings
-from octospar.sim.openloop import run_openloop
+from octospar.sim.openloop import run_openloop, still_blade
 from octospar.sim.result import SimResult
 
 SETUP = {"y0": 24.75, "force_y_N": 0.01}
@@ -27,16 +27,8 @@ SETUP = {"y0": 24.75, "force_y_N": 0.01}
 
 def setup_config(config: Config, *, disturbance: float = 0.0, dropout=None) -> Config:
     """The §5.3 configuration: still blade, ground effect on, torques x ``disturbance``."""
-    if disturbance < 0:
-        raise InputError(f"--disturbance: must be >= 0 (got {disturbance:g})")
-    still = dataclasses.replace(config.blade, deflection_x_m=0.0, deflection_z_m=0.0)
-    return dataclasses.replace(
-        config,
-        blade=still,
-        ground_effect=dataclasses.replace(config.ground_effect, enabled=True),
-        disturbance=dataclasses.replace(config.disturbance, multiplier=disturbance),
-        sensors=dataclasses.replace(config.sensors, dropout=dropout),
-    )
+    cfg = still_blade(config, disturbance=disturbance)
+    return dataclasses.replace(cfg, sensors=dataclasses.replace(cfg.sensors, dropout=dropout))
 
 
 def fly_setup(config: Config, duration_s: float, seed: int = 0) -> SimResult:
@@ -124,6 +116,7 @@ def metrics(series: EstimateSeries) -> dict:
     q_meas = np.linalg.norm(quat_error(series.measured[ok, 3:], series.truth[ok, 3:]), axis=1)
     q_est = np.linalg.norm(quat_error(series.ukf[ok, 3:], series.truth[ok, 3:]), axis=1)
     nis = series.nis[np.isfinite(series.nis)]
+    start = int(np.argmax(series.valid)) if series.valid.any() else len(series.t)  # nothing is estimated before
     n = max(len(nis), 1)
     band = [float(chi2.ppf(0.025, 7 * n) / n), float(chi2.ppf(0.975, 7 * n) / n)]
     rms = lambda a: float(np.sqrt(np.mean(a**2))) if a.size else float("nan")  # noqa: E731
@@ -135,7 +128,7 @@ def metrics(series: EstimateSeries) -> dict:
         "akf_rmse_N": rms(series.akf_force - series.true_force),
         "nis_mean": float(np.mean(nis)) if nis.size else float("nan"),
         "nis_band": band,
-        "nan_count": int(np.isnan(series.ukf).sum() + np.isnan(series.akf_force[np.isfinite(series.akf_force) | series.valid]).sum()),
+        "nan_count": int(np.isnan(series.ukf[start:]).sum() + np.isnan(series.akf_force[start:]).sum()),
         "sse": series.sse(),
         "samples": int(len(series.t)),
     }

@@ -4,7 +4,6 @@ from octospar.model.rigid_body import (
     N_STATES,
     STATE_NAMES,
     angular_acceleration,
-    dynamics_function,
     rhs,
     translational_acceleration,
 )
@@ -15,7 +14,6 @@ __all__ = [
     "translational_acceleration",
     "N_STATES",
     "STATE_NAMES",
-    "dynamics_function",
     "fopdt_step",
     "rhs",
     "second_order_coefficients",

@@ -37,13 +37,6 @@ def rotation_np(q: np.ndarray) -> np.ndarray:
     return np.array(ca.DM(rotation(ca.DM(q))))
 
 
-def from_axis_angle(axis, angle_rad: float) -> np.ndarray:
-    """Unit quaternion of a rotation by ``angle_rad`` about ``axis`` (body = inertial at 0)."""
-    a = np.asarray(axis, dtype=float)
-    a = a / np.linalg.norm(a)
-    return np.concatenate([[np.cos(angle_rad / 2)], np.sin(angle_rad / 2) * a])
-
-
 def error(q: np.ndarray, q_ref: np.ndarray) -> np.ndarray:
     """Component-wise error q - q_ref with q and -q identified (the sign nearer q_ref), shape (..., 4)."""
     q = np.asarray(q, dtype=float)

@@ -3,7 +3,7 @@
 State order (Eq. 3.60): [vx vy vz x y z p q r q0 q1 q2 q3]: inertial velocity [m/s] and
 position [m], body rates [rad/s], attitude quaternion. The functions use CasADi operations
 and so evaluate on CasADi symbols (for the MPCs, the AKF Jacobians and the bandwidth
-analysis) and, through :func:`dynamics_function`, on numbers (the plant).
+analysis) and, wrapped in CasADi functions, on numbers (the plant step in :mod:`octospar.sim.plant`).
 """
 
 from __future__ import annotations
@@ -55,12 +55,3 @@ def rhs(x, force_body, torque_body, *, mass, inertia, drag, gravity, force_world
     acc = translational_acceleration(q, v, force_body, mass=mass, drag=drag, gravity=gravity,
                                      force_world_extra=force_world_extra)  # fmt: skip
     return ca.vertcat(acc, v, angular_acceleration(w, torque_body, inertia=inertia), quaternion.rate(q, w))
-
-
-def dynamics_function(*, mass, inertia, drag, gravity) -> ca.Function:
-    """CasADi function f(x[13], wrench_body[6], force_world_extra[3]) -> xdot[13] with fixed parameters."""
-    x = ca.SX.sym("x", N_STATES)
-    u = ca.SX.sym("wrench", 6)
-    d = ca.SX.sym("f_ext", 3)
-    xdot = rhs(x, u[:3], u[3:], mass=mass, inertia=inertia, drag=drag, gravity=gravity, force_world_extra=d)
-    return ca.Function("rigid_body", [x, u, d], [xdot], ["x", "wrench", "f_ext"], ["xdot"])

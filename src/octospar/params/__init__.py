@@ -1,6 +1,6 @@
 """Parameters: frozen validated dataclasses, named presets and YAML config files."""
 
-from octospar.params.config import from_dict, json_schema, load_config, preset, replace, to_dict, to_yaml
+from octospar.params.config import from_dict, json_schema, load_config, preset, to_dict, to_yaml
 from octospar.params.control import AttitudeMPCSettings, LoopSettings, PositionMPCSettings
 from octospar.params.design import (
     Component,
@@ -39,7 +39,6 @@ __all__ = [
     "json_schema",
     "load_config",
     "preset",
-    "replace",
     "to_dict",
     "to_yaml",
 ]

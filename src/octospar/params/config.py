@@ -8,7 +8,6 @@ field (or line) and ends up as one line on the terminal.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from pathlib import Path
 from typing import Any
@@ -183,8 +182,3 @@ def _reject_nan(node: Any, source: str, where: str = "") -> None:
             _reject_nan(v, source, f"{where}.{i}")
     elif isinstance(node, float) and not math.isfinite(node):
         raise InputError(f"{source}: {where}: must be a finite number (got {node})")
-
-
-def replace(config: Config, **sections: Any) -> Config:
-    """Copy of ``config`` with whole sections replaced (e.g. ``design=DesignSettings(levels=7)``)."""
-    return dataclasses.replace(config, **sections)

@@ -54,11 +54,6 @@ class SensorSuite:
             [s.var_position_m2, s.var_velocity_m2_s2, s.var_acceleration_m2_s4, s.var_rate_rad2_s2,
              s.var_quaternion], [3, 3, 3, 3, 4]))  # fmt: skip
 
-    @property
-    def period_s(self) -> float:
-        """Sample period [s]."""
-        return 1.0 / self.settings.rate_hz
-
     def in_dropout(self, t: float) -> bool:
         """True if no measurement is delivered at time t."""
         d = self.settings.dropout

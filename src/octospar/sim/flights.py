@@ -78,8 +78,12 @@ class Flight:
 
 
 def fly(config: Config, name: str, *, disturbance: float = 10.0, geometry: str | None = None, seed: int = 0,
-        duration_s: float = 60.0, progress=None) -> Flight:  # fmt: skip
-    """Fly a scenario in closed loop and compute its metrics."""
+        duration_s: float = 60.0, progress=None, record_problems: bool = False) -> Flight:  # fmt: skip
+    """Fly a scenario in closed loop and compute its metrics.
+
+    ``record_problems`` keeps every attitude OCP's parameters and warm start on
+    ``flight.controller.att.horizon.record`` (for the SLSQP comparison of the benchmark).
+    """
     if duration_s <= 0:
         raise InputError(f"--duration: must be > 0 s (got {duration_s:g})")
     cfg = scenario_config(config, name, disturbance=disturbance, geometry=geometry)
@@ -87,6 +91,8 @@ def fly(config: Config, name: str, *, disturbance: float = 10.0, geometry: str |
     reference = Reference(cfg.blade, s.speed_y_m_s, cfg.blade.phase_time_s)
     cam = vehicle_cam(cfg.vehicle, cfg.rotor, cfg.design)
     controller = FlightController(cfg, cam, reference)
+    if record_problems:
+        controller.att.horizon.record = []
     sim = Simulator(cfg, cam)
     wall0 = time.perf_counter()
     result = sim.run(duration_s, initial=InitialState.hover_at(), controller=controller, seed=seed,

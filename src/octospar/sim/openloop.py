@@ -85,6 +85,18 @@ def run_openloop(config: Config, wrench, *, duration_s: float, hover: bool = Tru
     return result
 
 
+def still_blade(config: Config, *, disturbance: float = 0.0) -> Config:
+    """A still blade (z_ref = 0, as in §3.5.1 and §5.3), ground/ceiling effect on, torques x ``disturbance``."""
+    if disturbance < 0:
+        raise InputError(f"--disturbance: must be >= 0 (got {disturbance:g})")
+    return dataclasses.replace(
+        config,
+        blade=dataclasses.replace(config.blade, deflection_x_m=0.0, deflection_z_m=0.0),
+        ground_effect=dataclasses.replace(config.ground_effect, enabled=True),
+        disturbance=dataclasses.replace(config.disturbance, multiplier=disturbance),
+    )
+
+
 #: Fig. 3.16 set-up: from y = 24.2 m, hover plus a small constant force along y that reaches the
 #: effect zone (y = 24.79 m for the thesis walls) after about 18 s, as in the figure.
 GROUND_EFFECT_DEMO = {"y0": 24.2, "force_y_N": 0.018, "duration_s": 40.0}
@@ -92,9 +104,7 @@ GROUND_EFFECT_DEMO = {"y0": 24.2, "force_y_N": 0.018, "duration_s": 40.0}
 
 def ground_effect_demo(config: Config, seed: int = 0) -> tuple[SimResult, dict]:
     """Run Fig. 3.16 and summarise when the effect starts and how the flight ends."""
-    cfg = with_options(config, disturbance=0.0)
-    still = dataclasses.replace(config.blade, deflection_x_m=0.0, deflection_z_m=0.0)  # z_ref = 0, as in §3.5.1
-    cfg = dataclasses.replace(cfg, blade=still, ground_effect=dataclasses.replace(config.ground_effect, enabled=True))
+    cfg = still_blade(config)
     d = GROUND_EFFECT_DEMO
     result = run_openloop(cfg, (0, d["force_y_N"], 0, 0, 0, 0), duration_s=d["duration_s"], y0=d["y0"], seed=seed)
     on = np.flatnonzero(np.abs(result.f_ext_z) > 1e-9)
