@@ -3,11 +3,13 @@ import dataclasses
 import numpy as np
 import pytest
 
-from octospar.control.flight import FlightController, control_period
-from octospar.control.reference import Reference
+from octospar.control.cascade import loop_tick
+from octospar.control.solver import SolveInfo
+from octospar.design import vehicle_of
+from octospar.loop import ClosedLoop, Reference
 from octospar.params import preset
-from octospar.sim.flights import fly, scenario_config
-from octospar.sim.simulator import InitialState, Simulator, vehicle_cam
+from octospar.sim.simulator import InitialState, Simulator
+from octospar.studies.flights import fly, scenario_config
 
 
 @pytest.fixture(scope="module")
@@ -18,10 +20,10 @@ def short():
 def run_from(initial: InitialState, duration: float = 3.0, **cfg_changes):
     cfg = scenario_config(preset(), "stabilization", disturbance=0.0)
     cfg = dataclasses.replace(cfg, **cfg_changes) if cfg_changes else cfg
-    cam = vehicle_cam(cfg.vehicle, cfg.rotor, cfg.design)
-    ctrl = FlightController(cfg, cam, Reference(cfg.blade, 0.0))
-    r = Simulator(cfg, cam).run(duration, initial=initial, controller=ctrl, control_period_s=control_period(cfg))
-    return r, ctrl
+    vehicle = vehicle_of(cfg)
+    loop = ClosedLoop(cfg, vehicle, Reference(cfg.blade, 0.0))
+    r = Simulator(cfg, vehicle).run(duration, initial=initial, controller=loop, control_period_s=loop.tick_s)
+    return r, loop
 
 
 def test_the_loop_closes_position_and_attitude_errors_shrink():
@@ -38,13 +40,13 @@ def test_the_loop_closes_position_and_attitude_errors_shrink():
 
 
 def test_multi_rate_schedule(short):
-    m, c = short.metrics, short.controller
+    m, est_t = short.metrics, short.result.extra["est_t"]
     T = m["sim_time_s"]
-    assert control_period(preset()) == pytest.approx(0.005)
+    assert loop_tick(preset()) == pytest.approx(0.005)
     assert m["mpc_att"]["calls"] == pytest.approx(T / 0.015, abs=1)
     assert m["mpc_pos"]["calls"] == pytest.approx(T / 0.12, abs=1)
-    assert len(c.log_t) == pytest.approx(T / 0.01, abs=1)  # UKF/AKF at 100 Hz
-    np.testing.assert_allclose(np.diff(c.log_t), 0.01, atol=1e-9)
+    assert len(est_t) == pytest.approx(T / 0.01, abs=1)  # UKF/AKF at 100 Hz
+    np.testing.assert_allclose(np.diff(est_t), 0.01, atol=1e-9)
 
 
 def test_same_seed_same_metrics(short):
@@ -62,33 +64,41 @@ def test_stabilization_holds_with_disturbance(short):
     assert m["mpc_att"]["failures"] == 0 and m["mpc_pos"]["failures"] == 0
 
 
-def test_forced_solver_failure_is_a_counted_fallback():
+class FailingSolver:
+    """Stands in for the SQP: every solve fails."""
+
+    def solve(self, u0, p):
+        return u0, SolveInfo("qp_failed", 1, float("nan"), 0.0)
+
+
+def _cascade():
     cfg = scenario_config(preset(), "stabilization", disturbance=10.0)
-    cam = vehicle_cam(cfg.vehicle, cfg.rotor, cfg.design)
-    ctrl = FlightController(cfg, cam, Reference(cfg.blade, 0.0))
-    ctrl.att.step(0.0, np.array([0.3, 0, 0]), np.array([1.0, 0, 0, 0]))  # a plan to fall back on
-    before = ctrl.att.horizon.plan.copy()
-    ctrl.att.horizon.fail_next = True
-    torque, info = ctrl.att.step(0.0, np.array([0.3, 0, 0]), np.array([1.0, 0, 0, 0]))
-    assert info.status == "forced_failure"
-    assert ctrl.att.horizon.stats.summary()["failures"] == 1
+    return ClosedLoop(cfg, vehicle_of(cfg), Reference(cfg.blade, 0.0)).controller
+
+
+def test_solver_failure_is_a_counted_fallback():
+    att = _cascade().att
+    att.step(np.array([0.3, 0, 0]), np.array([1.0, 0, 0, 0]))  # a plan to fall back on
+    before = att.horizon.plan.copy()
+    att.horizon.solver = FailingSolver()
+    torque, info = att.step(np.array([0.3, 0, 0]), np.array([1.0, 0, 0, 0]))
+    assert info.status == "qp_failed"
+    assert att.horizon.stats.summary()["failures"] == 1
     np.testing.assert_array_equal(torque, before[3:6])  # the shifted previous plan
 
 
 def test_nonfinite_parameters_fall_back_instead_of_crashing():
-    cfg = scenario_config(preset(), "stabilization", disturbance=0.0)
-    cam = vehicle_cam(cfg.vehicle, cfg.rotor, cfg.design)
-    ctrl = FlightController(cfg, cam, Reference(cfg.blade, 0.0))
-    torque, info = ctrl.att.step(0.0, np.array([np.nan, 0, 0]), np.array([1.0, 0, 0, 0]))
+    att = _cascade().att
+    torque, info = att.step(np.array([np.nan, 0, 0]), np.array([1.0, 0, 0, 0]))
     assert info.status == "nonfinite" and np.all(np.isfinite(torque))
-    assert ctrl.att.horizon.stats.summary()["failures"] == 1
+    assert att.horizon.stats.summary()["failures"] == 1
 
 
 def test_nan_state_ends_the_flight_with_an_event():
     start = InitialState.hover_at()
     start.x[6] = np.nan
     r, _ = run_from(start, 1.0)
-    assert any(e["type"] == "divergence" for e in r.events)
+    assert any(e.kind.value == "divergence" for e in r.events)
     assert r.t[-1] < 0.1
 
 
@@ -96,7 +106,7 @@ def test_quaternion_leaving_the_unit_sphere_is_recorded():
     start = InitialState.hover_at()
     start.x[6:9] = [3000.0, -2000.0, 1500.0]  # rad/s: one RK4 step moves |q| off 1 by more than 1e-3
     r, _ = run_from(start, 0.2)
-    assert any(e["type"] == "quaternion_norm" for e in r.events)
+    assert any(e.kind.value == "quaternion_norm" for e in r.events)
     np.testing.assert_allclose(np.linalg.norm(r.x[np.all(np.isfinite(r.x), axis=1), 9:13], axis=1), 1.0, atol=1e-9)
 
 
@@ -150,7 +160,7 @@ def test_matched_preset_holds_stabilization_for_60_s(mult):
 
 @pytest.mark.parametrize(("scenario", "mult"), [("normal", 10.0), ("worst-case", 30.0)])
 def test_travelling_flights_reach_two_thirds_of_the_thesis_distance(scenario, mult):
-    from octospar.sim.flights import SCENARIOS
+    from octospar.studies.flights import SCENARIOS
 
     m = fly(preset(), scenario, disturbance=mult, duration_s=60.0).metrics
     assert m["distance_m"] >= 2 / 3 * SCENARIOS[scenario].thesis[int(mult)]["distance_m"]

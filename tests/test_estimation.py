@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 from octospar.estimation import AKF, UKF, sqrt_psd
-from octospar.estimation.experiment import SETUP, fly_setup, metrics, run_estimators, setup_config
+from octospar.studies.estimation_experiment import SETUP, fly_setup, metrics, run_estimators, setup_config
 from octospar.params import preset
-from octospar.sim.simulator import vehicle_cam
+from octospar.design import vehicle_of
 
 
 @pytest.fixture(scope="module")
@@ -88,7 +88,7 @@ def akf_truth(step_N=0.3, t_step=1.0, T=0.01, n=400, seed=0):
 
 def akf_step_response(akf_settings, n=600):
     cfg, z, v, F = akf_truth(n=n)
-    cam = vehicle_cam(cfg.vehicle, cfg.rotor, cfg.design)
+    cam = vehicle_of(cfg).cam
     hover = np.linalg.pinv(cam) @ np.array([0, 0, cfg.vehicle.hover_force_N, 0, 0, 0])
     akf = AKF(akf_settings, cfg.vehicle, cfg.rotor, cam, 0.01, f0=hover)
     est = []
@@ -126,7 +126,7 @@ def test_akf_follows_the_ground_ceiling_force():
         SETUP["force_y_N"] = old
     on = s.true_force > 0.01
     assert on.any() and (~on).any()
-    settled = ~on & (s.t > 0.3)  # after the start-up transient from P0
+    settled = ~on & (s.t > 0.5)  # after the start-up transient from P0 (the filters start at the first sample)
     assert abs(s.akf_force[settled].mean()) < 0.01
     late = on & (s.t > s.t[on][0] + 0.5)
     assert s.akf_force[late].mean() == pytest.approx(s.true_force[late].mean(), rel=0.15)

@@ -6,6 +6,7 @@ import pytest
 from octospar.model import STATE_NAMES
 from octospar.model.quaternion import rotation_np
 from octospar.params import preset
+from octospar.design import vehicle_of
 from octospar.sim.openloop import ground_effect_demo, run_openloop, with_options
 from octospar.sim.simulator import InitialState, Simulator
 
@@ -26,7 +27,7 @@ def test_state_order_is_eq_3_60():
 
 
 def test_hover_with_ideal_inputs_stays_put(bare):
-    r = run_openloop(bare, (0, 0, 0, 0, 0, 0), duration_s=10.0, y0=5.0)
+    r = run_openloop(bare, vehicle_of(bare), (0, 0, 0, 0, 0, 0), duration_s=10.0, y0=5.0)
     assert r.t[-1] == pytest.approx(10.0)
     np.testing.assert_allclose(r.x[:, 3:6] - [0, 5.0, 0], 0, atol=1e-9)
     np.testing.assert_allclose(r.x[:, 9:13] - [1, 0, 0, 0], 0, atol=1e-9)
@@ -37,7 +38,7 @@ def test_body_force_moves_along_that_axis_with_drag(bare, axis):
     F, m, cd = 0.1, bare.vehicle.mass_kg, bare.vehicle.drag_N_s_m
     w = np.zeros(6)
     w[axis] = F
-    r = run_openloop(bare, w, duration_s=5.0)
+    r = run_openloop(bare, vehicle_of(bare), w, duration_s=5.0)
     others = [i for i in range(3) if i != axis]
     np.testing.assert_allclose(r.x[:, 3 + np.array(others)], 0, atol=1e-9)
     np.testing.assert_allclose(r.x[:, 9:13] - [1, 0, 0, 0], 0, atol=1e-9)
@@ -52,7 +53,7 @@ def test_body_force_moves_along_that_axis_with_drag(bare, axis):
 def test_torque_rotates_and_translates_only_through_tilted_thrust(bare, axis, drift):
     w = np.zeros(6)
     w[axis] = 1e-4
-    r = run_openloop(bare, w, duration_s=3.0)
+    r = run_openloop(bare, vehicle_of(bare), w, duration_s=3.0)
     I = bare.vehicle.inertia_kg_m2[axis - 3]
     rate = r.x[:, 6 + axis - 3]
     np.testing.assert_allclose(rate, 1e-4 / I * r.t, rtol=1e-6, atol=1e-12)  # omega = M t / I, about one axis
@@ -71,14 +72,14 @@ def test_torque_rotates_and_translates_only_through_tilted_thrust(bare, axis, dr
 def test_quaternion_norm_is_one(bare):
     cfg = quiet(preset())
     cfg = dataclasses.replace(cfg, disturbance=dataclasses.replace(cfg.disturbance, multiplier=30.0))
-    r = run_openloop(cfg, (0, 0, 0, 0, 0, 0), duration_s=5.0, seed=3)
+    r = run_openloop(cfg, vehicle_of(cfg), (0, 0, 0, 0, 0, 0), duration_s=5.0, seed=3)
     np.testing.assert_allclose(np.linalg.norm(r.x[:, 9:13], axis=1), 1.0, atol=1e-12)
     assert np.abs(r.x[-1, 10:13]).max() > 0.01  # the torques did rotate it
 
 
 def rotor_response(f0, f1):
     cfg = quiet(preset())
-    sim = Simulator(cfg)
+    sim = Simulator(cfg, vehicle_of(preset()))
     r = sim.run(1.0, initial=InitialState(InitialState.hover_at().x, np.full(8, f0)), commands=np.full(8, f1))
     return r.t, r.rotor_forces[:, 0]
 
@@ -104,15 +105,15 @@ def test_rotor_reversal_settles_in_about_0_45_s():
 
 def test_rotor_saturation():
     cfg = quiet(preset())
-    r = run_openloop(cfg, (30, 0, 0, 0, 0, 0), duration_s=0.5)
+    r = run_openloop(cfg, vehicle_of(cfg), (30, 0, 0, 0, 0, 0), duration_s=0.5)
     assert np.abs(r.rotor_forces).max() <= cfg.rotor.K_F_N + 1e-12
     assert r.info["saturated_rotors"] > 0
 
 
 def test_drop_with_rotor_model_falls_and_ideal_does_not():
     cfg = quiet(preset())
-    real = run_openloop(cfg, (0, 0, 0, 0, 0, 0), duration_s=2.0, rotors_from_rest=True)
-    ideal = run_openloop(with_options(cfg, ideal=True), (0, 0, 0, 0, 0, 0), duration_s=2.0, rotors_from_rest=True)
+    real = run_openloop(cfg, vehicle_of(cfg), (0, 0, 0, 0, 0, 0), duration_s=2.0, rotors_from_rest=True)
+    ideal = run_openloop(with_options(cfg, ideal=True), vehicle_of(cfg), (0, 0, 0, 0, 0, 0), duration_s=2.0, rotors_from_rest=True)
     assert abs(ideal.x[-1, 5]) < 1e-9
     assert real.x[-1, 5] < -0.5
     # the rotors spin up slowly first (0.18 s at tau = 5 s after the 20 ms dead time, Fig. 3.13)
@@ -121,7 +122,7 @@ def test_drop_with_rotor_model_falls_and_ideal_does_not():
 
 
 def test_ground_ceiling_demo_fig_3_16():
-    result, summary = ground_effect_demo(preset())
+    result, summary = ground_effect_demo(preset(), vehicle_of(preset()))
     assert summary["effect_start_y_m"] == pytest.approx(24.79, abs=0.01)  # 0.615 - 0.012 y = 5 R
     assert 16 < summary["effect_start_time_s"] < 20
     assert summary["thrust_max_N"] > summary["thrust_before_N"]
@@ -133,9 +134,9 @@ def test_ground_ceiling_demo_fig_3_16():
 
 def test_same_seed_same_numbers_and_chunking_does_not_matter():
     cfg = with_options(preset(), disturbance=10.0, walls=False)
-    a = run_openloop(cfg, (0, 0, 0, 0, 0, 0), duration_s=1.0, seed=7)
-    b = run_openloop(cfg, (0, 0, 0, 0, 0, 0), duration_s=1.0, seed=7)
-    c = run_openloop(cfg, (0, 0, 0, 0, 0, 0), duration_s=1.0, seed=8)
+    a = run_openloop(cfg, vehicle_of(cfg), (0, 0, 0, 0, 0, 0), duration_s=1.0, seed=7)
+    b = run_openloop(cfg, vehicle_of(cfg), (0, 0, 0, 0, 0, 0), duration_s=1.0, seed=7)
+    c = run_openloop(cfg, vehicle_of(cfg), (0, 0, 0, 0, 0, 0), duration_s=1.0, seed=8)
     np.testing.assert_array_equal(a.x, b.x)
     np.testing.assert_array_equal(a.y_meas, b.y_meas)
     assert not np.array_equal(a.x, c.x)
@@ -147,7 +148,7 @@ def test_same_seed_same_numbers_and_chunking_does_not_matter():
         def step(self, t, m):
             return self.u
 
-    sim = Simulator(cfg)
+    sim = Simulator(cfg, vehicle_of(preset()))
     u = a.info["rotor_commands_N"]
     d = sim.run(1.0, initial=InitialState.hover_at(), controller=Hold(np.array(u)), seed=7)
     np.testing.assert_allclose(d.x, a.x, atol=1e-12)
@@ -157,7 +158,7 @@ def test_same_seed_same_numbers_and_chunking_does_not_matter():
 def test_compiled_and_virtual_machine_agree():
     cfg = with_options(preset(), disturbance=5.0, walls=False)
     vm = dataclasses.replace(cfg, simulation=dataclasses.replace(cfg.simulation, compiled=False))
-    a = run_openloop(cfg, (0.05, 0, 0, 0, 1e-4, 0), duration_s=0.5, seed=2, y0=24.5)
-    b = run_openloop(vm, (0.05, 0, 0, 0, 1e-4, 0), duration_s=0.5, seed=2, y0=24.5)
+    a = run_openloop(cfg, vehicle_of(cfg), (0.05, 0, 0, 0, 1e-4, 0), duration_s=0.5, seed=2, y0=24.5)
+    b = run_openloop(vm, vehicle_of(vm), (0.05, 0, 0, 0, 1e-4, 0), duration_s=0.5, seed=2, y0=24.5)
     assert b.info["compiled"] is False
     np.testing.assert_allclose(a.x, b.x, atol=1e-10)

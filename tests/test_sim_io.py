@@ -5,12 +5,13 @@ import pytest
 import scipy.io
 
 from octospar.params import preset
+from octospar.design import vehicle_of
 from octospar.sim.openloop import run_openloop, with_options
 from octospar.sim.simulator import InitialState, Simulator
 
 
 def test_result_saves_npz_csv_mat(tmp_path):
-    r = run_openloop(with_options(preset(), disturbance=1.0, walls=False), (0, 0.1, 0, 0, 0, 0), duration_s=0.2)
+    r = run_openloop(with_options(preset(), disturbance=1.0, walls=False), vehicle_of(preset()), (0, 0.1, 0, 0, 0, 0), duration_s=0.2)
     paths = r.save(tmp_path / "run")
     npz = np.load(paths[0])
     np.testing.assert_array_equal(npz["y"], r.x[:, 4])
@@ -22,11 +23,11 @@ def test_result_saves_npz_csv_mat(tmp_path):
 
 
 def test_nan_state_is_a_divergence_event():
-    sim = Simulator(with_options(preset(), disturbance=0.0))
+    sim = Simulator(with_options(preset(), disturbance=0.0), vehicle_of(preset()))
     start = InitialState.hover_at()
     start.x[0] = np.nan
     r = sim.run(1.0, initial=start, commands=np.zeros(8))
-    assert [e["type"] for e in r.events] == ["divergence"]
+    assert [e.kind.value for e in r.events] == ["divergence"]
     assert r.t[-1] < 0.01
 
 
@@ -39,9 +40,9 @@ def test_nonfinite_command_is_recorded_and_held():
             self.n += 1
             return np.full(8, np.nan) if self.n == 5 else np.full(8, 4.0) * np.sign(np.arange(8) % 2 - 0.5)
 
-    sim = Simulator(with_options(preset(), disturbance=0.0, walls=False))
+    sim = Simulator(with_options(preset(), disturbance=0.0, walls=False), vehicle_of(preset()))
     r = sim.run(0.2, initial=InitialState.hover_at(), controller=Bad())
-    assert [e["type"] for e in r.events] == ["nonfinite_command"]
+    assert [e.kind.value for e in r.events] == ["nonfinite_command"]
     assert np.all(np.isfinite(r.x))
 
 
@@ -53,7 +54,7 @@ def test_controller_is_called_at_the_sensor_rate():
             calls.append(t)
             return np.zeros(8)
 
-    sim = Simulator(with_options(preset(), disturbance=0.0, walls=False))
+    sim = Simulator(with_options(preset(), disturbance=0.0, walls=False), vehicle_of(preset()))
     sim.run(1.0, initial=InitialState.hover_at(), controller=Count())
     assert len(calls) == 100
     np.testing.assert_allclose(np.diff(calls), 0.01)

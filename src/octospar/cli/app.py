@@ -23,6 +23,17 @@ app.add_typer(config_app, name="config")
 ConfigOpt = Annotated[Optional[Path], typer.Option("--config", help="YAML config file (overrides a preset).")]
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print machine-readable JSON instead of tables.")]
 PlotsOpt = Annotated[Optional[Path], typer.Option("--plots", help="Write figures into this folder.")]
+VehicleOpt = Annotated[
+    Optional[Path], typer.Option("--vehicle", help="Vehicle JSON file (from `octospar design --out`); default: design it.")
+]
+
+
+def vehicle_for(path: Path | None, config):
+    """The vehicle of a file, or the one the design stage finds for ``config``."""
+    from octospar.design import vehicle_of
+    from octospar.model.vehicle import VehicleModel
+
+    return VehicleModel.load(path) if path is not None else vehicle_of(config)
 
 # Piped output gets a fixed width so tables do not wrap at 80 columns.
 # Markup is off: unit brackets such as "[m]" must print as they are.

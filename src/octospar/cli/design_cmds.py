@@ -38,10 +38,11 @@ def design(
     refine: Annotated[Optional[bool], typer.Option("--refine/--no-refine", help="Continuous refinement.")] = None,
     json_out: JsonOpt = False,
     plots: PlotsOpt = None,
+    out: Annotated[Optional[Path], typer.Option("--out", help="Save the vehicle as JSON (for `fly --vehicle`).")] = None,
 ) -> None:
     """Rotor orientation design: grid search over the pairwise directions (§2.3)."""
     from octospar.cli.tables import show_design
-    from octospar.pipeline import run_design
+    from octospar.studies.design_pipeline import run_design
     from octospar.report.serialize import design_dict
 
     cfg = load_config(config)
@@ -53,17 +54,23 @@ def design(
         from octospar.report import figures
 
         figures.thrust_vectors(run.grid.directions, cfg.vehicle.positions(normalised=True), plots)
+    if out is not None:
+        from octospar.design import vehicle_of
+
+        vehicle_of(cfg).save(out)
     if json_out:
-        emit({"design": design_dict(run.grid, run.refinement)})
+        emit({"design": design_dict(run.grid, run.refinement), **({"vehicle": str(out)} if out else {})})
     else:
         show_design(_console, run)
+        if out is not None:
+            _console.print(f"vehicle written to {out}")
 
 
 @app.command()
 def feasibility(config: ConfigOpt = None, json_out: JsonOpt = False, plots: PlotsOpt = None) -> None:
     """Actuation across blade roll angles (Table B.3)."""
     from octospar.cli.tables import show_feasibility
-    from octospar.pipeline import run_feasibility
+    from octospar.studies.design_pipeline import run_feasibility
     from octospar.report.serialize import feasibility_list
 
     cfg = load_config(config)
@@ -97,7 +104,7 @@ def rotors(
 ) -> None:
     """Fit thrust-stand data and choose the motor/propeller (§2.3.3, Table 2.3)."""
     from octospar.cli.tables import show_rotors
-    from octospar.pipeline import run_rotors
+    from octospar.studies.design_pipeline import run_rotors
     from octospar.report.serialize import rotors_dict
 
     cfg = load_config(config)
@@ -117,7 +124,7 @@ def rotors(
 def sizing(config: ConfigOpt = None, json_out: JsonOpt = False) -> None:
     """Size estimate, mass budget and cuboid inertia (§2.4-2.5)."""
     from octospar.cli.tables import show_sizing
-    from octospar.pipeline import run_sizing
+    from octospar.studies.design_pipeline import run_sizing
     from octospar.report.serialize import sizing_dict
 
     result = run_sizing(load_config(config))
@@ -137,7 +144,7 @@ def mission(
     json_out: JsonOpt = False,
 ) -> None:
     """Run the pipeline end to end and write a run folder with a Markdown summary and figures."""
-    from octospar.mission import run_mission
+    from octospar.report.mission import run_mission
 
     cfg = load_config(config)
     if flight_duration <= 0:
@@ -163,9 +170,10 @@ def mission(
 def bench(
     config: ConfigOpt = None,
     quick: Annotated[bool, typer.Option("--quick", help="One repeat per case; skip the slowest case.")] = False,
+    json_out: JsonOpt = True,
 ) -> None:
     """Benchmarks, printed as JSON (medians; nothing is asserted)."""
-    from octospar import bench as _bench
+    from octospar.studies import bench as _bench
 
     if config:
         load_config(config)

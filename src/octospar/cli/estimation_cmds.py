@@ -29,7 +29,7 @@ def estimate(
     plots: PlotsOpt = None,
 ) -> None:
     """UKF and AKF on the §5.3 run: hover + 0.01 N along y from y = 24.75 m into the ground effect."""
-    from octospar.estimation.experiment import fly_setup, metrics, run_estimators, setup_config
+    from octospar.studies.estimation_experiment import fly_setup, metrics, run_estimators, setup_config
 
     if duration <= 0:
         raise InputError(f"--duration: must be > 0 s (got {duration:g})")
@@ -66,7 +66,7 @@ def tune_ukf_cmd(
     json_out: JsonOpt = False,
 ) -> None:
     """Grid-search the UKF's Q/R diagonal (§5.3, App. G.5.3); the result is a config file."""
-    from octospar.estimation.tuning import tune_ukf
+    from octospar.studies.ukf_tuning import tune_ukf
     from octospar.params import from_dict
 
     cfg = load_config(config)

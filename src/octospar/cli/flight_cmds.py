@@ -8,7 +8,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from octospar.cli.app import ConfigOpt, JsonOpt, app, console, emit
+from octospar.cli.app import ConfigOpt, JsonOpt, VehicleOpt, app, console, emit, vehicle_for
 from octospar.errors import InputError
 from octospar.params import load_config
 
@@ -23,30 +23,59 @@ def fly(
     duration: Annotated[float, typer.Option("--duration", help="Flight time [s].")] = 60.0,
     json_out: JsonOpt = False,
     out: Annotated[Optional[Path], typer.Option("--out", help="Save metrics, time series and figures here.")] = None,
+    vehicle: VehicleOpt = None,
 ) -> None:
     """Fly a §7.4 scenario in closed loop (UKF + AKF + attitude and position NMPC)."""
-    from octospar.sim.flights import fly as fly_scenario
-    from octospar.sim.flights import scenario_config
+    from octospar.studies.flights import fly as fly_scenario
+    from octospar.studies.flights import scenario_config
 
     cfg = load_config(config)
     scenario_config(cfg, scenario, disturbance=disturbance, geometry=geometry)  # validate before any output
     if duration <= 0:
         raise InputError(f"--duration: must be > 0 s (got {duration:g})")
-    if json_out:
-        flight = fly_scenario(cfg, scenario, disturbance=disturbance, geometry=geometry, seed=seed, duration_s=duration)
-    else:
-        from rich.progress import Progress
+    model = vehicle_for(vehicle, cfg)
+    kwargs = dict(disturbance=disturbance, geometry=geometry, seed=seed, duration_s=duration, vehicle=model)
+    flight = _with_progress(lambda p: fly_scenario(cfg, scenario, progress=p, **kwargs), f"{scenario} x{disturbance:g}",
+                            json_out)  # fmt: skip
+    _report(flight, cfg, model, out, duration, json_out)
 
-        with Progress(console=console, transient=True) as bar:
-            task = bar.add_task(f"{scenario} x{disturbance:g}", total=1.0)
-            flight = fly_scenario(cfg, scenario, disturbance=disturbance, geometry=geometry, seed=seed,
-                                  duration_s=duration, progress=lambda f: bar.update(task, completed=f))  # fmt: skip
+
+@app.command()
+def refly(
+    run_dir: Annotated[Path, typer.Argument(help="A flight folder written by `fly --out` or by the mission.")],
+    json_out: JsonOpt = False,
+) -> None:
+    """Fly a saved flight again from its folder alone and compare with the saved metrics."""
+    from octospar.studies.flights import refly as refly_folder
+
+    flight = _with_progress(lambda p: refly_folder(run_dir, progress=p), f"re-fly {run_dir}", json_out)
+    saved = json.loads((run_dir / "metrics.json").read_text()) if (run_dir / "metrics.json").is_file() else {}
+    keys = ("distance_m", "collision_time_s", "peak_q_error", "peak_pos_error_m", "rms_pos_error_m", "sse")
+    same = {k: saved.get(k) == flight.metrics[k] for k in keys if k in saved}
+    if json_out:
+        emit({"metrics": flight.metrics, "same_as_saved": same})
+        return
+    console.print(f"re-flown: reached y = {flight.metrics['distance_m']:.3f} m; "
+                  f"{'identical' if all(same.values()) else 'DIFFERENT'} metrics to the saved ones ({len(same)} compared)")  # fmt: skip
+
+
+def _with_progress(run, label: str, quiet: bool):
+    if quiet:
+        return run(None)
+    from rich.progress import Progress
+
+    with Progress(console=console, transient=True) as bar:
+        task = bar.add_task(label, total=1.0)
+        return run(lambda f: bar.update(task, completed=f))
+
+
+def _report(flight, cfg, model, out, duration, json_out) -> None:
     m = flight.metrics
     if out is not None:
         from octospar.report.flight_figures import flight_figures
+        from octospar.studies.flights import save_flight
 
-        flight.result.save(out)
-        (out / "metrics.json").write_text(json.dumps(m, indent=2, default=float))
+        save_flight(flight, out, cfg, model, duration_s=duration)
         flight_figures(flight, out)
     if json_out:
         emit(m)

@@ -9,7 +9,7 @@ from typing import Annotated, Optional
 import numpy as np
 import typer
 
-from octospar.cli.app import ConfigOpt, JsonOpt, PlotsOpt, app, console, emit
+from octospar.cli.app import ConfigOpt, JsonOpt, PlotsOpt, VehicleOpt, app, console, emit, vehicle_for
 from octospar.errors import InputError
 from octospar.params import load_config
 
@@ -34,6 +34,7 @@ def openloop(
     json_out: JsonOpt = False,
     plots: PlotsOpt = None,
     out: OutOpt = None,
+    vehicle: VehicleOpt = None,
 ) -> None:
     """Open-loop flight with a constant body wrench (§3.4)."""
     from octospar.report import plant_figures
@@ -48,20 +49,22 @@ def openloop(
                        walls=walls if walls is not None else spec is None)  # fmt: skip
     w = spec.wrench if spec else (wrench or (0, 0, 0, 0, 0, 0))
     kwargs = dict(duration_s=duration, hover=not no_hover, y0=y0, seed=seed)
-    result = run_openloop(cfg, w, rotors_from_rest=bool(spec and spec.rotors_from_rest), **kwargs)
+    model = vehicle_for(vehicle, cfg)
+    result = run_openloop(cfg, model, w, rotors_from_rest=bool(spec and spec.rotors_from_rest), **kwargs)
     if plots:
         stem = case or "openloop"
         plant_figures.flight_states(result, plots, stem, stem)
         plant_figures.rotor_forces(result, plots, stem)
         if case == "drop":
             ideal_cfg = with_options(cfg, ideal=True)
-            plant_figures.drop_comparison(run_openloop(ideal_cfg, w, rotors_from_rest=True, **kwargs), result, plots)
+            plant_figures.drop_comparison(run_openloop(ideal_cfg, model, w, rotors_from_rest=True, **kwargs), result, plots)
     if out:
         result.save(out)
     summary = {
         "case": case,
         "final_state": result.final_state,
-        "events": result.events,
+        "end_reason": result.end_reason.value,
+        "events": [e.to_dict() for e in result.events],
         "elapsed_s": result.info["wall_time_s"],
         "sim_time_s": float(result.t[-1]),
         "compiled": result.info["compiled"],
@@ -77,7 +80,7 @@ def openloop(
     console.print("final position [m]: " + ", ".join(f"{k} {fs[k]:+.4f}" for k in "xyz"))
     console.print("final quaternion: " + ", ".join(f"{fs[k]:+.5f}" for k in ("q0", "q1", "q2", "q3")))
     for e in result.events:
-        console.print(f"event: {e}")
+        console.print(f"event: {e.to_dict()}")
 
 
 @app.command("ground-effect-demo")
@@ -87,12 +90,14 @@ def ground_effect_demo(
     json_out: JsonOpt = False,
     plots: PlotsOpt = None,
     out: OutOpt = None,
+    vehicle: VehicleOpt = None,
 ) -> None:
     """Fly into the ground/ceiling-effect zone with a constant force along y (Fig. 3.16)."""
     from octospar.report import plant_figures
     from octospar.sim.openloop import ground_effect_demo as demo
 
-    result, summary = demo(load_config(config), seed=seed)
+    cfg = load_config(config)
+    result, summary = demo(cfg, vehicle_for(vehicle, cfg), seed=seed)
     if plots:
         plant_figures.ground_effect(result, plots)
     if out:

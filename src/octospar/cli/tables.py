@@ -7,7 +7,7 @@ from rich.console import Console
 from rich.table import Table
 
 from octospar.design import FeasibilityRow, SizingResult
-from octospar.pipeline import DesignRun
+from octospar.studies.design_pipeline import DesignRun
 from octospar.rotors import Candidate, Ranking
 
 _ROWS = ("F_x", "F_y", "F_z", "τ_roll", "τ_pitch", "τ_yaw")

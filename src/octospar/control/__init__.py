@@ -1,23 +1,17 @@
-"""Control: allocation and its bounds, the Gauss-Newton SQP, the attitude and position NMPCs and the
-multi-rate flight controller."""
+"""Control: allocators and the input bounds they imply, the Gauss-Newton SQP, the attitude and
+position NMPCs. Controllers see estimates and references, never the simulator or an estimator."""
 
-from octospar.control.allocation import Allocator, InputBounds, derive_bounds, least_norm
+from octospar.control.allocation import Allocator, InputBounds, derive_bounds
 from octospar.control.attitude import AttitudeMPC
-from octospar.control.flight import FlightController, control_period
 from octospar.control.position import PositionMPC
-from octospar.control.reference import Reference
 from octospar.control.solver import GaussNewtonSQP, SolveInfo
 
 __all__ = [
     "Allocator",
     "AttitudeMPC",
-    "FlightController",
     "GaussNewtonSQP",
     "InputBounds",
     "PositionMPC",
-    "Reference",
     "SolveInfo",
-    "control_period",
     "derive_bounds",
-    "least_norm",
 ]

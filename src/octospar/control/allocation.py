@@ -13,8 +13,12 @@ stays within +-K_F.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+
+from octospar.errors import InputError
+from octospar.model.vehicle import VehicleModel, least_norm
 
 
 @dataclass(frozen=True)
@@ -27,28 +31,25 @@ class InputBounds:
 
 
 def derive_bounds(cam_real: np.ndarray, K_F: float, weight_N: float, torque_share: float) -> InputBounds:
-    """Largest uniform torque and force-deviation boxes that the rotors can always realise (E15)."""
+    """Largest uniform torque and force-deviation boxes that the rotors can always realise (E15).
+
+    Raises
+    ------
+    InputError
+        When some rotor cannot even carry its share of the hover force (K_F too small for the mass).
+    """
     P = np.linalg.pinv(cam_real)
     hover = np.array([0.0, 0.0, weight_N])
     spare = K_F - np.abs(P[:, :3] @ hover)  # per rotor
     if np.any(spare <= 0):
-        raise ValueError("the rotors cannot hold the vehicle's weight")
+        worst = int(np.argmin(spare))
+        raise InputError(f"rotor.K_F_N: {K_F:g} N cannot hold the vehicle's weight of {weight_N:.3g} N "
+                         f"(rotor {worst + 1} needs {K_F - spare[worst]:.3g} N in hover)")  # fmt: skip
     torque_gain = np.abs(P[:, 3:]).sum(axis=1)  # rotor force per N m of a full torque box corner
     force_gain = np.abs(P[:, :3]).sum(axis=1)
     b_tau = float(np.min(torque_share * spare / torque_gain))
     b_F = float(np.min((1 - torque_share) * spare / force_gain))
     return InputBounds(b_tau, b_F, hover)
-
-
-def least_norm(P: np.ndarray, V: np.ndarray, wrench: np.ndarray) -> np.ndarray:
-    """pinv(V) w with one step of iterative refinement, P = pinv(V) [N].
-
-    The refinement takes the wrench residual from ~1e-15 to ~1e-17, so a trimmed hover stays
-    put to 1e-9 m over 10 s instead of drifting on rounding error.
-    """
-    w = np.asarray(wrench, dtype=float)
-    f = P @ w
-    return f + P @ (w - V @ f)
 
 
 class Allocator:
@@ -57,26 +58,31 @@ class Allocator:
     Attributes
     ----------
     saturations : int
-        Rotor commands clipped at +-K_F so far.
+        Rotor commands clipped at +-K_F so far (counted once per new wrench).
     sign_changes : int
         Changes of sign of the rotor commands so far.
     """
 
-    def __init__(self, cam_real: np.ndarray, K_F: float):
-        self.P = np.linalg.pinv(cam_real)
-        self.V = cam_real
-        self.K_F = K_F
+    def __init__(self, vehicle: VehicleModel):
+        self.P = vehicle.pinv()
+        self.V = vehicle.cam
+        self.K_F = vehicle.K_F_N
         self.saturations = 0
         self.sign_changes = 0
-        self._last = None
+        self._last: np.ndarray | None = None
 
     def __call__(self, wrench: np.ndarray) -> np.ndarray:
         """Rotor force commands [N] for a body wrench [N, N m]."""
         f = least_norm(self.P, self.V, wrench)
         over = np.abs(f) > self.K_F
-        self.saturations += int(over.sum())
-        f = np.clip(f, -self.K_F, self.K_F)
+        if over.any():
+            self.saturations += int(over.sum())
+            f = np.clip(f, -self.K_F, self.K_F)
         if self._last is not None:
-            self.sign_changes += int(np.sum(np.sign(f) * np.sign(self._last) < 0))
+            self.sign_changes += int(np.sum(f * self._last < 0))
         self._last = f
         return f
+
+    def summary(self) -> dict[str, Any]:
+        """Saturations and sign changes of the commands."""
+        return {"saturations": self.saturations, "command_sign_changes": self.sign_changes}

@@ -3,7 +3,7 @@
 Prediction (Eq. 6.7): forward Euler at T_s of the one model's angular acceleration and
 quaternion rate (with the factor 1/2; App. G.1's code leaves it out, E25), the torques passing
 the discrete rotor model of Eq. 6.6 (zeta = 1, omega_n = 19 rad/s at T = T_s). Reference
-w = 0, q = [1 0 0 0]. Bounds from the rotor saturation (E15).
+w = 0, q = q_ref. Bounds from the rotor saturation (E15). The weights are runtime parameters.
 """
 
 from __future__ import annotations
@@ -11,24 +11,25 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from octospar.codegen import keyed_name
 from octospar.control.mpc import RecedingHorizon, held_inputs, input_change
 from octospar.model import angular_acceleration
+from octospar.model.layout import VectorLayout
 from octospar.model.quaternion import rate as quaternion_rate
 from octospar.model.rotors import second_order_coefficients
 from octospar.params import AttitudeMPCSettings, Rotor, Vehicle
 
-#: parameter vector: x0 (7: w, q), torque model history u(k-1), u(k-2) (3 + 3), last applied (3), q_ref (4)
-N_PARAM = 7 + 3 + 3 + 3 + 4
+#: the OCP's parameters: state, torque-model history u(k-1), u(k-2), last applied input, the
+#: reference, and the square roots of the four weights
+PARAMETERS = VectorLayout({"w": 3, "q": 4, "m1": 3, "m2": 3, "u_last": 3, "q_ref": 4,
+                           "sqrt_Q_w": 1, "sqrt_Q_q": 1, "sqrt_R": 1, "sqrt_R_d": 1})  # fmt: skip
 
 
 def attitude_residual(s: AttitudeMPCSettings, vehicle: Vehicle, rotor: Rotor) -> ca.Function:
-    """The OCP residual (U[3 N_c], p[20]) -> r."""
-    U, p = ca.SX.sym("U", 3 * s.Nc), ca.SX.sym("p", N_PARAM)
-    w, q = p[0:3], p[3:7]
-    m1, m2, u_last, q_ref = p[7:10], p[10:13], p[13:16], p[16:20]
+    """The OCP residual (U[3 N_c], p) -> r, ``p`` laid out as :data:`PARAMETERS`."""
+    U = ca.SX.sym("U", 3 * s.Nc)
+    p, P = PARAMETERS.symbols()
+    w, q, m1, m2 = P["w"], P["q"], P["m1"], P["m2"]
     c = second_order_coefficients(rotor, s.sample_time_s)
-    sq, sw, sr, sd = (np.sqrt(v) for v in (s.Q_q, s.Q_w, s.R, s.R_d))
     res = []
     for k in range(s.Np):
         u = held_inputs(U, k, 3, s.Nc)
@@ -36,12 +37,13 @@ def attitude_residual(s: AttitudeMPCSettings, vehicle: Vehicle, rotor: Rotor) ->
         m2, m1 = m1, tau
         w, q = (w + s.sample_time_s * angular_acceleration(w, tau, inertia=vehicle.inertia_kg_m2),
                 q + s.sample_time_s * quaternion_rate(q, w))  # fmt: skip
-        res += [sw * w, sq * (q - q_ref), sr * u, sd * input_change(U, k, 3, s.Nc, u_last, s.du)]
-    return ca.Function(keyed_name("attitude_ocp", s, vehicle.inertia_kg_m2, rotor), [U, p], [ca.vertcat(*res)])
+        res += [P["sqrt_Q_w"] * w, P["sqrt_Q_q"] * (q - P["q_ref"]), P["sqrt_R"] * u,
+                P["sqrt_R_d"] * input_change(U, k, 3, s.Nc, P["u_last"], s.du)]  # fmt: skip
+    return ca.Function("attitude_ocp", [U, p], [ca.vertcat(*res)])
 
 
 class AttitudeMPC:
-    """``step(t, w, q) -> (torque, info)`` every T_s,att.
+    """``step(w, q) -> (torque, info)`` every T_s,att.
 
     Parameters
     ----------
@@ -55,21 +57,27 @@ class AttitudeMPC:
                  *, compiled: bool = True):  # fmt: skip
         self.settings = settings
         b = np.full(3, torque_bound_Nm)
-        budget = settings.time_budget_s or settings.sample_time_s
         self.horizon = RecedingHorizon(attitude_residual(settings, vehicle, rotor), 3, settings.Nc, -b, b,
-                                       max_iter=settings.max_iter, time_budget_s=budget, compiled=compiled)  # fmt: skip
+                                       max_iter=settings.max_iter, compiled=compiled)  # fmt: skip
         self.coef = second_order_coefficients(rotor, settings.sample_time_s)
         self.m1 = np.zeros(3)
         self.m2 = np.zeros(3)
         self.u_last = np.zeros(3)
         self.q_ref = np.array([1.0, 0, 0, 0])
+        self._p = PARAMETERS.pack(sqrt_Q_w=np.sqrt(settings.Q_w), sqrt_Q_q=np.sqrt(settings.Q_q),
+                                  sqrt_R=np.sqrt(settings.R), sqrt_R_d=np.sqrt(settings.R_d))  # fmt: skip
+
+    @property
+    def torque_bound_Nm(self) -> float:
+        """The |tau_i| bound in force [N m]."""
+        return float(self.horizon.solver.ub[0])
 
     def parameters(self, w: np.ndarray, q: np.ndarray) -> np.ndarray:
         """The OCP's parameter vector for the current state."""
         q = q if q @ self.q_ref >= 0 else -q  # q and -q: predict from the one nearer the reference
-        return np.concatenate([w, q, self.m1, self.m2, self.u_last, self.q_ref])
+        return PARAMETERS.pack(self._p.copy(), w=w, q=q, m1=self.m1, m2=self.m2, u_last=self.u_last, q_ref=self.q_ref)
 
-    def step(self, t: float, w: np.ndarray, q: np.ndarray):
+    def step(self, w: np.ndarray, q: np.ndarray):
         """Solve and return the torque command [N m] and the solve info."""
         u, info = self.horizon.solve(self.parameters(w, q))
         c = self.coef

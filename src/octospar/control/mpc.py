@@ -1,9 +1,13 @@
-"""Shared machinery of the two NMPCs: the OCP as a least-squares residual, warm start, fallback.
+"""Shared machinery of the NMPCs: the OCP as a least-squares residual, warm start, fallback.
 
-Both OCPs are single-shooting: the decision is the N_c planned inputs (held after N_c), the
+The OCPs are single-shooting: the decision is the N_c planned inputs (held after N_c), the
 prediction runs N_p steps of forward Euler (Eq. 6.7, 6.13) through the discrete rotor model
 (Eq. 6.6, 6.12), and the cost (Eq. 6.8-6.9, 6.15) is a sum of squares, written as the residual
 r = [sqrt(Q) e_k, sqrt(R) u_k, sqrt(R_d) du_k] for k = 1..N_p.
+
+Only the structure (N_p, N_c, T_s, the model) is compiled in; the state, the reference, the
+rotor-model history and the square roots of the weights are parameters of the compiled
+function, and the bounds are the QP's, so flying new weights or bounds compiles nothing.
 """
 
 from __future__ import annotations
@@ -60,15 +64,16 @@ class RecedingHorizon:
         Per-step input bounds (nu,).
     """
 
-    def __init__(self, residual: ca.Function, nu: int, Nc: int, lb, ub, *, max_iter: int, time_budget_s: float,
-                 compiled: bool):  # fmt: skip
+    def __init__(self, residual: ca.Function, nu: int, Nc: int, lb, ub, *, max_iter: int, compiled: bool):
         self.nu, self.Nc = nu, Nc
         self.solver = GaussNewtonSQP(residual, np.tile(lb, Nc), np.tile(ub, Nc), max_iter=max_iter,
-                                     time_budget_s=time_budget_s, compiled=compiled)  # fmt: skip
+                                     compiled=compiled)  # fmt: skip
         self.plan = np.tile(np.clip(np.zeros(nu), lb, ub), Nc)
         self.stats = MPCStats()
-        self.fail_next = False  # test hook: make the next solve fail
-        self.record: list[tuple[np.ndarray, np.ndarray]] | None = None  # (parameters, guess) per solve, if a list
+
+    def set_bounds(self, lb, ub) -> None:
+        """New per-step input bounds (nu,) for the next solves."""
+        self.solver.lb, self.solver.ub = np.tile(lb, self.Nc), np.tile(ub, self.Nc)
 
     def _shifted(self) -> np.ndarray:
         return np.concatenate([self.plan[self.nu :], self.plan[-self.nu :]])
@@ -76,16 +81,9 @@ class RecedingHorizon:
     def solve(self, p: np.ndarray) -> tuple[np.ndarray, SolveInfo]:
         """New plan from the shifted previous one; on failure the shifted previous plan is kept."""
         guess = self._shifted()
-        if self.record is not None:
-            self.record.append((p.copy(), guess.copy()))
-        if self.fail_next:
-            self.fail_next = False
-            info = SolveInfo("forced_failure", 0, float("nan"), 0.0)
+        U, info = self.solver.solve(guess, p)
+        if not info.success:
             U = guess
-        else:
-            U, info = self.solver.solve(guess, p)
-            if not info.success:
-                U = guess
         self.plan = U
         self.stats.times_s.append(info.solve_time_s)
         self.stats.statuses.append(info.status)

@@ -9,15 +9,16 @@ import time
 import numpy as np
 from scipy.optimize import minimize
 
-from octospar.control.attitude import AttitudeMPC
+from octospar.control.attitude import PARAMETERS, AttitudeMPC
 
 
 def attitude_cost(U: np.ndarray, p: np.ndarray, mpc: AttitudeMPC, inertia) -> float:
     """The same cost as the NMPC's residual, evaluated step by step in numpy."""
     s, c = mpc.settings, mpc.coef
     J = np.asarray(inertia)
-    w, q = p[0:3].copy(), p[3:7].copy()
-    m1, m2, u_last, q_ref = p[7:10], p[10:13], p[13:16], p[16:20]
+    P = PARAMETERS.split(p)
+    w, q, m1, m2, u_last, q_ref = (P[k].copy() for k in ("w", "q", "m1", "m2", "u_last", "q_ref"))
+    Q_w, Q_q, R, R_d = (float(P[k][0]) ** 2 for k in ("sqrt_Q_w", "sqrt_Q_q", "sqrt_R", "sqrt_R_d"))
     plan = U.reshape(s.Nc, 3)
     total = 0.0
     for k in range(s.Np):
@@ -31,7 +32,7 @@ def attitude_cost(U: np.ndarray, p: np.ndarray, mpc: AttitudeMPC, inertia) -> fl
             du = u - plan[0]
         else:
             du = u - (u_last if k == 0 else plan[min(k - 1, s.Nc - 1)])
-        total += s.Q_w * w @ w + s.Q_q * (q - q_ref) @ (q - q_ref) + s.R * u @ u + s.R_d * du @ du
+        total += Q_w * w @ w + Q_q * (q - q_ref) @ (q - q_ref) + R * u @ u + R_d * du @ du
     return float(total)
 
 

@@ -5,7 +5,7 @@ symbolic model. Each iteration linearises r (the residual and its Jacobian come 
 compiled CasADi function), solves the box-constrained QP
     min_d  1/2 d^T (J^T J) d + (J^T r)^T d   s.t.  lb - u <= d <= ub - u
 with CasADi's ``qrqp``, and takes the step with a backtracking line search on J. Both native
-functions are called through preallocated buffers (:class:`~octospar.codegen.FastFunction`),
+functions are called through preallocated buffers (:class:`~octospar.model.codegen.FastFunction`),
 so a solve of the thesis's OCPs costs tens of microseconds per iteration.
 """
 
@@ -17,12 +17,17 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from octospar.codegen import FastFunction
+from octospar.model.codegen import FastFunction
 
 
 @dataclass
 class SolveInfo:
-    """What one solve did: ``status`` is ``ok``, ``max_iter``, ``qp_failed``, ``nonfinite`` or ``overrun``."""
+    """What one solve did: ``status`` is ``ok``, ``max_iter``, ``qp_failed`` or ``nonfinite``.
+
+    The solve time is measured and reported but never changes what the controller does, so a
+    flight is the same on a loaded machine as on an idle one; a computation delay, if wanted,
+    is modelled by the loop (``loop.computation_delay_s``).
+    """
 
     status: str
     iterations: int
@@ -46,14 +51,12 @@ class GaussNewtonSQP:
         Bounds on u.
     max_iter, tol
         Iteration limit and step tolerance (infinity norm).
-    time_budget_s
-        A solve that takes longer is reported as ``overrun`` (its plan is not used).
     compiled
         Compile the residual/Jacobian function to C.
     """
 
     def __init__(self, residual: ca.Function, lb: np.ndarray, ub: np.ndarray, *, max_iter: int = 5,
-                 tol: float = 1e-6, time_budget_s: float = np.inf, compiled: bool = True):  # fmt: skip
+                 tol: float = 1e-6, compiled: bool = True):  # fmt: skip
         u, p = residual.mx_in()
         r = residual(u, p)
         n = u.shape[0]
@@ -67,7 +70,7 @@ class GaussNewtonSQP:
                       {"print_iter": False, "print_header": False, "print_info": False, "error_on_fail": False})  # fmt: skip
         self._qp = FastFunction(qp, compiled=False, kind="mpc")
         self.lb, self.ub = np.asarray(lb, dtype=float), np.asarray(ub, dtype=float)
-        self.max_iter, self.tol, self.time_budget_s = max_iter, tol, time_budget_s
+        self.max_iter, self.tol = max_iter, tol
 
     def cost(self, u: np.ndarray, p: np.ndarray) -> float:
         """J(u) = ||r(u, p)||^2."""
@@ -110,7 +113,4 @@ class GaussNewtonSQP:
             if done:
                 status = "ok"
                 break
-        elapsed = time.perf_counter() - t0
-        if status in ("ok", "max_iter") and elapsed > self.time_budget_s:
-            status = "overrun"
-        return u, SolveInfo(status, it, cost, elapsed)
+        return u, SolveInfo(status, it, cost, time.perf_counter() - t0)

@@ -4,6 +4,7 @@ from octospar.design.cam import cam, condition_number, hover_forces, rotation_x
 from octospar.design.feasibility import FeasibilityRow, feasibility
 from octospar.design.orientation import DesignResult, GridCounts, evaluate, search
 from octospar.design.refine import Refinement, refine
+from octospar.design.vehicle import designed_vehicle, vehicle_of
 from octospar.design.sizing import SizingResult, cuboid_inertia, size_vehicle, spar_height
 
 __all__ = [
@@ -15,6 +16,7 @@ __all__ = [
     "cam",
     "condition_number",
     "cuboid_inertia",
+    "designed_vehicle",
     "evaluate",
     "feasibility",
     "hover_forces",
@@ -23,4 +25,5 @@ __all__ = [
     "search",
     "size_vehicle",
     "spar_height",
+    "vehicle_of",
 ]

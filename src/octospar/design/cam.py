@@ -1,4 +1,4 @@
-"""The control allocation matrix (CAM) that maps rotor forces to the body wrench.
+"""The control allocation matrix (CAM) and the grid of rotor directions the search walks.
 
 Eq. 2.6/2.12: column i of V is [x_i ; p_i x x_i + kappa x_i], where x_i is rotor i's unit
 thrust direction and p_i its position, both in the body frame. The thesis (App. G.3)
@@ -9,29 +9,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from octospar.model.vehicle import cam
 
-def cam(directions: np.ndarray, positions: np.ndarray, kappa_m: float) -> np.ndarray:
-    """Control allocation matrix V, shape (6, N) (Eq. 2.12).
-
-    Parameters
-    ----------
-    directions
-        Unit thrust directions X in the body frame, shape (3, N) [-].
-    positions
-        Rotor positions P in the body frame, shape (3, N) [m] (or normalised [-]).
-    kappa_m
-        Thrust-to-drag coefficient kappa = K_tau/K_F [m].
-
-    Returns
-    -------
-    numpy.ndarray
-        Rows: body force x, y, z per unit rotor force [-]; body torque roll, pitch, yaw
-        per unit rotor force [m].
-    """
-    X = np.asarray(directions, dtype=float)
-    P = np.asarray(positions, dtype=float)
-    torque = np.cross(P, X, axis=0) + kappa_m * X
-    return np.vstack([X, torque])
+__all__ = ["cam", "condition_number", "directions_from_pairs", "hover_forces", "pair_columns", "pair_directions",
+           "rotation_x"]
 
 
 def rotation_x(angle_rad: float) -> np.ndarray:

@@ -16,18 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from octospar.environment.spar import SPAR_HEIGHT_M, SPAR_LENGTH_M
 from octospar.params import SizingSettings, Vehicle
-
-#: Table B.2: blade length [m] and inner height H_cs [m] of the square box spar.
-SPAR_LENGTH_M = np.array(
-    [10.60, 12.72, 14.84, 16.97, 19.09, 21.21, 23.33, 25.45, 27.57, 29.69, 31.81, 33.93,
-     36.05, 38.17, 40.29, 42.41, 44.53, 46.66, 48.78, 50.90, 53.02, 55.14, 57.26, 59.38]
-)  # fmt: skip
-SPAR_HEIGHT_M = np.array(
-    [1.23, 1.18, 1.13, 1.08, 1.03, 0.98, 0.93, 0.88, 0.83, 0.78, 0.73, 0.68,
-     0.63, 0.58, 0.53, 0.47, 0.42, 0.37, 0.32, 0.27, 0.22, 0.17, 0.12, 0.07]
-)  # fmt: skip
-
 
 @dataclass(frozen=True)
 class MassLine:

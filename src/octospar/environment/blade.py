@@ -18,19 +18,8 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from octospar.design.sizing import SPAR_HEIGHT_M, SPAR_LENGTH_M
+from octospar.environment.spar import SECTION_X_M, SECTION_Z_M, SPAR_HEIGHT_M, SPAR_LENGTH_M
 from octospar.params import Blade
-
-#: Table B.1: section centres x, z [m] (at the lengths of Table B.2).
-SECTION_X_M = np.array(
-    [-0.633, -0.596, -0.593, -0.598, -0.601, -0.572, -0.578, -0.531, -0.485, -0.495, -0.507, -0.492,
-     -0.504, -0.514, -0.525, -0.468, -0.481, -0.494, -0.508, -0.521, -0.535, -0.549, -0.568, -0.624]
-)  # fmt: skip
-SECTION_Z_M = np.array(
-    [1.85, 1.84, 1.83, 1.83, 1.82, 1.81, 1.80, 1.85, 1.88, 1.87, 1.88, 1.91,
-     1.91, 1.91, 1.91, 1.92, 1.92, 1.91, 1.91, 1.90, 1.90, 1.89, 1.88, 1.87]
-)  # fmt: skip
-
 
 def oscillation(blade: Blade, y, t, sin=np.sin):
     """Deflection of the centre line (x, z) at depth y [m] and time t [s] (Eq. 2.1-2.2 or E10)."""
@@ -65,6 +54,28 @@ def centre_z_expr(blade: Blade, y, t):
         yc = ca.fmin(ca.fmax(y, SPAR_LENGTH_M[0]), SPAR_LENGTH_M[-1])
         dz = dz + ca.pw_lin(yc, SPAR_LENGTH_M, SECTION_Z_M) - SECTION_Z_M[0]
     return dz
+
+
+def centre_x_expr(blade: Blade, y, t):
+    """Symbolic (CasADi) x of the centre line [m]."""
+    dx, _ = oscillation(blade, y, t, sin=ca.sin)
+    if blade.geometry == "spar":
+        yc = ca.fmin(ca.fmax(y, SPAR_LENGTH_M[0]), SPAR_LENGTH_M[-1])
+        dx = dx + ca.pw_lin(yc, SPAR_LENGTH_M, SECTION_X_M) - SECTION_X_M[0]
+    return dx
+
+
+def clearance_expr(blade: Blade, x, y, z, t):
+    """Symbolic distance from the vehicle's hull to the nearest wall [m] (<= 0: touching).
+
+    A cheap screen inside the compiled plant; :func:`find_collision` decides the exact sample.
+    """
+    h = half_width_expr(blade, y)
+    radius = blade.vehicle_radius_m if blade.geometry == "spar" else 0.0
+    c = h - ca.fabs(z - centre_z_expr(blade, y, t)) - radius
+    if blade.geometry == "spar":
+        c = ca.fmin(c, h - ca.fabs(x - centre_x_expr(blade, y, t)) - radius)
+    return c
 
 
 def half_width_expr(blade: Blade, y):

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from octospar.codegen import FastFunction
+from octospar.model.codegen import FastFunction
 from octospar.estimation.symbolic import akf_step_function
 from octospar.model.rotors import second_order_coefficients
 from octospar.params import AKFSettings, Rotor, Vehicle
@@ -32,7 +32,7 @@ class AKF:
     vehicle, rotor
         Mass, gravity, drag; the discrete rotor model's zeta and omega_n.
     cam_real
-        Real CAM (6, 8): its force rows turn rotor forces into the body force.
+        Real CAM (6, N): its force rows turn rotor forces into the body force.
     dt
         Sample time [s].
     x0
@@ -53,12 +53,12 @@ class AKF:
         self.b0, self.a1, self.a2 = c.b0, c.a1, c.a2
         self.x = np.asarray(x0, dtype=float).copy()
         self.P = np.eye(3) * settings.P0
-        f0 = np.zeros(8) if f0 is None else np.asarray(f0, dtype=float)
+        f0 = np.zeros(self.VF.shape[1]) if f0 is None else np.asarray(f0, dtype=float)
         self.f1, self.f2 = f0.copy(), f0.copy()
         self.innovation = np.zeros(2)
         self.nis = float("nan")
         self._p = np.array([m, cd, self.g, dt, c.b0, c.a1, c.a2, float(self.full), *settings.M, *settings.N])
-        self._fast = FastFunction(akf_step_function(), kind="estimation") if compiled else None
+        self._fast = FastFunction(akf_step_function(self.VF.shape[1]), kind="estimation") if compiled else None
 
     def step(self, q: np.ndarray, f_des: np.ndarray, z_rate: float, z: float, measured: bool = True) -> None:
         """:meth:`predict` then, if ``measured``, :meth:`update`, in one native call."""

@@ -77,11 +77,12 @@ AKF_PARAMS = 13
 
 
 @lru_cache(maxsize=None)
-def akf_step_function() -> ca.Function:
-    """(x, P, q, f_des, f1, f2, VF, z_rate, z, do_update, p) -> (x, P, f_p, nu, nis)."""
+def akf_step_function(n_rotors: int) -> ca.Function:
+    """(x, P, q, f_des, f1, f2, VF, z_rate, z, do_update, p) -> (x, P, f_p, nu, nis) for N rotors."""
     x, P = ca.SX.sym("x", 3), ca.SX.sym("P", 3, 3)
-    q, f_des, f1, f2 = ca.SX.sym("q", 4), ca.SX.sym("f", 8), ca.SX.sym("f1", 8), ca.SX.sym("f2", 8)
-    VF = ca.SX.sym("VF", 3, 8)
+    n = n_rotors
+    q, f_des, f1, f2 = ca.SX.sym("q", 4), ca.SX.sym("f", n), ca.SX.sym("f1", n), ca.SX.sym("f2", n)
+    VF = ca.SX.sym("VF", 3, n)
     zr, zz, upd, p = ca.SX.sym("zr"), ca.SX.sym("z"), ca.SX.sym("upd"), ca.SX.sym("p", AKF_PARAMS)
     mass, drag, gravity, dt, b0, a1, a2, full = (p[i] for i in range(8))
     f_p = b0 * f_des + a1 * f1 + a2 * f2

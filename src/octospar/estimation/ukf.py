@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from octospar.codegen import FastFunction
+from octospar.model.codegen import FastFunction
 from octospar.estimation.symbolic import ukf_predict_function, ukf_update_function
 from octospar.params import UKFSettings, Vehicle
 

@@ -1,7 +1,7 @@
 """Parameters: frozen validated dataclasses, named presets and YAML config files."""
 
 from octospar.params.config import from_dict, json_schema, load_config, preset, to_dict, to_yaml
-from octospar.params.control import AttitudeMPCSettings, LoopSettings, PositionMPCSettings
+from octospar.params.control import AttitudeMPCSettings, LoopSettings, PositionMPCSettings, ReferenceSettings
 from octospar.params.design import (
     Component,
     DesignSettings,
@@ -10,14 +10,15 @@ from octospar.params.design import (
     RotorSelection,
     SizingSettings,
 )
-from octospar.params.environment import Blade, Disturbance, GroundEffect, Sensors, Simulation
+from octospar.params.environment import Blade, Disturbance, GroundEffect, Sensors, Simulation, Truth
 from octospar.params.estimation import AKFSettings, UKFSettings, UKFTuning
-from octospar.params.model import Config, Rotor, Vehicle
+from octospar.params.settings import Config, Rotor, Vehicle
 
 __all__ = [
     "AttitudeMPCSettings",
     "LoopSettings",
     "PositionMPCSettings",
+    "ReferenceSettings",
     "AKFSettings",
     "UKFSettings",
     "UKFTuning",
@@ -26,6 +27,7 @@ __all__ = [
     "GroundEffect",
     "Sensors",
     "Simulation",
+    "Truth",
     "Component",
     "Config",
     "DesignSettings",

@@ -17,7 +17,7 @@ from pydantic import TypeAdapter, ValidationError
 
 from octospar.errors import InputError
 from octospar.params.design import SizingSettings
-from octospar.params.model import Config, Vehicle
+from octospar.params.settings import Config, Vehicle
 
 _ADAPTER = TypeAdapter(Config)
 

@@ -35,9 +35,6 @@ class AttitudeMPCSettings:
         float | None, Field(gt=0, description="|tau_i| bound [N m]; null: from the rotor saturation (E15)")
     ] = None
     max_iter: Annotated[int, Field(ge=1, le=100, description="Gauss-Newton SQP iterations per solve")] = 4
-    time_budget_s: Annotated[
-        float | None, Field(gt=0, description="a slower solve falls back to the previous plan; null: T_s")
-    ] = None
 
     @model_validator(mode="after")
     def _horizons(self):
@@ -62,8 +59,7 @@ class PositionMPCSettings:
     R_d: Annotated[tuple[NonNeg, NonNeg, NonNeg], Field(description="R_dx, R_dy, R_dz")] = (10**2.73, 10**4.74, 10**2.9)
     du: Literal["previous", "first"] = "previous"
     use_disturbance_estimate: Annotated[bool, Field(description="feed the AKF's F_ext,z to the prediction")] = True
-    max_iter: Annotated[int, Field(ge=1, le=100)] = 4
-    time_budget_s: Annotated[float | None, Field(gt=0)] = None
+    max_iter: Annotated[int, Field(ge=1, le=100, description="Gauss-Newton SQP iterations per solve")] = 4
 
     @model_validator(mode="after")
     def _horizons(self):
@@ -79,4 +75,18 @@ class LoopSettings:
     torque_share: Annotated[
         float, Field(gt=0, lt=1, description="share of the rotors' spare force given to torques (E15)")
     ] = 0.5
+    controller: Annotated[Literal["cascade"], Field(description="cascade: attitude + position NMPC (§6)")] = "cascade"
+    allocator: Annotated[Literal["pinv"], Field(description="pinv: Moore-Penrose pseudo-inverse, clipped (§4.4)")] = "pinv"
+    computation_delay_s: Annotated[
+        float, Field(ge=0, le=1, description="modelled solve time: a command acts this long after its inputs [s]")
+    ] = 0.0
     compiled: Annotated[bool, Field(description="compile the MPCs' and filters' functions to C")] = True
+
+
+@dataclass(frozen=True, config=STRICT)
+class ReferenceSettings:
+    """The flight reference (§7.4, App. G.2): hold the start, then a y ramp with x, z on the blade."""
+
+    start_time_s: Annotated[
+        float, Field(ge=0, le=3600, description="the ramp and the x/z tracking start here [s] (App. G.2: 1 s)")
+    ] = 1.0

@@ -82,3 +82,22 @@ class Simulation:
     compiled: Annotated[bool, Field(description="compile the plant step to C with gcc when available")] = True
     ideal_rotors: Annotated[bool, Field(description="rotor forces follow their commands at once")] = False
     collisions: Annotated[bool, Field(description="end the flight when the vehicle touches a wall")] = True
+
+
+@dataclass(frozen=True, config=STRICT)
+class Truth:
+    """The plant's own parameters where they differ from what the estimators and controllers believe.
+
+    Every ``null`` takes the believed value (``vehicle`` / ``rotor``); the plant alone sees these,
+    so a flight with them is a model-mismatch flight.
+    """
+
+    mass_kg: Annotated[float | None, Field(gt=0, le=100, description="true mass [kg]")] = None
+    inertia_kg_m2: Annotated[tuple[Pos, Pos, Pos] | None, Field(description="true principal inertia [kg m^2]")] = None
+    drag_N_s_m: Annotated[float | None, Field(ge=0, le=100, description="true translational drag [N s/m]")] = None
+    time_constant_s: Annotated[float | None, Field(gt=0, le=10, description="true rotor time constant [s]")] = None
+    dead_time_s: Annotated[float | None, Field(ge=0, le=1, description="true rotor dead time [s]")] = None
+    rotor_gain: Annotated[
+        tuple[NonNeg, ...] | None,
+        Field(description="per rotor: true K_F over believed K_F (force realised per N commanded) [-]"),
+    ] = None

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from octospar.estimation.experiment import EstimateSeries
+from octospar.studies.estimation_experiment import EstimateSeries
 from octospar.report.figures import _save, plt
 
 

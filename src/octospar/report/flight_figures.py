@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from octospar.report.figures import _save, plt
-from octospar.sim.flights import Flight
+from octospar.studies.flights import Flight
 
 
 def flight_figures(flight: Flight, folder: Path) -> list[Path]:

@@ -1,5 +1,7 @@
 """Noisy measurements of the vehicle (§3.6, Table 3.5)."""
 
-from octospar.sensors.noise import MEASUREMENTS, Measurement, SensorSuite
+from octospar.model.blocks import Measurement
+from octospar.model.layout import MEASUREMENT
+from octospar.sensors.noise import SensorSuite
 
-__all__ = ["MEASUREMENTS", "Measurement", "SensorSuite"]
+__all__ = ["MEASUREMENT", "Measurement", "SensorSuite"]

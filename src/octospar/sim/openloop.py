@@ -11,7 +11,8 @@ import numpy as np
 from octospar.errors import InputError
 from octospar.params import Config
 from octospar.sim.result import SimResult
-from octospar.sim.simulator import InitialState, Simulator, allocate
+from octospar.model.vehicle import VehicleModel
+from octospar.sim.simulator import InitialState, Simulator
 
 
 @dataclass(frozen=True)
@@ -54,12 +55,14 @@ def with_options(config: Config, *, ideal: bool | None = None, disturbance: floa
     return dataclasses.replace(config, simulation=sim, disturbance=dist, ground_effect=ge)
 
 
-def run_openloop(config: Config, wrench, *, duration_s: float, hover: bool = True, y0: float = 0.0,
+def run_openloop(config: Config, vehicle: VehicleModel, wrench, *, duration_s: float, hover: bool = True, y0: float = 0.0,
                  rotors_from_rest: bool = False, seed: int = 0) -> SimResult:  # fmt: skip
     """Fly with a constant body wrench (plus the hover force m g along body z unless ``hover`` is False).
 
     Parameters
     ----------
+    vehicle
+        The vehicle flown.
     wrench
         (F_x, F_y, F_z, M_x, M_y, M_z) in the body frame [N, N m].
     duration_s
@@ -76,11 +79,11 @@ def run_openloop(config: Config, wrench, *, duration_s: float, hover: bool = Tru
         raise InputError("--wrench: needs six finite numbers FX FY FZ MX MY MZ")
     if hover:
         w = w + np.array([0, 0, config.vehicle.hover_force_N, 0, 0, 0])
-    sim = Simulator(config)
-    u = allocate(sim.cam_real, w)
-    initial = InitialState.hover_at(y=y0, rotor_forces=np.zeros(8) if rotors_from_rest else None)
+    sim = Simulator(config, vehicle)
+    u = vehicle.allocate(w)
+    initial = InitialState.hover_at(y=y0, rotor_forces=np.zeros(vehicle.n_rotors) if rotors_from_rest else None)
     result = sim.run(duration_s, initial=initial, commands=u, seed=seed)
-    saturated = int(np.sum(np.abs(u) > config.rotor.K_F_N))
+    saturated = int(np.sum(np.abs(u) > vehicle.K_F_N))
     result.info.update(wrench_body=w.tolist(), rotor_commands_N=u.tolist(), saturated_rotors=saturated)
     return result
 
@@ -102,11 +105,11 @@ def still_blade(config: Config, *, disturbance: float = 0.0) -> Config:
 GROUND_EFFECT_DEMO = {"y0": 24.2, "force_y_N": 0.018, "duration_s": 40.0}
 
 
-def ground_effect_demo(config: Config, seed: int = 0) -> tuple[SimResult, dict]:
+def ground_effect_demo(config: Config, vehicle: VehicleModel, seed: int = 0) -> tuple[SimResult, dict]:
     """Run Fig. 3.16 and summarise when the effect starts and how the flight ends."""
     cfg = still_blade(config)
     d = GROUND_EFFECT_DEMO
-    result = run_openloop(cfg, (0, d["force_y_N"], 0, 0, 0, 0), duration_s=d["duration_s"], y0=d["y0"], seed=seed)
+    result = run_openloop(cfg, vehicle, (0, d["force_y_N"], 0, 0, 0, 0), duration_s=d["duration_s"], y0=d["y0"], seed=seed)
     on = np.flatnonzero(np.abs(result.f_ext_z) > 1e-9)
     summary = {
         "effect_start_time_s": float(result.t[on[0]]) if on.size else None,
@@ -114,6 +117,6 @@ def ground_effect_demo(config: Config, seed: int = 0) -> tuple[SimResult, dict]:
         "thrust_before_N": float(result.thrust_z[1]),
         "thrust_max_N": float(np.max(result.thrust_z + result.f_ext_z)),
         "collided": result.collided,
-        "events": result.events,
+        "events": [e.to_dict() for e in result.events],
     }
     return result, summary

@@ -1,7 +1,7 @@
 """The plant step: rigid body + rotors + ground effect, one fixed RK4 step, as one CasADi function.
 
-The augmented state is [13 rigid-body states, 8 rotor forces, 8 times since the last force
-reversal, t]. Per step the inputs are the rotor commands as they arrive after the dead time
+The augmented state is [13 rigid-body states, N rotor forces, N times since the last force
+reversal, t]. The plant flies ``config.truth``'s parameters where given (model mismatch). Per step the inputs are the rotor commands as they arrive after the dead time
 (already saturated) and the random body torque. The step is mapped over a chunk of steps
 with ``mapaccum`` and, when gcc is available, compiled to C once per distinct plant and
 cached on disk; otherwise CasADi's virtual machine runs it (same numbers, a few times slower).
@@ -12,36 +12,53 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from octospar.codegen import FastFunction, keyed_name
-from octospar.environment.blade import centre_z_expr, half_width_expr
+import dataclasses
+
+from octospar.model.codegen import FastFunction
+from octospar.environment.blade import centre_z_expr, clearance_expr, half_width_expr
 from octospar.environment.ground_effect import extra_force_z
 from octospar.model import N_STATES, rhs
 from octospar.model.quaternion import rotation
 from octospar.model.rotors import fopdt_step
-from octospar.params import Config
+from octospar.model.vehicle import VehicleModel
+from octospar.params import Config, Rotor, Vehicle
 
-N_AUG = N_STATES + 8 + 8 + 1
-AUX_NAMES = ("f_ext_z", "thrust_z", "quat_norm_error", "ax", "ay", "az")
-
-
-class LAYOUT:
-    """Slices of the augmented state."""
-
-    rigid = slice(0, N_STATES)
-    rotor = slice(N_STATES, N_STATES + 8)
-    since = slice(N_STATES + 8, N_STATES + 16)
-    time = N_STATES + 16
+AUX_NAMES = ("f_ext_z", "thrust_z", "quat_norm_error", "ax", "ay", "az", "clearance")
 
 
-def build_step(config: Config, cam_real: np.ndarray) -> ca.Function:
-    """Symbolic plant step (x_aug, u_delayed[8], torque[3]) -> (x_aug_next, aux[6])."""
-    v, r, sim = config.vehicle, config.rotor, config.simulation
+class AugmentedLayout:
+    """Slices of the plant's augmented state [13 rigid-body states, N rotor forces, N times since reversal, t]."""
+
+    def __init__(self, n_rotors: int):
+        self.n_rotors = n_rotors
+        self.rigid = slice(0, N_STATES)
+        self.rotor = slice(N_STATES, N_STATES + n_rotors)
+        self.since = slice(N_STATES + n_rotors, N_STATES + 2 * n_rotors)
+        self.time = N_STATES + 2 * n_rotors
+        self.size = self.time + 1
+
+
+def true_parameters(config: Config) -> tuple[Vehicle, Rotor, np.ndarray | None]:
+    """What the plant flies with: ``vehicle`` and ``rotor`` with ``config.truth``'s overrides, and rotor gains."""
+    t = config.truth
+    v = dataclasses.replace(config.vehicle, **{k: getattr(t, k) for k in ("mass_kg", "inertia_kg_m2", "drag_N_s_m")
+                                                if getattr(t, k) is not None})  # fmt: skip
+    r = dataclasses.replace(config.rotor, **{k: getattr(t, k) for k in ("time_constant_s", "dead_time_s")
+                                              if getattr(t, k) is not None})  # fmt: skip
+    return v, r, None if t.rotor_gain is None else np.asarray(t.rotor_gain, dtype=float)
+
+
+def build_step(config: Config, vehicle: VehicleModel) -> ca.Function:
+    """Symbolic plant step (x_aug, u_delayed[N], torque[3]) -> (x_aug_next, aux[7])."""
+    v, r, gain = true_parameters(config)
+    sim = config.simulation
     dt = sim.dt_s
-    xa = ca.SX.sym("x", N_AUG)
-    u = ca.SX.sym("u", 8)
+    lay = AugmentedLayout(vehicle.n_rotors)
+    xa = ca.SX.sym("x", lay.size)
+    u = ca.SX.sym("u", vehicle.n_rotors)
     tau_d = ca.SX.sym("tau", 3)
-    x, f, since, t = xa[LAYOUT.rigid], xa[LAYOUT.rotor], xa[LAYOUT.since], xa[LAYOUT.time]
-    V = ca.DM(cam_real)
+    x, f, since, t = xa[lay.rigid], xa[lay.rotor], xa[lay.since], xa[lay.time]
+    V = ca.DM(vehicle.cam if gain is None else vehicle.cam * gain)
     if sim.ideal_rotors:
         f, since_new = u, since + dt
     else:
@@ -67,7 +84,8 @@ def build_step(config: Config, cam_real: np.ndarray) -> ca.Function:
     qn = ca.norm_2(x_next[9:13])
     x_next = ca.vertcat(x_next[:9], x_next[9:13] / qn)
     f_out = u if sim.ideal_rotors else f_next
-    aux = ca.vertcat(fz0, tz0, qn - 1, k1[0:3])
+    clearance = clearance_expr(config.blade, x_next[3], x_next[4], x_next[5], t + dt)
+    aux = ca.vertcat(fz0, tz0, qn - 1, k1[0:3], clearance)
     return ca.Function("plant_step", [xa, u, tau_d], [ca.vertcat(x_next, f_out, since_new, t + dt), aux])
 
 
@@ -78,18 +96,13 @@ class PlantStepper:
     ----------
     config
         Vehicle, rotor, blade, ground effect and simulation settings.
-    cam_real
-        Control allocation matrix with the real rotor positions, shape (6, 8).
+    vehicle
+        The vehicle: its CAM maps the rotor forces to the body wrench.
     """
 
-    def __init__(self, config: Config, cam_real: np.ndarray):
-        # everything baked into the step goes into its name, so equal names mean equal functions
-        # (codegen.native caches by name; mapaccum derives its functions' names from the step's)
-        name = keyed_name("plant_step", config.vehicle, config.rotor, config.blade, config.ground_effect,
-                          config.simulation, cam_real)  # fmt: skip
-        step = build_step(config, cam_real)
-        ins = step.sx_in()
-        self.step = ca.Function(name, ins, step.call(ins))
+    def __init__(self, config: Config, vehicle: VehicleModel):
+        self.layout = AugmentedLayout(vehicle.n_rotors)
+        self.step = build_step(config, vehicle)
         self._compiled = config.simulation.compiled
         self._chunks: dict[int, FastFunction] = {}
         self.is_compiled = False
@@ -97,12 +110,12 @@ class PlantStepper:
     def chunk_function(self, n: int) -> FastFunction:
         """The step mapped over ``n`` steps (compiled if possible), bound to buffers."""
         if n not in self._chunks:
-            fn = self.step.mapaccum(f"{self.step.name()}_chunk{n}", n, 1)
+            fn = self.step.mapaccum(f"plant_chunk{n}", n, 1)
             self._chunks[n] = FastFunction(fn, compiled=self._compiled, kind="plant")
             self.is_compiled = self._chunks[n].is_compiled
         return self._chunks[n]
 
     def run(self, x_aug: np.ndarray, commands: np.ndarray, torques: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Advance ``commands.shape[1]`` steps; returns the states after each step (N_AUG, n) and aux (6, n)."""
+        """Advance ``commands.shape[1]`` steps; returns the states after each step (N_AUG, n) and aux (7, n)."""
         xs, aux = self.chunk_function(commands.shape[1])(x_aug, commands, torques)
         return xs.copy(), aux.copy()

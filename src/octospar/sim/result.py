@@ -12,6 +12,7 @@ import numpy as np
 import scipy.io
 
 from octospar.model import STATE_NAMES
+from octospar.sim.events import EndReason, Event, EventKind
 
 
 @dataclass
@@ -34,8 +35,10 @@ class SimResult:
         Sensor times (m,), measurements (m, 16) ([p, v, a, w, q]) and delivery flags (m,).
     since_reversal : numpy.ndarray
         Time since each rotor's force last changed sign, (n, 8) [s].
-    events : list of dict
-        Collisions, divergence, quaternion-norm faults, solver failures; each with ``type`` and ``time_s``.
+    events : list of Event
+        Collisions, divergence, quaternion-norm faults, solver failures, in time order.
+    end_reason : EndReason
+        Why the flight ended.
     info : dict
         Seed, wall time, whether the plant ran compiled, and similar.
     """
@@ -51,7 +54,8 @@ class SimResult:
     y_meas: np.ndarray
     meas_valid: np.ndarray
     since_reversal: np.ndarray | None = None
-    events: list[dict[str, Any]] = field(default_factory=list)
+    events: list[Event] = field(default_factory=list)
+    end_reason: EndReason = EndReason.COMPLETED
     info: dict[str, Any] = field(default_factory=dict)
     extra: dict[str, np.ndarray] = field(default_factory=dict)
 
@@ -63,7 +67,11 @@ class SimResult:
     @property
     def collided(self) -> bool:
         """Whether the flight ended against a wall."""
-        return any(e["type"] == "collision" for e in self.events)
+        return self.end_reason is EndReason.COLLISION
+
+    def first(self, kind: EventKind) -> Event | None:
+        """The first event of a kind, or None."""
+        return next((e for e in self.events if e.kind is kind), None)
 
     def rotor_sign_changes(self) -> int:
         """How many times any rotor's actual force changed sign."""
@@ -104,5 +112,6 @@ class SimResult:
             paths.append(folder / "timeseries.mat")
             scipy.io.savemat(paths[-1], {**cols, **meas}, do_compression=True)
         paths.append(folder / "events.json")
-        paths[-1].write_text(json.dumps({"events": self.events, "info": self.info}, indent=2, default=float))
+        paths[-1].write_text(json.dumps({"end_reason": self.end_reason.value, "events": [e.to_dict() for e in self.events],
+                                              "info": self.info}, indent=2, default=float))
         return paths

@@ -10,39 +10,29 @@ consumed in time order).
 
 from __future__ import annotations
 
+import bisect
 import time
 from dataclasses import dataclass
-from functools import lru_cache
 from typing import Protocol
 
 import numpy as np
 
-from octospar.control.allocation import least_norm
-from octospar.design import search
 from octospar.environment import TorqueProcess, find_collision
+from octospar.model.vehicle import VehicleModel
 from octospar.params import Config
 from octospar.sensors import Measurement, SensorSuite
-from octospar.sim.plant import AUX_NAMES, LAYOUT, N_AUG, PlantStepper
+from octospar.sim.events import EndReason, Event, EventKind
+from octospar.sim.plant import AUX_NAMES, PlantStepper
 from octospar.sim.result import SimResult
 
 _QUAT_NORM_LIMIT = 1e-3  # per-step drift of |q| before renormalisation that counts as a fault
+_CLEARANCE_SCREEN_M = 1e-6  # chunks whose hull comes this close to a wall get the exact test
 
 
 class Controller(Protocol):
     """Anything that turns a measurement into rotor force commands [N], once per tick."""
 
     def step(self, t: float, measurement: Measurement) -> np.ndarray: ...
-
-
-@lru_cache(maxsize=16)
-def vehicle_cam(vehicle, rotor, design) -> np.ndarray:
-    """Real CAM (6, 8) of the designed vehicle (the orientation search is cached per design)."""
-    return search(vehicle, rotor, design).cam_real
-
-
-def allocate(cam_real: np.ndarray, wrench_body: np.ndarray) -> np.ndarray:
-    """Least-norm rotor forces for a body wrench, pinv(V) w (§4.4), unsaturated [N]."""
-    return least_norm(np.linalg.pinv(cam_real), cam_real, wrench_body)
 
 
 @dataclass
@@ -68,14 +58,15 @@ class Simulator:
     ----------
     config
         All parameters.
-    cam_real
-        Real CAM (6, 8); by default that of the designed vehicle.
+    vehicle
+        The vehicle flown (its CAM and rotor bound); the plant's physical parameters are
+        ``config``'s, with ``config.truth``'s overrides.
     """
 
-    def __init__(self, config: Config, cam_real: np.ndarray | None = None):
+    def __init__(self, config: Config, vehicle: VehicleModel):
         self.config = config
-        self.cam_real = vehicle_cam(config.vehicle, config.rotor, config.design) if cam_real is None else cam_real
-        self.plant = PlantStepper(config, self.cam_real)
+        self.vehicle = vehicle
+        self.plant = PlantStepper(config, vehicle)
         dt = config.simulation.dt_s
         self.steps_per_tick = max(1, int(round(1.0 / (config.sensors.rate_hz * dt))))
         # "ideal" inputs act at once: no rotor lag and no dead time
@@ -93,10 +84,10 @@ class Simulator:
         initial
             Start state and rotor forces.
         commands
-            Constant rotor force commands (8) [N], when there is no controller.
+            Constant rotor force commands (N) [N], when there is no controller.
         controller
             Called every control tick with the new measurement (None between sensor samples);
-            returns rotor force commands (8) [N].
+            returns rotor force commands (N) [N].
         control_period_s
             Control tick [s]; must divide the sensor period (default: the sensor period).
         seed
@@ -116,25 +107,29 @@ class Simulator:
             sensor_every = self.steps_per_tick // K
         n_ticks = int(round(duration_s / (dt * K)))
         torque_rng, sensor_rng = (np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(2))
-        torques = TorqueProcess(cfg.disturbance, dt, torque_rng)
+        # all torques of the flight at once: the same draws, in the same order, as chunk by chunk
+        tau_all = TorqueProcess(cfg.disturbance, dt, torque_rng).sample(0, n_ticks * K)
         sensors = SensorSuite(cfg.sensors, sensor_rng)
-        kf = cfg.rotor.K_F_N
+        kf = self.vehicle.K_F_N
+        lay = self.plant.layout
 
         first_measurement = None
         if controller is not None:  # the first command sets the rotors' default initial forces
             first_measurement = sensors.measure(0.0, initial.x, np.zeros(3))
             commands = controller.step(0.0, first_measurement)
+        last_u = commands
         first = np.clip(np.asarray(commands, dtype=float), -kf, kf)
-        xa = np.zeros(N_AUG)
-        xa[LAYOUT.rigid] = initial.x
-        xa[LAYOUT.rotor] = first if initial.rotor_forces is None else initial.rotor_forces
-        xa[LAYOUT.since] = 1e3
+        xa = np.zeros(lay.size)
+        xa[lay.rigid] = initial.x
+        xa[lay.rotor] = first if initial.rotor_forces is None else initial.rotor_forces
+        xa[lay.since] = 1e3
         # commands "issued" before t = 0 are the initial forces; the first real one is issued at t = 0
-        history_steps, history_cmds = [0, 0], [xa[LAYOUT.rotor].copy(), first]
+        history_steps, history_cmds = [0, 0], [xa[lay.rotor].copy(), first]
 
-        states, auxes, applied, taus = [xa[None, :]], [], [], []
-        meas_t, meas_y, meas_ok = [], [], []
-        events: list[dict] = []
+        states, auxes, applied = [xa[None, :]], [], []
+        meas: list[Measurement] = []
+        events: list[Event] = []
+        end = EndReason.COMPLETED
         ticks_per_chunk = 1 if controller is not None else 100
         accel0 = np.zeros(3)
         wall0 = time.perf_counter()
@@ -147,41 +142,37 @@ class Simulator:
                 if tick == 0:
                     m = first_measurement
                 elif tick % sensor_every == 0:
-                    m = sensors.measure(start * dt, xa[LAYOUT.rigid], accel0)
+                    m = sensors.measure(start * dt, xa[lay.rigid], accel0)
                 if m is not None:
-                    meas_t.append(m.t)
-                    meas_y.append(m.vector)
-                    meas_ok.append(m.valid)
+                    meas.append(m)
                 if tick > 0:
-                    u = np.asarray(controller.step(start * dt, m), dtype=float)
-                    if not np.all(np.isfinite(u)):
-                        events.append({"type": "nonfinite_command", "time_s": start * dt})
-                        u = history_cmds[-1]
-                    history_steps.append(start)
-                    history_cmds.append(np.clip(u, -kf, kf))
+                    u = controller.step(start * dt, m)
+                    if u is not last_u:  # the same array again: the same command, nothing new to hold
+                        last_u = u
+                        u = np.asarray(u, dtype=float)
+                        if not np.all(np.isfinite(u)):
+                            events.append(Event(EventKind.NONFINITE_COMMAND, start * dt))
+                            u = history_cmds[-1]
+                        history_steps.append(start)
+                        history_cmds.append(np.clip(u, -kf, kf))
                 # commands older than the dead time matter only through the last of them
                 while len(history_steps) > 2 and history_steps[1] <= start - self.dead_steps:
                     del history_steps[0], history_cmds[0]
-            steps = np.arange(start, start + nt * K)
-            idx = np.searchsorted(np.array(history_steps), steps - self.dead_steps, side="right") - 1
-            cmd = np.array(history_cmds)[np.maximum(idx, 0)].T
-            tau = torques.sample(start, nt * K)
+            cmd = self._held(history_steps, history_cmds, start, nt * K)
+            tau = tau_all[:, start : start + nt * K]
             xs, aux = self.plant.run(xa, cmd, tau)
-            end, fault = self._check(xs, aux, steps, dt, events)
-            states.append(xs[:, :end].T)
-            auxes.append(aux[:, :end].T)
-            applied.append(cmd[:, :end].T)
-            taus.append(tau[:, :end].T)
+            n_keep, stop = self._check(xs, aux, start, dt, events)
+            states.append(xs[:, :n_keep].T)
+            auxes.append(aux[:, :n_keep].T)
+            applied.append(cmd[:, :n_keep].T)
             if controller is None:
                 # sensors at each tick of this chunk, from the stored states (same draws as tick by tick)
                 chunk_states = np.vstack([xa[None, :], xs[:, : nt * K - 1].T])
                 chunk_acc = np.vstack([accel0[None, :], aux[3:6, : nt * K - 1].T])
-                for j in range(0, min(end, nt * K), K):
-                    m = sensors.measure((start + j) * dt, chunk_states[j, LAYOUT.rigid], chunk_acc[j])
-                    meas_t.append(m.t)
-                    meas_y.append(m.vector)
-                    meas_ok.append(m.valid)
-            if fault:
+                for j in range(0, min(n_keep, nt * K), K):
+                    meas.append(sensors.measure((start + j) * dt, chunk_states[j, lay.rigid], chunk_acc[j]))
+            if stop is not None:
+                end = stop
                 break
             xa = xs[:, -1]
             accel0 = aux[3:6, -1]
@@ -191,46 +182,58 @@ class Simulator:
 
         X = np.vstack(states)
         A = np.vstack(auxes) if auxes else np.zeros((0, len(AUX_NAMES)))
-        pad = lambda a: np.vstack([a[:1], a]) if len(a) else np.zeros((1, a.shape[1] if a.ndim > 1 else 1))  # noqa: E731
+        tau_kept = tau_all[:, : len(X) - 1].T
+
+        def pad(a: np.ndarray) -> np.ndarray:
+            return np.vstack([a[:1], a]) if len(a) else np.zeros((1, a.shape[1] if a.ndim > 1 else 1))
+
         return SimResult(
             t=np.arange(len(X)) * dt,  # exact multiples of dt (the plant's own clock accumulates rounding)
-            x=X[:, LAYOUT.rigid],
-            rotor_forces=X[:, LAYOUT.rotor],
+            x=X[:, lay.rigid],
+            rotor_forces=X[:, lay.rotor],
             commands=pad(np.vstack(applied)),
             f_ext_z=pad(A[:, :1])[:, 0],
             thrust_z=pad(A[:, 1:2])[:, 0],
-            torque_disturbance=pad(np.vstack(taus)),
-            t_meas=np.array(meas_t),
-            y_meas=np.array(meas_y).reshape(-1, 16),
-            meas_valid=np.array(meas_ok, dtype=bool),
-            since_reversal=X[:, LAYOUT.since],
+            torque_disturbance=pad(tau_kept) if len(tau_kept) else np.zeros((1, 3)),
+            t_meas=np.array([m.t for m in meas]),
+            y_meas=np.array([m.vector for m in meas]).reshape(-1, 16),
+            meas_valid=np.array([m.valid for m in meas], dtype=bool),
+            since_reversal=X[:, lay.since],
             events=events,
+            end_reason=end,
             info={"seed": seed, "wall_time_s": time.perf_counter() - wall0, "compiled": self.plant.is_compiled,
                   "dt_s": dt, "sensor_rate_hz": cfg.sensors.rate_hz},  # fmt: skip
         )
 
-    def _check(self, xs, aux, steps, dt, events) -> tuple[int, bool]:
-        """Truncate a chunk at the first collision or numerical fault; returns (samples kept, stop)."""
+    def _held(self, steps: list[int], cmds: list[np.ndarray], start: int, n: int) -> np.ndarray:
+        """Rotor commands (N, n) acting at plant steps start..start+n-1, after the dead time."""
+        first = start - self.dead_steps
+        i = bisect.bisect_right(steps, first) - 1
+        if i + 1 >= len(steps) or steps[i + 1] > first + n - 1:  # one command over the whole chunk
+            return np.repeat(cmds[max(i, 0)][:, None], n, axis=1)
+        idx = np.searchsorted(np.array(steps), np.arange(first, first + n), side="right") - 1
+        return np.array(cmds)[np.maximum(idx, 0)].T
+
+    def _check(self, xs, aux, start: int, dt: float, events: list[Event]) -> tuple[int, EndReason | None]:
+        """Truncate a chunk at the first collision or numerical fault; returns (samples kept, why it stops)."""
         n = xs.shape[1]
-        bad = ~np.all(np.isfinite(xs), axis=0)
-        if bad.any():
-            i = int(np.argmax(bad))
-            events.append({"type": "divergence", "time_s": float((steps[0] + i + 1) * dt)})
-            return i, True
+        if not np.isfinite(xs[:, -1]).all() or not np.isfinite(aux[-1]).all():
+            bad = ~np.all(np.isfinite(xs), axis=0)
+            if bad.any():
+                i = int(np.argmax(bad))
+                events.append(Event(EventKind.DIVERGENCE, float((start + i + 1) * dt)))
+                return i, EndReason.DIVERGENCE
         qerr = np.abs(aux[2])
-        if qerr.max() > _QUAT_NORM_LIMIT and not any(e["type"] == "quaternion_norm" for e in events):
+        if qerr.max() > _QUAT_NORM_LIMIT and not any(e.kind is EventKind.QUATERNION_NORM for e in events):
             i = int(np.argmax(qerr > _QUAT_NORM_LIMIT))
-            events.append({"type": "quaternion_norm", "time_s": float((steps[0] + i + 1) * dt), "error": float(qerr[i])})
-        if not self.config.simulation.collisions:
-            return n, False
-        # a short chunk moves the vehicle by millimetres: test its last sample, scan it only on a hit
-        last = slice(n - 1, n) if n <= 10 else slice(0, n)
-        b = self.config.blade
-        if find_collision(b, xs[LAYOUT.time, last], xs[3, last], xs[4, last], xs[5, last]) is None:
-            return n, False
-        hit = find_collision(b, xs[LAYOUT.time], xs[3], xs[4], xs[5])
+            events.append(Event(EventKind.QUATERNION_NORM, float((start + i + 1) * dt), {"error": float(qerr[i])}))
+        # the plant's clearance screens the chunk; the exact test decides on the samples it flags
+        if not self.config.simulation.collisions or aux[-1].min() > _CLEARANCE_SCREEN_M:
+            return n, None
+        lay = self.plant.layout
+        hit = find_collision(self.config.blade, xs[lay.time], xs[3], xs[4], xs[5])
         if hit is not None:
-            t_hit = round((steps[0] + hit.index + 1) * dt, 9)
-            events.append({"type": "collision", "time_s": t_hit, "y_m": hit.y_m, "wall": hit.wall})
-            return hit.index + 1, True
-        return n, False
+            t_hit = round((start + hit.index + 1) * dt, 9)
+            events.append(Event(EventKind.COLLISION, t_hit, {"y_m": hit.y_m, "wall": hit.wall}))
+            return hit.index + 1, EndReason.COLLISION
+        return n, None

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from octospar.estimation.experiment import fly_setup, run_estimators, setup_config
+from octospar.studies.estimation_experiment import fly_setup, run_estimators, setup_config
 from octospar.params import Config, UKFSettings
 
 _SHARED: dict = {}

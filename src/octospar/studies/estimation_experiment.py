@@ -15,9 +15,11 @@ import numpy as np
 from scipy.stats import chi2
 
 from octospar.errors import InputError
-from octospar.estimation.akf import AKF
-from octospar.estimation.ukf import UKF
+from octospar.design import vehicle_of
+from octospar.estimation import AKFObserver, NoObserver, UKFEstimator
+from octospar.model.blocks import Measurement
 from octospar.model.quaternion import error as quat_error
+from octospar.model.vehicle import VehicleModel
 from octospar.params import Config, UKFSettings
 from octospar.sim.openloop import run_openloop, still_blade
 from octospar.sim.result import SimResult
@@ -31,13 +33,14 @@ def setup_config(config: Config, *, disturbance: float = 0.0, dropout=None) -> C
     return dataclasses.replace(cfg, sensors=dataclasses.replace(cfg.sensors, dropout=dropout))
 
 
-def fly_setup(config: Config, duration_s: float, seed: int = 0) -> SimResult:
+def fly_setup(config: Config, duration_s: float, seed: int = 0, vehicle: VehicleModel | None = None) -> SimResult:
     """Simulate the §5.3 flight (``config`` from :func:`setup_config`)."""
     d = config.sensors.dropout
     if d is not None and d[0] + d[1] > duration_s:
         raise InputError(f"--dropout: the window {d[0]:g}..{d[0] + d[1]:g} s ends after the run ({duration_s:g} s)")
-    return run_openloop(config, (0, SETUP["force_y_N"], 0, 0, 0, 0), duration_s=duration_s, y0=SETUP["y0"],
-                        seed=seed)  # fmt: skip
+    vehicle = vehicle_of(config) if vehicle is None else vehicle
+    return run_openloop(config, vehicle, (0, SETUP["force_y_N"], 0, 0, 0, 0), duration_s=duration_s,
+                        y0=SETUP["y0"], seed=seed)  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -71,39 +74,34 @@ class EstimateSeries:
 
 
 def run_estimators(config: Config, result: SimResult, ukf_settings: UKFSettings | None = None,
-                   cam_real: np.ndarray | None = None, with_akf: bool = True) -> EstimateSeries:  # fmt: skip
-    """Run the UKF (and the AKF) over a flight's measurements (open-loop commands from ``result.info``)."""
-    from octospar.sim.simulator import vehicle_cam
+                   vehicle: VehicleModel | None = None, with_akf: bool = True) -> EstimateSeries:  # fmt: skip
+    """Run the UKF (and the AKF) over a flight's measurements (open-loop commands from ``result.info``).
 
-    cam = vehicle_cam(config.vehicle, config.rotor, config.design) if cam_real is None else cam_real
+    The filters are the closed loop's own blocks (:mod:`octospar.estimation.blocks`), driven the
+    same way, sample by sample.
+    """
+    vehicle = vehicle_of(config) if vehicle is None else vehicle
     dt = 1.0 / config.sensors.rate_hz
     idx = np.rint(result.t_meas / config.simulation.dt_s).astype(int)
     truth = np.hstack([result.x[idx, 3:6], result.x[idx, 9:13]])
-    y = result.y_meas
-    valid = result.meas_valid
+    y, valid = result.y_meas, result.meas_valid
     u = np.asarray(result.info["rotor_commands_N"])
-    force_body = cam[:3] @ u
-    first = np.flatnonzero(valid)[0]
-    x0 = np.concatenate([y[first, 0:3], y[first, 12:16] / np.linalg.norm(y[first, 12:16])])
-    ukf = UKF(ukf_settings or config.ukf, config.vehicle, dt, x0)
-    akf = AKF(config.akf, config.vehicle, config.rotor, cam, dt, x0=(y[first, 5], y[first, 2], 0.0), f0=u)
+    force_body = vehicle.cam[:3] @ u
+    estimator = UKFEstimator(ukf_settings or config.ukf, config.vehicle, dt)
+    observer = AKFObserver(config.akf, config.vehicle, config.rotor, vehicle, dt) if with_akf else NoObserver()
     m = len(idx)
     est, F, nis = np.full((m, 7), np.nan), np.full(m, np.nan), np.full(m, np.nan)
-    last_v, last_w = y[first, 3:6], y[first, 9:12]
-    for k in range(first, m):
-        if k > first:
-            ukf.predict(last_v, last_w, force_body)
-        if valid[k]:
-            ukf.update(np.concatenate([y[k, 0:3], y[k, 12:16]]))
-            nis[k] = ukf.nis
-            last_v, last_w = y[k, 3:6], y[k, 9:12]
-        if not with_akf:
-            pass
-        elif k > first:
-            akf.step(ukf.x[3:], u, y[k, 5], ukf.x[2], measured=bool(valid[k]))
-        else:
-            akf.update(y[k, 5], ukf.x[2])
-        est[k], F[k] = ukf.x, akf.force
+    started = False
+    for k in range(m):
+        sample = Measurement.from_vector(float(result.t_meas[k]), y[k], bool(valid[k]))
+        e = estimator.step(sample, force_body)
+        if e is None:
+            continue
+        if started and valid[k]:
+            nis[k] = estimator.nis
+        started = True
+        F[k] = observer.step(e, sample, u)[2] if with_akf else np.nan
+        est[k] = np.concatenate([e.p, e.q])
     return EstimateSeries(result.t_meas, truth, np.hstack([y[:, 0:3], y[:, 12:16]]), est, F,
                           result.f_ext_z[idx], nis, valid)  # fmt: skip
 

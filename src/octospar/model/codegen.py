@@ -18,14 +18,23 @@ import casadi as ca
 import numpy as np
 
 
-def keyed_name(prefix: str, *baked) -> str:
-    """A function name that changes with everything baked into the function.
+def content_key(fn: ca.Function) -> str:
+    """Hash of what a function computes (its serialised expression graph, name excluded)."""
+    ins = fn.sx_in() if fn.is_a("SXFunction") else fn.mx_in()
+    anon = ca.Function("f", ins, fn.call(ins))
+    return hashlib.sha1(anon.serialize().encode()).hexdigest()[:16]
 
-    :func:`native` caches functions by name, so a function whose body depends on settings must
-    carry them in its name.
+
+def content_named(fn: ca.Function, prefix: str | None = None) -> ca.Function:
+    """``fn`` renamed ``prefix_<content key>``: equal names now mean equal functions.
+
+    Compiled libraries are cached by name in a process and their C helper symbols are
+    prefixed by it, so two different functions must never share a name; functions derived
+    from this one (``mapaccum``, Jacobians) inherit the key through their names.
     """
-    parts = [np.ascontiguousarray(b).tobytes() if isinstance(b, np.ndarray) else repr(b).encode() for b in baked]
-    return f"{prefix}_{hashlib.sha1(b''.join(parts)).hexdigest()[:12]}"
+    ins = fn.sx_in() if fn.is_a("SXFunction") else fn.mx_in()
+    name = f"{prefix or fn.name()}_{content_key(fn)}"
+    return ca.Function(name, ins, fn.call(ins), fn.name_in(), fn.name_out())
 
 
 def cache_dir(kind: str) -> Path:
@@ -80,10 +89,11 @@ _NATIVE: dict[tuple[str, str, bool], tuple[ca.Function, bool]] = {}
 
 
 def native(fn: ca.Function, compiled: bool = True, kind: str = "functions") -> tuple[ca.Function, bool]:
-    """``fn`` compiled (once per process and name), or ``fn`` itself; and whether it is compiled."""
-    key = (fn.name(), kind, compiled)
+    """``fn`` compiled (once per process and content), or ``fn`` itself; and whether it is compiled."""
+    named = content_named(fn, fn.name())
+    key = (named.name(), kind, compiled)
     if key not in _NATIVE:
-        lib = compile_function(fn, kind) if compiled else None
+        lib = compile_function(named, kind) if compiled else None
         _NATIVE[key] = (lib, True) if lib is not None else (fn, False)
     return _NATIVE[key]
 

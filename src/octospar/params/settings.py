@@ -16,9 +16,9 @@ from pydantic import Field, field_validator, model_validator
 from pydantic.dataclasses import dataclass
 
 from octospar.params._types import STRICT, Pos
-from octospar.params.control import AttitudeMPCSettings, LoopSettings, PositionMPCSettings
+from octospar.params.control import AttitudeMPCSettings, LoopSettings, PositionMPCSettings, ReferenceSettings
 from octospar.params.design import DesignSettings, FeasibilitySettings, RotorSelection, SizingSettings
-from octospar.params.environment import Blade, Disturbance, GroundEffect, Sensors, Simulation
+from octospar.params.environment import Blade, Disturbance, GroundEffect, Sensors, Simulation, Truth
 from octospar.params.estimation import AKFSettings, UKFSettings, UKFTuning
 
 #: Rotor position sign pattern S of the thesis (SPEC.md §2); P_hat = S / sqrt(3).
@@ -119,11 +119,13 @@ class Config:
     disturbance: Disturbance = Disturbance()
     sensors: Sensors = Sensors()
     simulation: Simulation = Simulation()
+    truth: Truth = Truth()
     ukf: UKFSettings = UKFSettings()
     akf: AKFSettings = AKFSettings()
     ukf_tuning: UKFTuning = UKFTuning()
     attitude_mpc: AttitudeMPCSettings = AttitudeMPCSettings()
     position_mpc: PositionMPCSettings = PositionMPCSettings()
+    reference: ReferenceSettings = ReferenceSettings()
     loop: LoopSettings = LoopSettings()
 
     @model_validator(mode="after")
@@ -133,4 +135,7 @@ class Config:
                 f"design.pair_signs has {len(self.design.pair_signs)} pairs but the vehicle has "
                 f"{self.vehicle.n_rotors} rotors (need one pair per two rotors)"
             )
+        gain = self.truth.rotor_gain
+        if gain is not None and len(gain) != self.vehicle.n_rotors:
+            raise ValueError(f"truth.rotor_gain has {len(gain)} entries but the vehicle has {self.vehicle.n_rotors} rotors")
         return self

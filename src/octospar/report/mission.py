@@ -13,7 +13,7 @@ from typing import Any
 
 from octospar import __version__
 from octospar.params import Config, to_dict, to_yaml
-from octospar.pipeline import run_design, run_feasibility, run_rotors, run_sizing
+from octospar.studies.design_pipeline import run_design, run_feasibility, run_rotors, run_sizing
 from octospar.report import figures
 from octospar.report.serialize import design_dict, feasibility_list, rotors_dict, sizing_dict
 from octospar.report.summary import mission_markdown
@@ -53,16 +53,17 @@ FLIGHTS = [(s, d) for s in ("stabilization", "normal", "worst-case") for d in (1
 
 def run_flights(config: Config, folder: Path, duration_s: float, progress=None, label: str = "") -> list[dict]:
     """The six thesis flights; each gets a subfolder with its metrics, time series and figures."""
+    from octospar.design import vehicle_of
     from octospar.report.flight_figures import flight_figures
-    from octospar.sim.flights import fly
+    from octospar.studies.flights import fly, save_flight
 
     rows = []
+    vehicle = vehicle_of(config)
     for k, (scenario, mult) in enumerate(FLIGHTS):
-        flight = fly(config, scenario, disturbance=mult, duration_s=duration_s, seed=0)
+        flight = fly(config, scenario, disturbance=mult, duration_s=duration_s, seed=0, vehicle=vehicle)
         sub = folder / "flights" / f"{label}{scenario}_x{mult:g}"
         # 100 Hz, compressed: the mission keeps a minute per flight small; `octospar fly --out` writes it all
-        flight.result.save(sub, formats=("npz",), every=10)
-        (sub / "metrics.json").write_text(json.dumps(flight.metrics, indent=2, default=float))
+        save_flight(flight, sub, config, vehicle, duration_s=duration_s, formats=("npz",), every=10)
         flight_figures(flight, sub)
         rows.append(flight.metrics)
         if progress is not None:

@@ -1,0 +1,127 @@
+"""The estimators as loop blocks: :class:`~octospar.model.blocks.StateEstimator` and
+:class:`~octospar.model.blocks.DisturbanceObserver` implementations.
+
+The same objects run in the closed loop and over a recorded flight (the §5.3 experiment, the
+UKF grid search), so both drive the filters the same way:
+
+* the UKF starts at the first valid measurement (its p and normalised q), predicts every
+  sample with the last measured velocity and rates and the commanded body force, and
+  updates when the sample is valid;
+* the AKF starts at the same sample from the measured z' and z and the rotor commands, then
+  predicts and (when valid) updates every sample with the UKF's q and z and the measured z'.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from octospar.estimation.akf import AKF
+from octospar.estimation.ukf import UKF
+from octospar.model.blocks import Estimate, Measurement
+from octospar.model.vehicle import VehicleModel
+from octospar.params import AKFSettings, Rotor, UKFSettings, Vehicle
+
+
+class UKFEstimator:
+    """UKF on [p, q] with the measured velocity and rates passed through (§5.2).
+
+    Parameters
+    ----------
+    settings, vehicle
+        Table 5.2's tuning; mass, gravity and drag for the prediction.
+    dt
+        Sensor period [s].
+    """
+
+    def __init__(self, settings: UKFSettings, vehicle: Vehicle, dt: float, *, compiled: bool = True):
+        self.settings, self.vehicle, self.dt, self.compiled = settings, vehicle, dt, compiled
+        self.ukf: UKF | None = None
+        self.v = np.zeros(3)
+        self.w = np.zeros(3)
+
+    def reset(self) -> None:
+        """Start again at the next valid measurement."""
+        self.ukf = None
+
+    @property
+    def nis(self) -> float:
+        """NIS of the last update (nan before the first)."""
+        return self.ukf.nis if self.ukf is not None else float("nan")
+
+    def step(self, m: Measurement, body_force: np.ndarray) -> Estimate | None:
+        """Predict with the last measured v, w and ``body_force`` [N]; update if ``m`` is valid."""
+        if self.ukf is None:
+            if not m.valid:
+                return None
+            x0 = np.concatenate([m.p, m.q / np.linalg.norm(m.q)])
+            self.ukf = UKF(self.settings, self.vehicle, self.dt, x0, compiled=self.compiled)
+            self.v, self.w = m.v, m.w
+        else:
+            self.ukf.predict(self.v, self.w, body_force)
+            if m.valid:
+                self.ukf.update(np.concatenate([m.p, m.q]))
+                self.v, self.w = m.v, m.w
+        x = self.ukf.x
+        return Estimate(m.t, x[:3], self.v, x[3:], self.w, covariance=self.ukf.P)
+
+
+class MeasuredState:
+    """No filter: the raw measurement (quaternion normalised), held through invalid samples."""
+
+    def __init__(self) -> None:
+        self.last: Estimate | None = None
+
+    def reset(self) -> None:
+        """Forget the held sample."""
+        self.last = None
+
+    def step(self, m: Measurement, body_force: np.ndarray) -> Estimate | None:
+        """The measurement as an estimate, or the last valid one."""
+        if m.valid:
+            self.last = Estimate(m.t, m.p, m.v, m.q / np.linalg.norm(m.q), m.w)
+        return self.last
+
+
+class AKFObserver:
+    """The AKF's F_ext,z as a 6-vector external wrench [0, 0, F_ext,z, 0, 0, 0] (§5.4).
+
+    Parameters
+    ----------
+    settings, vehicle, rotor
+        Table 5.3's tuning; mass, gravity, drag; the discrete rotor model.
+    model
+        The vehicle (its CAM's force rows).
+    dt
+        Sensor period [s].
+    """
+
+    def __init__(self, settings: AKFSettings, vehicle: Vehicle, rotor: Rotor, model: VehicleModel, dt: float,
+                 *, compiled: bool = True):  # fmt: skip
+        self.args = (settings, vehicle, rotor, model.cam, dt)
+        self.compiled = compiled
+        self.akf: AKF | None = None
+
+    def reset(self) -> None:
+        """Start again at the next call."""
+        self.akf = None
+
+    def step(self, estimate: Estimate, m: Measurement, rotor_forces: np.ndarray) -> np.ndarray:
+        """External wrench after this sample [N, N m]."""
+        if self.akf is None:
+            self.akf = AKF(*self.args, x0=(m.v[2], m.p[2], 0.0), f0=rotor_forces, compiled=self.compiled)
+        else:
+            self.akf.step(estimate.q, rotor_forces, estimate.v[2], estimate.p[2], measured=m.valid)
+        w = np.zeros(6)
+        w[2] = self.akf.force
+        return w
+
+
+class NoObserver:
+    """No disturbance estimate: the external wrench is zero."""
+
+    def reset(self) -> None:
+        """Nothing to forget."""
+
+    def step(self, estimate: Estimate, m: Measurement, rotor_forces: np.ndarray) -> np.ndarray:
+        """Zero wrench."""
+        return np.zeros(6)

@@ -1,0 +1,85 @@
+"""The closed loop of Figs. 3.19 and 4.2: estimator -> observer -> controller -> allocator.
+
+Every loop tick (5 ms for the thesis's 10/15/120 ms rates) the simulator hands over the
+newest measurement, if one arrived. The state estimator and the disturbance observer run on
+it; the controller runs every tick and re-solves on its own schedule; a wrench command is
+allocated to the rotors. ``loop.computation_delay_s`` models the solve time: a command acts
+that long (rounded up to whole ticks) after the estimate it was computed from.
+"""
+
+from __future__ import annotations
+
+import collections
+import math
+
+import numpy as np
+
+from octospar.control.cascade import loop_tick
+from octospar.loop.blocks import blocks_for
+from octospar.loop.recorder import Recorder
+from octospar.model.blocks import Estimate, Measurement, Trajectory
+from octospar.model.vehicle import VehicleModel
+from octospar.params import Config
+from octospar.sim.events import Event, EventKind
+
+
+class ClosedLoop:
+    """Implements the simulator's controller slot (``step(t, measurement) -> rotor commands``).
+
+    Parameters
+    ----------
+    config
+        All settings; ``config.loop`` chooses the blocks.
+    vehicle
+        The vehicle as the controller believes it.
+    trajectory
+        What to fly.
+    """
+
+    def __init__(self, config: Config, vehicle: VehicleModel, trajectory: Trajectory):
+        self.config, self.trajectory = config, trajectory
+        self.tick_s = loop_tick(config)
+        self.estimator, self.observer, self.controller, self.allocator = blocks_for(config, vehicle, self.tick_s)
+        self.cam = vehicle.cam
+        self.estimate = Estimate(0.0, np.zeros(3), np.zeros(3), np.array([1.0, 0, 0, 0]), np.zeros(3))
+        self.command = getattr(self.controller, "wrench", None)
+        if self.command is None:
+            self.command = np.zeros(vehicle.n_rotors)
+        self.rotors = self._to_rotors(self.command)
+        delay = math.ceil(round(config.loop.computation_delay_s / self.tick_s, 9))
+        self._pending: collections.deque = collections.deque([self.command] * delay)
+        self.events: list[Event] = []
+        self.recorder = Recorder()
+
+    def _to_rotors(self, command: np.ndarray) -> np.ndarray:
+        return self.allocator(command) if self.controller.output == "wrench" else np.asarray(command, dtype=float)
+
+    def _estimate(self, m: Measurement) -> None:
+        body_force = self.command[:3] if self.controller.output == "wrench" else self.cam[:3] @ self.rotors
+        est = self.estimator.step(m, body_force)
+        if est is None:
+            return
+        if not est.finite:
+            self.events.append(Event(EventKind.ESTIMATOR_NONFINITE, m.t))
+            self.estimator.reset()  # restart from the next valid measurement
+            self.observer.reset()
+            return
+        wrench = self.observer.step(est, m, self.rotors)
+        if not np.all(np.isfinite(wrench)):
+            wrench = np.zeros(6)
+        self.estimate = est.with_wrench(wrench)
+
+    def step(self, t: float, m: Measurement | None) -> np.ndarray:
+        """Rotor force commands [N] for this tick (the same array as before when nothing changed)."""
+        if m is not None:
+            self._estimate(m)
+        command = self.controller.step(t, self.estimate, self.trajectory)
+        if self._pending:
+            self._pending.append(command)
+            command = self._pending.popleft()
+        if command is not self.command:
+            self.command = command
+            self.rotors = self._to_rotors(command)
+        if m is not None:
+            self.recorder.record(t, self.estimate, self.command)
+        return self.rotors

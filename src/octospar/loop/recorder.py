@@ -1,0 +1,29 @@
+"""What the loop records at every sensor sample: time, estimate, external-wrench estimate, command."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from octospar.model.blocks import Estimate
+
+
+class Recorder:
+    """Appends one row per sensor sample; :meth:`arrays` returns them stacked."""
+
+    def __init__(self) -> None:
+        self.t: list[float] = []
+        self.pq: list[np.ndarray] = []
+        self.f_ext_z: list[float] = []
+        self.wrench: list[np.ndarray] = []
+
+    def record(self, t: float, estimate: Estimate, command: np.ndarray) -> None:
+        """One sample: the estimate used at ``t`` [s] and the command it produced."""
+        self.t.append(t)
+        self.pq.append(np.concatenate([estimate.p, estimate.q]))
+        self.f_ext_z.append(float(estimate.wrench_ext[2]))
+        self.wrench.append(np.asarray(command, dtype=float).copy())
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """``est_t`` (m,), ``est_pq`` (m, 7), ``est_f_ext_z`` (m,), ``wrench_cmd`` (m, 6 or N)."""
+        return {"est_t": np.array(self.t), "est_pq": np.array(self.pq).reshape(-1, 7),
+                "est_f_ext_z": np.array(self.f_ext_z), "wrench_cmd": np.array(self.wrench)}  # fmt: skip

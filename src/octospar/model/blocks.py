@@ -1,0 +1,135 @@
+"""What the blocks of a closed loop pass each other, and the interfaces they implement.
+
+Estimators, observers, controllers and allocators know nothing of each other or of the
+simulator; the loop (:mod:`octospar.loop`) wires them through these types. A new block is
+one class that implements its protocol, registered under a config key in
+:mod:`octospar.loop.blocks`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Literal, Protocol
+
+import numpy as np
+
+from octospar.model.layout import MEASUREMENT
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """One sample of all sensors at time ``t`` [s]; ``valid`` is False inside a drop-out."""
+
+    t: float
+    p: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    w: np.ndarray
+    q: np.ndarray
+    valid: bool = True
+
+    @property
+    def vector(self) -> np.ndarray:
+        """[p, v, a, w, q] in the order of :data:`~octospar.model.layout.MEASUREMENT`."""
+        return np.concatenate([self.p, self.v, self.a, self.w, self.q])
+
+    @classmethod
+    def from_vector(cls, t: float, y: np.ndarray, valid: bool = True) -> "Measurement":
+        """The inverse of :attr:`vector`."""
+        s = MEASUREMENT.slices
+        return cls(t, y[s["p"]], y[s["v"]], y[s["a"]], y[s["w"]], y[s["q"]], valid)
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """What the estimators believe at time ``t``.
+
+    Attributes
+    ----------
+    p, v : numpy.ndarray
+        Inertial position [m] and velocity [m/s].
+    q : numpy.ndarray
+        Attitude quaternion (unit) [-].
+    w : numpy.ndarray
+        Body rates [rad/s].
+    wrench_ext : numpy.ndarray
+        External wrench (6): force in the inertial frame [N], torque in the body frame [N m].
+    covariance : numpy.ndarray or None
+        Covariance of the estimated states, where the estimator knows it.
+    """
+
+    t: float
+    p: np.ndarray
+    v: np.ndarray
+    q: np.ndarray
+    w: np.ndarray
+    wrench_ext: np.ndarray = field(default_factory=lambda: np.zeros(6))
+    covariance: np.ndarray | None = None
+
+    def with_wrench(self, wrench: np.ndarray) -> "Estimate":
+        """The same estimate with an external-wrench estimate."""
+        return Estimate(self.t, self.p, self.v, self.q, self.w, wrench, self.covariance)
+
+    @property
+    def finite(self) -> bool:
+        """False if any entry is NaN or infinite."""
+        return bool(all(np.isfinite(a).all() for a in (self.p, self.v, self.q, self.w, self.wrench_ext)))
+
+
+class StateEstimator(Protocol):
+    """Turns measurements into state estimates, once per sensor sample."""
+
+    def step(self, m: Measurement, body_force: np.ndarray) -> Estimate | None:
+        """Estimate after measurement ``m`` (``body_force`` [N]: the last commanded); None until started."""
+        ...
+
+    def reset(self) -> None:
+        """Forget everything; start again from the next valid measurement."""
+        ...
+
+
+class DisturbanceObserver(Protocol):
+    """Estimates the external wrench from the state estimate and the rotor commands."""
+
+    def step(self, estimate: Estimate, m: Measurement, rotor_forces: np.ndarray) -> np.ndarray:
+        """External wrench (6) [N, N m] after this sample."""
+        ...
+
+    def reset(self) -> None:
+        """Forget everything."""
+        ...
+
+
+class Trajectory(Protocol):
+    """What to fly, known ahead (Assumption 24)."""
+
+    def preview(self, t: float, n: int, step_s: float) -> np.ndarray:
+        """[v_ref, p_ref] at t + k step_s, k = 1..n, shape (n, 6) [m/s, m]."""
+        ...
+
+
+class Controller(Protocol):
+    """Called every loop tick; solves when its own schedule says so and holds its output between."""
+
+    #: what :meth:`step` returns: a body wrench (6) or rotor forces (N)
+    output: Literal["wrench", "rotors"]
+
+    def step(self, t: float, estimate: Estimate, trajectory: Trajectory) -> np.ndarray:
+        """The command for this tick; the same array object as before when nothing changed."""
+        ...
+
+    def summary(self) -> dict[str, Any]:
+        """Solve statistics and the bounds in force."""
+        ...
+
+
+class Allocator(Protocol):
+    """Maps a body wrench to rotor force commands."""
+
+    def __call__(self, wrench: np.ndarray) -> np.ndarray:
+        """Rotor force commands (N) [N] for a body wrench (6) [N, N m]."""
+        ...
+
+    def summary(self) -> dict[str, Any]:
+        """Counters (saturations, sign changes, unattainable requests)."""
+        ...

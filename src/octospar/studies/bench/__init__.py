@@ -1,0 +1,53 @@
+"""Benchmarks (``octospar bench`` / ``make bench``): timings printed as JSON, never asserted.
+
+Each case is a function in one of this package's modules; :func:`run` calls every case in a
+fresh Python process pinned to one BLAS thread (``python -m octospar.studies.bench CASE ARGS``),
+so its peak resident memory (``ru_maxrss``) is its own. Times are medians over repeats.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import subprocess
+import sys
+from typing import Any
+
+from octospar.studies.bench import closed_loop, design, estimation, plant
+
+CASES = {
+    "design": design.search_case,
+    "plant": plant.plant_case,
+    "estimation": estimation.filters_case,
+    "flight": closed_loop.flight_case,
+    "new_weights": closed_loop.new_weights_case,
+}
+
+
+def in_subprocess(case: str, *args: Any) -> dict[str, Any]:
+    """Run one case in a fresh single-threaded process; returns its JSON."""
+    env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", MKL_NUM_THREADS="1")
+    cmd = [sys.executable, "-m", "octospar.studies.bench", case, json.dumps(list(args))]
+    out = subprocess.run(cmd, capture_output=True, text=True, check=True, env=env)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def run(quick: bool = False) -> dict[str, Any]:
+    """Run the benchmarks; ``quick`` runs each case once and skips the slowest ones."""
+    r5, r7 = (1, 1) if quick else (15, 5)
+    results: dict[str, Any] = {
+        "machine": {"python": platform.python_version(), "cpus": os.cpu_count(), "threads": 1},
+        "design_5_levels": in_subprocess("design", 5, True, r5),
+        "design_7_levels": in_subprocess("design", 7, True, r7),
+        "design_5_levels_exhaustive": in_subprocess("design", 5, False, r5 if quick else 5),
+        "plant_60s_compiled": in_subprocess("plant", True, 1 if quick else 5),
+        "estimation": in_subprocess("estimation", 500 if quick else 10000),
+        "closed_loop_thesis": in_subprocess("flight", "thesis", 3.0 if quick else 60.0, 5 if quick else 50),
+        "closed_loop_matched": in_subprocess("flight", "matched", 3.0 if quick else 60.0, 0),
+        "new_weights": in_subprocess("new_weights", 2.0 if quick else 10.0),
+    }
+    if not quick:
+        results["design_7_levels_exhaustive"] = in_subprocess("design", 7, False, 1)
+        results["plant_60s_casadi_vm"] = in_subprocess("plant", False, 3)
+    return results

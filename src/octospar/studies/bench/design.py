@@ -1,0 +1,26 @@
+"""Benchmark of the orientation grid search (§2.3)."""
+
+from __future__ import annotations
+
+import dataclasses
+import resource
+import statistics
+import time
+from typing import Any
+
+from octospar.design import search
+from octospar.params import preset
+
+
+def search_case(levels: int, prefilter: bool, repeats: int) -> dict[str, Any]:
+    """Median time of the search at ``levels`` levels, its counts and the peak memory."""
+    cfg = preset("thesis")
+    settings = dataclasses.replace(cfg.design, levels=levels, prefilter=prefilter)
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        r = search(cfg.vehicle, cfg.rotor, settings)
+        times.append(time.perf_counter() - t0)
+    return {"median_s": statistics.median(times), "min_s": min(times), "repeats": repeats,
+            "candidates": r.counts.candidates, "feasible": r.counts.feasible, "objective": r.objective,
+            "peak_rss_MB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}  # fmt: skip
