@@ -74,12 +74,11 @@ class Allocator:
     def __call__(self, wrench: np.ndarray) -> np.ndarray:
         """Rotor force commands [N] for a body wrench [N, N m]."""
         f = least_norm(self.P, self.V, wrench)
-        over = np.abs(f) > self.K_F
-        if over.any():
-            self.saturations += int(over.sum())
+        if f.max() > self.K_F or f.min() < -self.K_F:
+            self.saturations += int(np.count_nonzero(np.abs(f) > self.K_F))
             f = np.clip(f, -self.K_F, self.K_F)
         if self._last is not None:
-            self.sign_changes += int(np.sum(f * self._last < 0))
+            self.sign_changes += int(np.count_nonzero(f * self._last < 0))
         self._last = f
         return f
 

@@ -54,19 +54,23 @@ class CascadeController:
         self.torque = np.zeros(3)
         self.force = self.bounds.hover_force_N.copy()
         self.wrench = np.concatenate([self.force, self.torque])
-        self.ticks = 0
+        self.tick_s = tick_s
+
+    def due(self, tick: int) -> bool:
+        """Whether either MPC solves at loop tick ``tick`` (t = tick * tick_s)."""
+        return tick % self.every_att == 0 or tick % self.every_pos == 0
 
     def step(self, t: float, estimate: Estimate, trajectory: Trajectory) -> np.ndarray:
         """The body wrench for this tick (the same array as before when neither MPC ran)."""
+        tick = round(t / self.tick_s)
         ran = False
-        if self.ticks % self.every_att == 0:
+        if tick % self.every_att == 0:
             self.torque, _ = self.att.step(estimate.w, estimate.q)
             ran = True
-        if self.ticks % self.every_pos == 0:
+        if tick % self.every_pos == 0:
             ref = trajectory.preview(t, self.Np, self.Ts_pos)
             self.force, _ = self.pos.step(estimate.v, estimate.p, estimate.q, estimate.wrench_ext[2], ref)
             ran = True
-        self.ticks += 1
         if ran:
             self.wrench = np.concatenate([self.force, self.torque])
         return self.wrench

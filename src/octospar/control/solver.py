@@ -11,6 +11,7 @@ so a solve of the thesis's OCPs costs tens of microseconds per iteration.
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 
@@ -80,25 +81,29 @@ class GaussNewtonSQP:
     def solve(self, u0: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, SolveInfo]:
         """Solve from the initial guess ``u0`` (clipped into the bounds)."""
         t0 = time.perf_counter()
-        u = np.clip(np.asarray(u0, dtype=float), self.lb, self.ub)
+        lb, ub = self.lb, self.ub
+        u = np.minimum(np.maximum(np.asarray(u0, dtype=float), lb), ub)
         status, it = "max_iter", 0
         r, H, g = self._rj(u, p)
         cost = float(r @ r)
+        qp_in = self._qp.inputs  # H, g, ..., lbx, ubx; the rest stay zero
         for it in range(1, self.max_iter + 1):
-            if not (np.isfinite(cost) and np.isfinite(H).all()):
+            if not math.isfinite(cost):  # a non-finite Jacobian shows as a non-finite QP step below
                 status = "nonfinite"
                 break
-            if np.max(np.abs(g)) < 0.1 * self.tol * max(np.max(np.diag(H)), 1e-300):
+            if np.abs(g).max() < 0.1 * self.tol * max(H.diagonal().max(), 1e-300):
                 status = "ok"  # the Newton step would be far below tol: converged (and QPs with g ~ 0 are slow)
                 break
-            (d, *_rest) = self._qp(H, g, 0, 0, 0, self.lb - u, self.ub - u, 0, 0, 0, 0, 0)
-            if not np.isfinite(d).all():
+            qp_in[0][...], qp_in[1][...] = H, g
+            np.subtract(lb, u, out=qp_in[5])
+            np.subtract(ub, u, out=qp_in[6])
+            d = self._qp.trigger()[0]  # valid until the next QP
+            if not math.isfinite(d.sum()):
                 status = "qp_failed"
                 break
-            d = d.copy()
             step, new = 1.0, np.inf
             while step > 1e-3:
-                trial = np.clip(u + step * d, self.lb, self.ub)
+                trial = np.minimum(np.maximum(u + step * d, lb), ub)
                 new = self.cost(trial, p)
                 if new <= cost:
                     break
@@ -107,7 +112,7 @@ class GaussNewtonSQP:
                 status = "ok"  # no descent along the GN direction: converged to working precision
                 break
             u = trial
-            done = np.max(np.abs(step * d)) < self.tol
+            done = np.abs(step * d).max() < self.tol
             r, H, g = self._rj(u, p)
             cost = float(r @ r)
             if done:

@@ -70,7 +70,7 @@ class AKF:
         x, P, f_p, nu, nis = self._fast(self.x, self.P, q, f_des, self.f1, self.f2, self.VF, z_rate, z,
                                         1.0 if measured else 0.0, self._p)  # fmt: skip
         self.f2, self.f1 = self.f1, f_p.copy()
-        self.x, self.P = x.copy(), np.array(P)
+        self.x, self.P = x.copy(), P.copy()
         if measured:
             self.innovation, self.nis = nu.copy(), float(nis[0])
 

@@ -17,6 +17,8 @@ leaves Q out of the cross-covariance, so Q acts one step late).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from octospar.model.codegen import FastFunction
@@ -111,8 +113,8 @@ class UKF:
         commanded body force [N]."""
         if self._fast is not None:
             x, P = self._fast[0](self.x, self.P, velocity, rates, force_body, self._qd, self._p)
-            if np.isfinite(x).all() and np.isfinite(P).all():
-                self.x, self.P = x.copy(), np.array(P)
+            if math.isfinite(x.sum() + P.sum()):
+                self.x, self.P = x.copy(), P.copy()
                 return
             self.fallbacks += 1
         self._predict_numpy(velocity, rates, force_body)
@@ -136,8 +138,8 @@ class UKF:
         """Correct with a measurement of [x y z q0 q1 q2 q3]."""
         if self._fast is not None:
             x, P, nu, S, nis = self._fast[1](self.x, self.P, measured, self._rd)
-            if np.isfinite(x).all() and np.isfinite(P).all():
-                self.x, self.P, self.innovation, self.S = x.copy(), np.array(P), nu.copy(), np.array(S)
+            if math.isfinite(x.sum() + P.sum()):
+                self.x, self.P, self.innovation, self.S = x.copy(), P.copy(), nu.copy(), S.copy()
                 self.nis = float(nis[0])
                 return
             self.fallbacks += 1

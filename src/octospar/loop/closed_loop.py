@@ -51,6 +51,11 @@ class ClosedLoop:
         self.events: list[Event] = []
         self.recorder = Recorder()
 
+    def due(self, tick: int) -> bool:
+        """Whether :meth:`step` can change the command at loop tick ``tick`` without a new measurement."""
+        due = getattr(self.controller, "due", None)
+        return bool(self._pending) or due is None or due(tick)
+
     def _to_rotors(self, command: np.ndarray) -> np.ndarray:
         return self.allocator(command) if self.controller.output == "wrench" else np.asarray(command, dtype=float)
 
@@ -65,7 +70,7 @@ class ClosedLoop:
             self.observer.reset()
             return
         wrench = self.observer.step(est, m, self.rotors)
-        if not np.all(np.isfinite(wrench)):
+        if not math.isfinite(wrench.sum()):
             wrench = np.zeros(6)
         self.estimate = est.with_wrench(wrench)
 

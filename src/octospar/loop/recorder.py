@@ -12,18 +12,21 @@ class Recorder:
 
     def __init__(self) -> None:
         self.t: list[float] = []
-        self.pq: list[np.ndarray] = []
+        self.p: list[np.ndarray] = []
+        self.q: list[np.ndarray] = []
         self.f_ext_z: list[float] = []
         self.wrench: list[np.ndarray] = []
 
     def record(self, t: float, estimate: Estimate, command: np.ndarray) -> None:
         """One sample: the estimate used at ``t`` [s] and the command it produced."""
         self.t.append(t)
-        self.pq.append(np.concatenate([estimate.p, estimate.q]))
-        self.f_ext_z.append(float(estimate.wrench_ext[2]))
-        self.wrench.append(np.asarray(command, dtype=float).copy())
+        self.p.append(estimate.p)  # estimates and commands are new arrays each time: no copies needed
+        self.q.append(estimate.q)
+        self.f_ext_z.append(estimate.wrench_ext[2])
+        self.wrench.append(command)
 
     def arrays(self) -> dict[str, np.ndarray]:
         """``est_t`` (m,), ``est_pq`` (m, 7), ``est_f_ext_z`` (m,), ``wrench_cmd`` (m, 6 or N)."""
-        return {"est_t": np.array(self.t), "est_pq": np.array(self.pq).reshape(-1, 7),
+        pq = np.hstack([np.reshape(self.p, (-1, 3)), np.reshape(self.q, (-1, 4))])
+        return {"est_t": np.array(self.t), "est_pq": pq,
                 "est_f_ext_z": np.array(self.f_ext_z), "wrench_cmd": np.array(self.wrench)}  # fmt: skip

@@ -8,6 +8,7 @@ one class that implements its protocol, registered under a config key in
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any, Literal, Protocol
 
@@ -40,7 +41,7 @@ class Measurement:
         return cls(t, y[s["p"]], y[s["v"]], y[s["a"]], y[s["w"]], y[s["q"]], valid)
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class Estimate:
     """What the estimators believe at time ``t``.
 
@@ -67,13 +68,13 @@ class Estimate:
     covariance: np.ndarray | None = None
 
     def with_wrench(self, wrench: np.ndarray) -> "Estimate":
-        """The same estimate with an external-wrench estimate."""
+        """The same estimate with an external-wrench estimate (treat estimates as read-only)."""
         return Estimate(self.t, self.p, self.v, self.q, self.w, wrench, self.covariance)
 
     @property
     def finite(self) -> bool:
         """False if any entry is NaN or infinite."""
-        return bool(all(np.isfinite(a).all() for a in (self.p, self.v, self.q, self.w, self.wrench_ext)))
+        return math.isfinite(self.p.sum() + self.v.sum() + self.q.sum() + self.w.sum() + self.wrench_ext.sum())
 
 
 class StateEstimator(Protocol):

@@ -131,7 +131,13 @@ class FastFunction:
             self._buf.set_res(i, memoryview(a.reshape(-1, order="F")))
 
     def __call__(self, *args) -> list[np.ndarray]:
+        """Copy ``args`` into the input buffers, run, return the output buffers."""
         for dst, src in zip(self.inputs, args):
             dst[...] = src
+        self._trigger()
+        return self.outputs
+
+    def trigger(self) -> list[np.ndarray]:
+        """Run on the input buffers as they are (write ``inputs[i][...]`` first); return the outputs."""
         self._trigger()
         return self.outputs

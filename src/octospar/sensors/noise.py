@@ -13,6 +13,11 @@ from octospar.model.blocks import Measurement
 from octospar.model.layout import MEASUREMENT, STATE
 from octospar.params import Sensors
 
+#: state indices of what MEASUREMENT holds before the acceleration (p, v) and after it (w, q)
+_BEFORE_A = np.r_[STATE.slice("p"), STATE.slice("v")]
+_AFTER_A = np.r_[STATE.slice("w"), STATE.slice("q")]
+
+
 class SensorSuite:
     """Samples noisy measurements from the true state.
 
@@ -31,6 +36,7 @@ class SensorSuite:
         variance = {"p": s.var_position_m2, "v": s.var_velocity_m2_s2, "a": s.var_acceleration_m2_s4,
                     "w": s.var_rate_rad2_s2, "q": s.var_quaternion}  # fmt: skip
         self._std = np.sqrt(MEASUREMENT.pack(**variance))
+        self._draws, self._next = np.zeros((0, MEASUREMENT.size)), 0
 
     def in_dropout(self, t: float) -> bool:
         """True if no measurement is delivered at time t."""
@@ -39,7 +45,9 @@ class SensorSuite:
 
     def measure(self, t: float, state: np.ndarray, accel: np.ndarray) -> Measurement:
         """Measurement of the 13-entry true ``state`` and acceleration ``accel`` at time t."""
-        x = STATE.split(state)
-        truth = MEASUREMENT.pack(p=x["p"], v=x["v"], a=accel, w=x["w"], q=x["q"])
-        y = truth + self._std * self._rng.standard_normal(MEASUREMENT.size)
+        truth = np.concatenate((state[_BEFORE_A], accel, state[_AFTER_A]))
+        if self._next == len(self._draws):  # draws come in blocks: the same numbers as one at a time
+            self._draws, self._next = self._rng.standard_normal((256, MEASUREMENT.size)), 0
+        y = truth + self._std * self._draws[self._next]
+        self._next += 1
         return Measurement.from_vector(t, y, valid=not self.in_dropout(t))

@@ -23,7 +23,11 @@ from octospar.model.rotors import fopdt_step
 from octospar.model.vehicle import VehicleModel
 from octospar.params import Config, Rotor, Vehicle
 
-AUX_NAMES = ("f_ext_z", "thrust_z", "quat_norm_error", "ax", "ay", "az", "clearance")
+AUX_NAMES = ("f_ext_z", "thrust_z", "quat_norm_error", "ax", "ay", "az", "alarm")
+#: a step's ``alarm`` is > 0 (or NaN) when the simulator must look closer: a non-finite state, the
+#: quaternion norm off by more than this, or the hull within ``CLEARANCE_SCREEN_M`` of a wall
+QUAT_NORM_LIMIT = 1e-3
+CLEARANCE_SCREEN_M = 1e-6
 
 
 class AugmentedLayout:
@@ -84,8 +88,12 @@ def build_step(config: Config, vehicle: VehicleModel) -> ca.Function:
     qn = ca.norm_2(x_next[9:13])
     x_next = ca.vertcat(x_next[:9], x_next[9:13] / qn)
     f_out = u if sim.ideal_rotors else f_next
-    clearance = clearance_expr(config.blade, x_next[3], x_next[4], x_next[5], t + dt)
-    aux = ca.vertcat(fz0, tz0, qn - 1, k1[0:3], clearance)
+    nan_if_nonfinite = ca.sum1(x_next - x_next)  # 0 for finite numbers, NaN otherwise
+    alarm = ca.fabs(qn - 1) - QUAT_NORM_LIMIT + nan_if_nonfinite
+    if config.simulation.collisions:
+        clearance = clearance_expr(config.blade, x_next[3], x_next[4], x_next[5], t + dt)
+        alarm = ca.fmax(alarm, CLEARANCE_SCREEN_M - clearance) + nan_if_nonfinite
+    aux = ca.vertcat(fz0, tz0, qn - 1, k1[0:3], alarm)
     return ca.Function("plant_step", [xa, u, tau_d], [ca.vertcat(x_next, f_out, since_new, t + dt), aux])
 
 
@@ -116,6 +124,7 @@ class PlantStepper:
         return self._chunks[n]
 
     def run(self, x_aug: np.ndarray, commands: np.ndarray, torques: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Advance ``commands.shape[1]`` steps; returns the states after each step (N_AUG, n) and aux (7, n)."""
-        xs, aux = self.chunk_function(commands.shape[1])(x_aug, commands, torques)
+        """Advance ``torques.shape[1]`` steps (``commands`` (N, n), or (N, 1) held); returns the states after
+        each step (size, n) and aux (7, n)."""
+        xs, aux = self.chunk_function(torques.shape[1])(x_aug, commands, torques)
         return xs.copy(), aux.copy()

@@ -11,6 +11,7 @@ consumed in time order).
 from __future__ import annotations
 
 import bisect
+import math
 import time
 from dataclasses import dataclass
 from typing import Protocol
@@ -22,17 +23,21 @@ from octospar.model.vehicle import VehicleModel
 from octospar.params import Config
 from octospar.sensors import Measurement, SensorSuite
 from octospar.sim.events import EndReason, Event, EventKind
-from octospar.sim.plant import AUX_NAMES, PlantStepper
+from octospar.sim.plant import AUX_NAMES, QUAT_NORM_LIMIT, PlantStepper
 from octospar.sim.result import SimResult
 
-_QUAT_NORM_LIMIT = 1e-3  # per-step drift of |q| before renormalisation that counts as a fault
-_CLEARANCE_SCREEN_M = 1e-6  # chunks whose hull comes this close to a wall get the exact test
 
 
 class Controller(Protocol):
     """Anything that turns a measurement into rotor force commands [N], once per tick."""
 
-    def step(self, t: float, measurement: Measurement) -> np.ndarray: ...
+    def step(self, t: float, measurement: Measurement | None) -> np.ndarray:
+        """Rotor commands at time t [s] (``measurement`` None between sensor samples)."""
+        ...
+
+    def due(self, tick: int) -> bool:
+        """Whether the commands can change at control tick ``tick`` without a measurement."""
+        ...
 
 
 @dataclass
@@ -125,17 +130,23 @@ class Simulator:
         xa[lay.since] = 1e3
         # commands "issued" before t = 0 are the initial forces; the first real one is issued at t = 0
         history_steps, history_cmds = [0, 0], [xa[lay.rotor].copy(), first]
+        issued_steps, issued_cmds = list(history_steps), list(history_cmds)  # all of them, for the result
 
-        states, auxes, applied = [xa[None, :]], [], []
+        states, auxes, applied = [xa[None, :]], [], []  # applied: open loop only (closed: from the history)
         meas: list[Measurement] = []
         events: list[Event] = []
         end = EndReason.COMPLETED
-        ticks_per_chunk = 1 if controller is not None else 100
+        ticks_per_chunk = 100
         accel0 = np.zeros(3)
         wall0 = time.perf_counter()
         tick = 0
         while tick < n_ticks:
-            nt = min(ticks_per_chunk, n_ticks - tick)
+            if controller is None:
+                nt = min(ticks_per_chunk, n_ticks - tick)
+            else:  # run the plant on to the next tick at which a measurement or a new command can come
+                nt = 1
+                while tick + nt < n_ticks and (tick + nt) % sensor_every and not controller.due(tick + nt):
+                    nt += 1
             start = tick * K
             if controller is not None:
                 m = None
@@ -150,21 +161,24 @@ class Simulator:
                     if u is not last_u:  # the same array again: the same command, nothing new to hold
                         last_u = u
                         u = np.asarray(u, dtype=float)
-                        if not np.all(np.isfinite(u)):
+                        if not math.isfinite(u.sum()):
                             events.append(Event(EventKind.NONFINITE_COMMAND, start * dt))
                             u = history_cmds[-1]
                         history_steps.append(start)
-                        history_cmds.append(np.clip(u, -kf, kf))
+                        history_cmds.append(np.minimum(np.maximum(u, -kf), kf))
+                        issued_steps.append(start)
+                        issued_cmds.append(history_cmds[-1])
                 # commands older than the dead time matter only through the last of them
                 while len(history_steps) > 2 and history_steps[1] <= start - self.dead_steps:
                     del history_steps[0], history_cmds[0]
             cmd = self._held(history_steps, history_cmds, start, nt * K)
             tau = tau_all[:, start : start + nt * K]
-            xs, aux = self.plant.run(xa, cmd, tau)
+            xs, aux = self.plant.run(xa, cmd, tau)  # cmd (N, n) or one column (N, 1) held over the chunk
             n_keep, stop = self._check(xs, aux, start, dt, events)
             states.append(xs[:, :n_keep].T)
             auxes.append(aux[:, :n_keep].T)
-            applied.append(cmd[:, :n_keep].T)
+            if controller is None:
+                applied.append(np.broadcast_to(cmd, (cmd.shape[0], nt * K))[:, :n_keep].T)
             if controller is None:
                 # sensors at each tick of this chunk, from the stored states (same draws as tick by tick)
                 chunk_states = np.vstack([xa[None, :], xs[:, : nt * K - 1].T])
@@ -191,7 +205,8 @@ class Simulator:
             t=np.arange(len(X)) * dt,  # exact multiples of dt (the plant's own clock accumulates rounding)
             x=X[:, lay.rigid],
             rotor_forces=X[:, lay.rotor],
-            commands=pad(np.vstack(applied)),
+            commands=pad(np.vstack(applied) if controller is None else
+                         self._applied(issued_steps, issued_cmds, len(X) - 1)),  # fmt: skip
             f_ext_z=pad(A[:, :1])[:, 0],
             thrust_z=pad(A[:, 1:2])[:, 0],
             torque_disturbance=pad(tau_kept) if len(tau_kept) else np.zeros((1, 3)),
@@ -205,31 +220,37 @@ class Simulator:
                   "dt_s": dt, "sensor_rate_hz": cfg.sensors.rate_hz},  # fmt: skip
         )
 
+    def _applied(self, steps: list[int], cmds: list[np.ndarray], n: int) -> np.ndarray:
+        """Commands (n, N) that acted at plant steps 0..n-1, from every command issued."""
+        idx = np.searchsorted(np.array(steps), np.arange(n) - self.dead_steps, side="right") - 1
+        return np.array(cmds)[np.maximum(idx, 0)]
+
     def _held(self, steps: list[int], cmds: list[np.ndarray], start: int, n: int) -> np.ndarray:
-        """Rotor commands (N, n) acting at plant steps start..start+n-1, after the dead time."""
+        """Rotor commands (N, n) acting at plant steps start..start+n-1, after the dead time ((N, 1) if one)."""
         first = start - self.dead_steps
         i = bisect.bisect_right(steps, first) - 1
         if i + 1 >= len(steps) or steps[i + 1] > first + n - 1:  # one command over the whole chunk
-            return np.repeat(cmds[max(i, 0)][:, None], n, axis=1)
+            return cmds[max(i, 0)][:, None]
         idx = np.searchsorted(np.array(steps), np.arange(first, first + n), side="right") - 1
         return np.array(cmds)[np.maximum(idx, 0)].T
 
     def _check(self, xs, aux, start: int, dt: float, events: list[Event]) -> tuple[int, EndReason | None]:
         """Truncate a chunk at the first collision or numerical fault; returns (samples kept, why it stops)."""
         n = xs.shape[1]
-        if not np.isfinite(xs[:, -1]).all() or not np.isfinite(aux[-1]).all():
-            bad = ~np.all(np.isfinite(xs), axis=0)
-            if bad.any():
-                i = int(np.argmax(bad))
-                events.append(Event(EventKind.DIVERGENCE, float((start + i + 1) * dt)))
-                return i, EndReason.DIVERGENCE
-        qerr = np.abs(aux[2])
-        if qerr.max() > _QUAT_NORM_LIMIT and not any(e.kind is EventKind.QUATERNION_NORM for e in events):
-            i = int(np.argmax(qerr > _QUAT_NORM_LIMIT))
-            events.append(Event(EventKind.QUATERNION_NORM, float((start + i + 1) * dt), {"error": float(qerr[i])}))
-        # the plant's clearance screens the chunk; the exact test decides on the samples it flags
-        if not self.config.simulation.collisions or aux[-1].min() > _CLEARANCE_SCREEN_M:
+        if aux[-1].max() <= 0:  # the plant's alarm: nothing to look at (NaN fails the test too)
             return n, None
+        bad = ~np.all(np.isfinite(xs), axis=0)
+        if bad.any():
+            i = int(np.argmax(bad))
+            events.append(Event(EventKind.DIVERGENCE, float((start + i + 1) * dt)))
+            return i, EndReason.DIVERGENCE
+        qerr = np.abs(aux[2])
+        if qerr.max() > QUAT_NORM_LIMIT and not any(e.kind is EventKind.QUATERNION_NORM for e in events):
+            i = int(np.argmax(qerr > QUAT_NORM_LIMIT))
+            events.append(Event(EventKind.QUATERNION_NORM, float((start + i + 1) * dt), {"error": float(qerr[i])}))
+        if not self.config.simulation.collisions:
+            return n, None
+        # the alarm also screens for walls; the exact test decides on the samples it flags
         lay = self.plant.layout
         hit = find_collision(self.config.blade, xs[lay.time], xs[3], xs[4], xs[5])
         if hit is not None:
