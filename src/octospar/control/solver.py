@@ -59,17 +59,27 @@ class GaussNewtonSQP:
     def __init__(self, residual: ca.Function, lb: np.ndarray, ub: np.ndarray, *, max_iter: int = 5,
                  tol: float = 1e-6, compiled: bool = True):  # fmt: skip
         u, p = residual.mx_in()
-        r = residual(u, p)
         n = u.shape[0]
         self.n = n
         name = residual.name()
+        r = residual(u, p)
         J = ca.jacobian(r, u)
-        rj = ca.Function(f"{name}_rj", [u, p], [r, ca.mtimes(J.T, J), ca.mtimes(J.T, r)]).expand()
+        H, g = ca.mtimes(J.T, J), ca.mtimes(J.T, r)
+        lo, hi, d, step = ca.MX.sym("lb", n), ca.MX.sym("ub", n), ca.MX.sym("d", n), ca.MX.sym("step")
+        # the linearisation with what the QP needs (bounds on the step) and the convergence test's terms
+        rj = ca.Function(f"{name}_rj", [u, p, lo, hi], [r, H, g, lo - u, hi - u, ca.mmax(ca.fabs(g)),
+                                                          ca.mmax(ca.diag(H))]).expand()  # fmt: skip
         self._rj = FastFunction(rj, compiled=compiled, kind="mpc")
-        self._r = FastFunction(ca.Function(f"{name}_r", [u, p], [r]).expand(), compiled=compiled, kind="mpc")
         qp = ca.conic(f"{name}_qp", "qrqp", {"h": ca.Sparsity.dense(n, n), "a": ca.Sparsity(0, n)},
                       {"print_iter": False, "print_header": False, "print_info": False, "error_on_fail": False})  # fmt: skip
-        self._qp = FastFunction(qp, compiled=False, kind="mpc")
+        out = self._rj.outputs  # the QP reads H, g and the step bounds where the linearisation wrote them
+        self._qp = FastFunction(qp, compiled=False, kind="mpc", shared={0: out[1], 1: out[2], 5: out[3], 6: out[4]})
+        # a line-search trial: the clipped point u + step d, its residual and the largest step entry
+        trial = ca.fmin(ca.fmax(u + step * d, lo), hi)
+        line = ca.Function(f"{name}_line", [u, d, step, lo, hi, p],
+                           [trial, residual(trial, p), ca.mmax(ca.fabs(step * d))]).expand()  # fmt: skip
+        self._line = FastFunction(line, compiled=compiled, kind="mpc", shared={1: self._qp.outputs[0]})
+        self._r = FastFunction(ca.Function(f"{name}_r", [u, p], [r]).expand(), compiled=compiled, kind="mpc")
         self.lb, self.ub = np.asarray(lb, dtype=float), np.asarray(ub, dtype=float)
         self.max_iter, self.tol = max_iter, tol
 
@@ -84,36 +94,32 @@ class GaussNewtonSQP:
         lb, ub = self.lb, self.ub
         u = np.minimum(np.maximum(np.asarray(u0, dtype=float), lb), ub)
         status, it = "max_iter", 0
-        r, H, g = self._rj(u, p)
+        r, H, g, _, _, gmax, hmax = self._rj(u, p, lb, ub)
         cost = float(r @ r)
-        qp_in = self._qp.inputs  # H, g, ..., lbx, ubx; the rest stay zero
         for it in range(1, self.max_iter + 1):
             if not math.isfinite(cost):  # a non-finite Jacobian shows as a non-finite QP step below
                 status = "nonfinite"
                 break
-            if np.abs(g).max() < 0.1 * self.tol * max(H.diagonal().max(), 1e-300):
+            if gmax[0] < 0.1 * self.tol * max(hmax[0], 1e-300):
                 status = "ok"  # the Newton step would be far below tol: converged (and QPs with g ~ 0 are slow)
                 break
-            qp_in[0][...], qp_in[1][...] = H, g
-            np.subtract(lb, u, out=qp_in[5])
-            np.subtract(ub, u, out=qp_in[6])
-            d = self._qp.trigger()[0]  # valid until the next QP
+            d = self._qp.trigger()[0]  # reads H, g and the bounds in place
             if not math.isfinite(d.sum()):
                 status = "qp_failed"
                 break
             step, new = 1.0, np.inf
             while step > 1e-3:
-                trial = np.minimum(np.maximum(u + step * d, lb), ub)
-                new = self.cost(trial, p)
+                trial, r_trial, step_max = self._line(u, None, step, lb, ub, p)
+                new = float(r_trial @ r_trial)
                 if new <= cost:
                     break
                 step *= 0.5
             if not new <= cost:
                 status = "ok"  # no descent along the GN direction: converged to working precision
                 break
-            u = trial
-            done = np.abs(step * d).max() < self.tol
-            r, H, g = self._rj(u, p)
+            u = trial.copy()
+            done = step_max[0] < self.tol
+            r, H, g, _, _, gmax, hmax = self._rj(u, p, lb, ub)
             cost = float(r @ r)
             if done:
                 status = "ok"

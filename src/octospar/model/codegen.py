@@ -107,16 +107,24 @@ class FastFunction:
         The function; compiled when ``compiled`` and a C compiler is available.
     compiled
         Try to compile it.
+    shared
+        Optional ``{input index: array}``: arrays (Fortran order, the input's shape) to use as those
+        input buffers, e.g. another function's outputs, so one function reads what the other wrote.
 
     Calling it copies the arguments into the input buffers, runs the function and returns the
     output buffers (arrays that the next call overwrites: copy what you keep).
     """
 
-    def __init__(self, fn: ca.Function, compiled: bool = True, kind: str = "functions"):
+    def __init__(self, fn: ca.Function, compiled: bool = True, kind: str = "functions",
+                 shared: dict[int, np.ndarray] | None = None):  # fmt: skip
         fn = _dense_outputs(fn)
         self.fn, self.is_compiled = native(fn, compiled, kind)
         shape = lambda sp: (sp.size1(),) if sp.size2() == 1 else (sp.size1(), sp.size2())  # noqa: E731
-        self.inputs = [np.zeros(shape(fn.sparsity_in(i)), order="F") for i in range(fn.n_in())]
+        shared = shared or {}
+        self.inputs = [shared.get(i, np.zeros(shape(fn.sparsity_in(i)), order="F")) for i in range(fn.n_in())]
+        for i, a in shared.items():
+            if a.shape != shape(fn.sparsity_in(i)) or not a.flags.f_contiguous:
+                raise ValueError(f"{fn.name()}: shared input {i} must be a Fortran-ordered {shape(fn.sparsity_in(i))}")
         self.outputs = [np.zeros(shape(fn.sparsity_out(i)), order="F") for i in range(fn.n_out())]
         for i in range(fn.n_in()):
             if fn.sparsity_in(i).nnz() != self.inputs[i].size:
@@ -133,7 +141,8 @@ class FastFunction:
     def __call__(self, *args) -> list[np.ndarray]:
         """Copy ``args`` into the input buffers, run, return the output buffers."""
         for dst, src in zip(self.inputs, args):
-            dst[...] = src
+            if src is not None:  # None: leave that buffer as it is (shared with another function)
+                dst[...] = src
         self._trigger()
         return self.outputs
 
