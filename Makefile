@@ -18,6 +18,9 @@ run: $(STAMP)
 	@$(BIN)/octospar mission
 
 test: $(STAMP)
+	$(BIN)/ruff check src tests
+	$(BIN)/ruff format --check src tests
+	$(BIN)/mypy
 	$(BIN)/python -m pytest -q
 
 bench: $(STAMP)

@@ -141,7 +141,9 @@ def test_truth_differs_from_the_model_only_in_the_plant():
     b = fly(cfg, "stabilization", disturbance=0.0, duration_s=3.0)
     # the controllers believe 0.8422 kg; only the plant carries the extra 10 %
     assert np.max(np.abs(a.result.x[:, 5] - b.result.x[:, 5])) > 3e-3
-    assert a.loop.controller.pos.horizon.stats.summary()["calls"] == b.loop.controller.pos.horizon.stats.summary()["calls"]
+    assert (
+        a.loop.controller.pos.horizon.stats.summary()["calls"] == b.loop.controller.pos.horizon.stats.summary()["calls"]
+    )
     weak = dataclasses.replace(cfg, truth=dataclasses.replace(cfg.truth, rotor_gain=(0.8,) + (1.0,) * 7))
     assert fly(weak, "stabilization", disturbance=0.0, duration_s=1.0).metrics["peak_q_error"] > 1e-3
 

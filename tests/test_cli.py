@@ -68,7 +68,8 @@ def test_mission_writes_a_new_run_folder_each_time(tmp_path, cli):
     results = json.loads((tmp_path / first.split("/")[-1] / "results.json").read_text())
     assert results["design"]["feasible"] == 19
     assert [(f["scenario"], f["disturbance"]) for f in results["flights"]] == [
-        (s, d) for s in ("stabilization", "normal", "worst-case") for d in (10, 30)]
+        (s, d) for s in ("stabilization", "normal", "worst-case") for d in (10, 30)
+    ]
     table = (tmp_path / first.split("/")[-1] / "reproduction.md").read_text()
     assert table.count("\n| ") == 6 + 1  # header and six flights
     assert "flights" not in json.loads((tmp_path / second.split("/")[-1] / "results.json").read_text())

@@ -3,10 +3,10 @@ import dataclasses
 import numpy as np
 import pytest
 
-from octospar.estimation import AKF, UKF, sqrt_psd
-from octospar.studies.estimation_experiment import SETUP, fly_setup, metrics, run_estimators, setup_config
-from octospar.params import preset
 from octospar.design import vehicle_of
+from octospar.estimation import AKF, UKF, sqrt_psd
+from octospar.params import preset
+from octospar.studies.estimation_experiment import SETUP, fly_setup, metrics, run_estimators, setup_config
 
 
 @pytest.fixture(scope="module")

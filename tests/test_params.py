@@ -1,3 +1,4 @@
+import dataclasses
 import json
 
 import pytest
@@ -86,6 +87,6 @@ def test_unknown_preset_on_the_command_line(cli):
 
 
 def test_configs_are_frozen(thesis):
-    with pytest.raises(Exception):
+    with pytest.raises(dataclasses.FrozenInstanceError):
         thesis.vehicle.mass_kg = 2.0
     assert isinstance(thesis, Config)

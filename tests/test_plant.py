@@ -3,10 +3,10 @@ import dataclasses
 import numpy as np
 import pytest
 
+from octospar.design import vehicle_of
 from octospar.model import STATE_NAMES
 from octospar.model.quaternion import rotation_np
 from octospar.params import preset
-from octospar.design import vehicle_of
 from octospar.sim.openloop import ground_effect_demo, run_openloop, with_options
 from octospar.sim.simulator import InitialState, Simulator
 
@@ -113,7 +113,9 @@ def test_rotor_saturation():
 def test_drop_with_rotor_model_falls_and_ideal_does_not():
     cfg = quiet(preset())
     real = run_openloop(cfg, vehicle_of(cfg), (0, 0, 0, 0, 0, 0), duration_s=2.0, rotors_from_rest=True)
-    ideal = run_openloop(with_options(cfg, ideal=True), vehicle_of(cfg), (0, 0, 0, 0, 0, 0), duration_s=2.0, rotors_from_rest=True)
+    ideal = run_openloop(
+        with_options(cfg, ideal=True), vehicle_of(cfg), (0, 0, 0, 0, 0, 0), duration_s=2.0, rotors_from_rest=True
+    )
     assert abs(ideal.x[-1, 5]) < 1e-9
     assert real.x[-1, 5] < -0.5
     # the rotors spin up slowly first (0.18 s at tau = 5 s after the 20 ms dead time, Fig. 3.13)

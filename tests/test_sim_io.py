@@ -4,14 +4,16 @@ import numpy as np
 import pytest
 import scipy.io
 
-from octospar.params import preset
 from octospar.design import vehicle_of
+from octospar.params import preset
 from octospar.sim.openloop import run_openloop, with_options
 from octospar.sim.simulator import InitialState, Simulator
 
 
 def test_result_saves_npz_csv_mat(tmp_path):
-    r = run_openloop(with_options(preset(), disturbance=1.0, walls=False), vehicle_of(preset()), (0, 0.1, 0, 0, 0, 0), duration_s=0.2)
+    r = run_openloop(
+        with_options(preset(), disturbance=1.0, walls=False), vehicle_of(preset()), (0, 0.1, 0, 0, 0, 0), duration_s=0.2
+    )
     paths = r.save(tmp_path / "run")
     npz = np.load(paths[0])
     np.testing.assert_array_equal(npz["y"], r.x[:, 4])

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 import sys
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import Annotated
 
 import typer
 from rich.console import Console
@@ -20,11 +20,11 @@ app = typer.Typer(
 config_app = typer.Typer(no_args_is_help=True, help="Show presets and the config-file schema.")
 app.add_typer(config_app, name="config")
 
-ConfigOpt = Annotated[Optional[Path], typer.Option("--config", help="YAML config file (overrides a preset).")]
+ConfigOpt = Annotated[Path | None, typer.Option("--config", help="YAML config file (overrides a preset).")]
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print machine-readable JSON instead of tables.")]
-PlotsOpt = Annotated[Optional[Path], typer.Option("--plots", help="Write figures into this folder.")]
+PlotsOpt = Annotated[Path | None, typer.Option("--plots", help="Write figures into this folder.")]
 VehicleOpt = Annotated[
-    Optional[Path], typer.Option("--vehicle", help="Vehicle JSON file (from `octospar design --out`); default: design it.")
+    Path | None, typer.Option("--vehicle", help="Vehicle JSON file (from `octospar design --out`); default: design it.")
 ]
 
 
@@ -34,6 +34,7 @@ def vehicle_for(path: Path | None, config):
     from octospar.model.vehicle import VehicleModel
 
     return VehicleModel.load(path) if path is not None else vehicle_of(config)
+
 
 # Piped output gets a fixed width so tables do not wrap at 80 columns.
 # Markup is off: unit brackets such as "[m]" must print as they are.

@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import Annotated
 
 import typer
 
-from octospar.errors import InputError
 from octospar.cli.app import ConfigOpt, JsonOpt, PlotsOpt, app, config_app, emit
 from octospar.cli.app import console as _console
+from octospar.errors import InputError
 from octospar.params import from_dict, json_schema, load_config, preset, to_dict, to_yaml
 
 
@@ -34,16 +34,16 @@ def config_schema(config: ConfigOpt = None) -> None:
 @app.command()
 def design(
     config: ConfigOpt = None,
-    levels: Annotated[Optional[int], typer.Option(help="Grid levels per coefficient (overrides the config).")] = None,
-    refine: Annotated[Optional[bool], typer.Option("--refine/--no-refine", help="Continuous refinement.")] = None,
+    levels: Annotated[int | None, typer.Option(help="Grid levels per coefficient (overrides the config).")] = None,
+    refine: Annotated[bool | None, typer.Option("--refine/--no-refine", help="Continuous refinement.")] = None,
     json_out: JsonOpt = False,
     plots: PlotsOpt = None,
-    out: Annotated[Optional[Path], typer.Option("--out", help="Save the vehicle as JSON (for `fly --vehicle`).")] = None,
+    out: Annotated[Path | None, typer.Option("--out", help="Save the vehicle as JSON (for `fly --vehicle`).")] = None,
 ) -> None:
     """Rotor orientation design: grid search over the pairwise directions (§2.3)."""
     from octospar.cli.tables import show_design
-    from octospar.studies.design_pipeline import run_design
     from octospar.report.serialize import design_dict
+    from octospar.studies.design_pipeline import run_design
 
     cfg = load_config(config)
     changes = {k: v for k, v in (("levels", levels), ("refine", refine)) if v is not None}
@@ -70,8 +70,8 @@ def design(
 def feasibility(config: ConfigOpt = None, json_out: JsonOpt = False, plots: PlotsOpt = None) -> None:
     """Actuation across blade roll angles (Table B.3)."""
     from octospar.cli.tables import show_feasibility
-    from octospar.studies.design_pipeline import run_feasibility
     from octospar.report.serialize import feasibility_list
+    from octospar.studies.design_pipeline import run_feasibility
 
     cfg = load_config(config)
     rows = run_feasibility(cfg, _grid(cfg))
@@ -96,7 +96,7 @@ def _grid(cfg):
 def rotors(
     config: ConfigOpt = None,
     data: Annotated[
-        Optional[list[Path]], typer.Option("--data", help="Thrust-stand CSV log (RCbenchmark/Tyto); repeatable.")
+        list[Path] | None, typer.Option("--data", help="Thrust-stand CSV log (RCbenchmark/Tyto); repeatable.")
     ] = None,
     shipped: Annotated[bool, typer.Option("--shipped/--no-shipped", help="Include the thesis's five sets.")] = True,
     json_out: JsonOpt = False,
@@ -104,8 +104,8 @@ def rotors(
 ) -> None:
     """Fit thrust-stand data and choose the motor/propeller (§2.3.3, Table 2.3)."""
     from octospar.cli.tables import show_rotors
-    from octospar.studies.design_pipeline import run_rotors
     from octospar.report.serialize import rotors_dict
+    from octospar.studies.design_pipeline import run_rotors
 
     cfg = load_config(config)
     candidates, ranking = run_rotors(cfg, _grid(cfg), [str(p) for p in data or []], include_shipped=shipped)
@@ -124,8 +124,8 @@ def rotors(
 def sizing(config: ConfigOpt = None, json_out: JsonOpt = False) -> None:
     """Size estimate, mass budget and cuboid inertia (§2.4-2.5)."""
     from octospar.cli.tables import show_sizing
-    from octospar.studies.design_pipeline import run_sizing
     from octospar.report.serialize import sizing_dict
+    from octospar.studies.design_pipeline import run_sizing
 
     result = run_sizing(load_config(config))
     if json_out:
@@ -178,5 +178,3 @@ def bench(
     if config:
         load_config(config)
     emit(_bench.run(quick=quick))
-
-

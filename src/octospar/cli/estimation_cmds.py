@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import Annotated
 
 import typer
 import yaml
@@ -23,7 +23,7 @@ def estimate(
     seed: Annotated[int, typer.Option("--seed")] = 0,
     disturbance: Annotated[float, typer.Option("--disturbance", help="Torque variance multiplier.")] = 0.0,
     dropout: Annotated[
-        Optional[tuple[float, float]], typer.Option("--dropout", help="T0 DURATION [s] with no measurements.")
+        tuple[float, float] | None, typer.Option("--dropout", help="T0 DURATION [s] with no measurements.")
     ] = None,
     json_out: JsonOpt = False,
     plots: PlotsOpt = None,
@@ -56,18 +56,18 @@ def estimate(
 @app.command("tune-ukf")
 def tune_ukf_cmd(
     config: ConfigOpt = None,
-    levels: Annotated[Optional[int], typer.Option("--levels", help="Grid points per parameter and level.")] = None,
+    levels: Annotated[int | None, typer.Option("--levels", help="Grid points per parameter and level.")] = None,
     resolutions: Annotated[
-        Optional[list[float]], typer.Option("--resolution", help="Spacing of a grid level [decades]; repeat.")
+        list[float] | None, typer.Option("--resolution", help="Spacing of a grid level [decades]; repeat.")
     ] = None,
-    workers: Annotated[Optional[int], typer.Option("--workers", help="Parallel processes.")] = None,
+    workers: Annotated[int | None, typer.Option("--workers", help="Parallel processes.")] = None,
     seed: Annotated[int, typer.Option("--seed")] = 0,
-    out: Annotated[Optional[Path], typer.Option("--out", help="Write the tuned config (YAML) here.")] = None,
+    out: Annotated[Path | None, typer.Option("--out", help="Write the tuned config (YAML) here.")] = None,
     json_out: JsonOpt = False,
 ) -> None:
     """Grid-search the UKF's Q/R diagonal (§5.3, App. G.5.3); the result is a config file."""
-    from octospar.studies.ukf_tuning import tune_ukf
     from octospar.params import from_dict
+    from octospar.studies.ukf_tuning import tune_ukf
 
     cfg = load_config(config)
     changes = {k: v for k, v in (("levels", levels), ("resolutions", resolutions), ("workers", workers)) if v}

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import Annotated
 
 import typer
 
@@ -18,11 +18,11 @@ def fly(
     scenario: Annotated[str, typer.Argument(help="stabilization, normal or worst-case")],
     config: ConfigOpt = None,
     disturbance: Annotated[float, typer.Option("--disturbance", help="Torque variance multiplier.")] = 10.0,
-    geometry: Annotated[Optional[str], typer.Option("--geometry", help="thesis or spar")] = None,
+    geometry: Annotated[str | None, typer.Option("--geometry", help="thesis or spar")] = None,
     seed: Annotated[int, typer.Option("--seed")] = 0,
     duration: Annotated[float, typer.Option("--duration", help="Flight time [s].")] = 60.0,
     json_out: JsonOpt = False,
-    out: Annotated[Optional[Path], typer.Option("--out", help="Save metrics, time series and figures here.")] = None,
+    out: Annotated[Path | None, typer.Option("--out", help="Save metrics, time series and figures here.")] = None,
     vehicle: VehicleOpt = None,
 ) -> None:
     """Fly a §7.4 scenario in closed loop (UKF + AKF + attitude and position NMPC)."""
@@ -81,7 +81,9 @@ def _report(flight, cfg, model, out, duration, json_out) -> None:
         emit(m)
         return
     end = f"collided at {m['collision_time_s']:.2f} s" if m["collided"] else f"flew {m['sim_time_s']:.1f} s"
-    console.print(f"{scenario} x{disturbance:g} ({m['geometry']}): {end}, reached y = {m['distance_m']:.1f} m")
+    console.print(
+        f"{m['scenario']} x{m['disturbance']:g} ({m['geometry']}): {end}, reached y = {m['distance_m']:.1f} m"
+    )
     console.print(f"peak / rms quaternion error {m['peak_q_error']:.3f} / {m['rms_q_error']:.3f}; "
                   f"position error {m['peak_pos_error_m']:.3f} / {m['rms_pos_error_m']:.3f} m")  # fmt: skip
     a, p = m["mpc_att"], m["mpc_pos"]

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import Annotated
 
 import numpy as np
 import typer
@@ -13,22 +13,24 @@ from octospar.cli.app import ConfigOpt, JsonOpt, PlotsOpt, VehicleOpt, app, cons
 from octospar.errors import InputError
 from octospar.params import load_config
 
-OutOpt = Annotated[Optional[Path], typer.Option("--out", help="Save the time series (.npz, .csv, .mat) here.")]
+OutOpt = Annotated[Path | None, typer.Option("--out", help="Save the time series (.npz, .csv, .mat) here.")]
 
 
 @app.command()
 def openloop(
     config: ConfigOpt = None,
     wrench: Annotated[
-        Optional[tuple[float, float, float, float, float, float]],
+        tuple[float, float, float, float, float, float] | None,
         typer.Option("--wrench", help="Body wrench FX FY FZ MX MY MZ [N, N m], added to the hover force."),
     ] = None,
-    case: Annotated[Optional[str], typer.Option("--case", help="hover|force-x|force-y|force-z|roll|pitch|yaw|drop")] = None,
+    case: Annotated[
+        str | None, typer.Option("--case", help="hover|force-x|force-y|force-z|roll|pitch|yaw|drop")
+    ] = None,
     duration: Annotated[float, typer.Option("--duration", help="Flight time [s].")] = 10.0,
     ideal: Annotated[bool, typer.Option("--ideal", help="Inputs act instantly (no rotor model).")] = False,
     disturbance: Annotated[float, typer.Option("--disturbance", help="Torque variance multiplier; 0: none.")] = 0.0,
     no_hover: Annotated[bool, typer.Option("--no-hover", help="Do not add the hover force m g.")] = False,
-    walls: Annotated[Optional[bool], typer.Option("--walls/--no-walls", help="End the flight at a wall.")] = None,
+    walls: Annotated[bool | None, typer.Option("--walls/--no-walls", help="End the flight at a wall.")] = None,
     y0: Annotated[float, typer.Option("--y0", help="Start depth in the blade [m].")] = 0.0,
     seed: Annotated[int, typer.Option("--seed", help="Seed of the random torques and sensor noise.")] = 0,
     json_out: JsonOpt = False,
@@ -57,7 +59,9 @@ def openloop(
         plant_figures.rotor_forces(result, plots, stem)
         if case == "drop":
             ideal_cfg = with_options(cfg, ideal=True)
-            plant_figures.drop_comparison(run_openloop(ideal_cfg, model, w, rotors_from_rest=True, **kwargs), result, plots)
+            plant_figures.drop_comparison(
+                run_openloop(ideal_cfg, model, w, rotors_from_rest=True, **kwargs), result, plots
+            )
     if out:
         result.save(out)
     summary = {
@@ -105,7 +109,9 @@ def ground_effect_demo(
     if json_out:
         emit(summary)
         return
-    console.print(f"effect starts at t = {summary['effect_start_time_s']:.2f} s, y = {summary['effect_start_y_m']:.3f} m")
+    console.print(
+        f"effect starts at t = {summary['effect_start_time_s']:.2f} s, y = {summary['effect_start_y_m']:.3f} m"
+    )
     console.print(f"thrust before {summary['thrust_before_N']:.3f} N, peak {summary['thrust_max_N']:.3f} N")
     for e in summary["events"]:
         console.print(f"event: {e}")

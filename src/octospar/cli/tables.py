@@ -7,8 +7,8 @@ from rich.console import Console
 from rich.table import Table
 
 from octospar.design import FeasibilityRow, SizingResult
-from octospar.studies.design_pipeline import DesignRun
 from octospar.rotors import Candidate, Ranking
+from octospar.studies.design_pipeline import DesignRun
 
 _ROWS = ("F_x", "F_y", "F_z", "τ_roll", "τ_pitch", "τ_yaw")
 

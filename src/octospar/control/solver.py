@@ -96,7 +96,7 @@ class GaussNewtonSQP:
         status, it = "max_iter", 0
         r, H, g, _, _, gmax, hmax = self._rj(u, p, lb, ub)
         cost = float(r @ r)
-        for it in range(1, self.max_iter + 1):
+        for it in range(1, self.max_iter + 1):  # noqa: B007  (it is reported after the loop)
             if not math.isfinite(cost):  # a non-finite Jacobian shows as a non-finite QP step below
                 status = "nonfinite"
                 break

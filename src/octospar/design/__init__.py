@@ -4,8 +4,8 @@ from octospar.design.cam import cam, condition_number, hover_forces, rotation_x
 from octospar.design.feasibility import FeasibilityRow, feasibility
 from octospar.design.orientation import DesignResult, GridCounts, evaluate, search
 from octospar.design.refine import Refinement, refine
-from octospar.design.vehicle import designed_vehicle, vehicle_of
 from octospar.design.sizing import SizingResult, cuboid_inertia, size_vehicle, spar_height
+from octospar.design.vehicle import designed_vehicle, vehicle_of
 
 __all__ = [
     "DesignResult",

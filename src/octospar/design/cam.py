@@ -11,8 +11,15 @@ import numpy as np
 
 from octospar.model.vehicle import cam
 
-__all__ = ["cam", "condition_number", "directions_from_pairs", "hover_forces", "pair_columns", "pair_directions",
-           "rotation_x"]
+__all__ = [
+    "cam",
+    "condition_number",
+    "directions_from_pairs",
+    "hover_forces",
+    "pair_columns",
+    "pair_directions",
+    "rotation_x",
+]
 
 
 def rotation_x(angle_rad: float) -> np.ndarray:

@@ -19,7 +19,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from octospar.design.cam import cam, condition_number, directions_from_pairs, hover_forces, pair_columns, pair_directions
+from octospar.design.cam import (
+    cam,
+    condition_number,
+    directions_from_pairs,
+    hover_forces,
+    pair_columns,
+    pair_directions,
+)
 from octospar.errors import InputError
 from octospar.params import DesignSettings, Rotor, Vehicle
 

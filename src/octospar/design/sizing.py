@@ -19,6 +19,7 @@ import numpy as np
 from octospar.environment.spar import SPAR_HEIGHT_M, SPAR_LENGTH_M
 from octospar.params import SizingSettings, Vehicle
 
+
 @dataclass(frozen=True)
 class MassLine:
     """One component of the mass budget [kg]."""
@@ -78,7 +79,8 @@ def size_vehicle(settings: SizingSettings, vehicle: Vehicle) -> SizingResult:
     L_rod = (settings.D_max_m - (D_casing + L_diag)) / 2  # Eq. 2.27
     H = spar_height(settings.inspection_depth_m)
     lines = tuple(
-        MassLine(c.name, c.units, c.unit_mass_kg, c.units * c.unit_mass_kg, c.listed_mass_kg) for c in settings.components
+        MassLine(c.name, c.units, c.unit_mass_kg, c.units * c.unit_mass_kg, c.listed_mass_kg)
+        for c in settings.components
     )
     listed = sum(line.listed_kg if line.listed_kg is not None else line.computed_kg for line in lines)
     computed = sum(line.computed_kg for line in lines)

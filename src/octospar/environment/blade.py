@@ -21,6 +21,7 @@ import numpy as np
 from octospar.environment.spar import SECTION_X_M, SECTION_Z_M, SPAR_HEIGHT_M, SPAR_LENGTH_M
 from octospar.params import Blade
 
+
 def oscillation(blade: Blade, y, t, sin=np.sin):
     """Deflection of the centre line (x, z) at depth y [m] and time t [s] (Eq. 2.1-2.2 or E10)."""
     w = 2 * np.pi * blade.frequency_hz

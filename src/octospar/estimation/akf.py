@@ -14,8 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from octospar.model.codegen import FastFunction
 from octospar.estimation.symbolic import akf_step_function
+from octospar.model.codegen import FastFunction
 from octospar.model.rotors import second_order_coefficients
 from octospar.params import AKFSettings, Rotor, Vehicle
 

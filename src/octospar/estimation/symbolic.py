@@ -9,7 +9,7 @@ returns non-finite numbers (a covariance that lost definiteness).
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 
 import casadi as ca
 
@@ -30,7 +30,7 @@ def _quat_step(w, dt):
                       ca.horzcat(d, c, -b, a))  # fmt: skip
 
 
-@lru_cache(maxsize=None)
+@cache
 def ukf_predict_function() -> ca.Function:
     """(x, P, v, w, F, q_diag, p) -> (x, P): the unscented prediction of :meth:`UKF.predict`."""
     x, P = ca.SX.sym("x", L), ca.SX.sym("P", L, L)
@@ -55,7 +55,7 @@ def ukf_predict_function() -> ca.Function:
     return ca.Function("ukf_predict", [x, P, v, w, F, qd, p], [mean, cov])
 
 
-@lru_cache(maxsize=None)
+@cache
 def ukf_update_function() -> ca.Function:
     """(x, P, z, r_diag) -> (x, P, innovation, S, nis): the Kalman update of :meth:`UKF.update`."""
     x, P, z, rd = ca.SX.sym("x", L), ca.SX.sym("P", L, L), ca.SX.sym("z", L), ca.SX.sym("r_diag", L)
@@ -76,7 +76,7 @@ def ukf_update_function() -> ca.Function:
 AKF_PARAMS = 13
 
 
-@lru_cache(maxsize=None)
+@cache
 def akf_step_function(n_rotors: int) -> ca.Function:
     """(x, P, q, f_des, f1, f2, VF, z_rate, z, do_update, p) -> (x, P, f_p, nu, nis) for N rotors."""
     x, P = ca.SX.sym("x", 3), ca.SX.sym("P", 3, 3)

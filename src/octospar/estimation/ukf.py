@@ -21,8 +21,8 @@ import math
 
 import numpy as np
 
-from octospar.model.codegen import FastFunction
 from octospar.estimation.symbolic import ukf_predict_function, ukf_update_function
+from octospar.model.codegen import FastFunction
 from octospar.params import UKFSettings, Vehicle
 
 L = 7

@@ -22,7 +22,9 @@ STATE_ESTIMATORS: dict[str, Factory] = {
     "none": lambda cfg, vehicle, dt: MeasuredState(),
 }
 DISTURBANCE_OBSERVERS: dict[str, Factory] = {
-    "akf": lambda cfg, vehicle, dt: AKFObserver(cfg.akf, cfg.vehicle, cfg.rotor, vehicle, dt, compiled=cfg.loop.compiled),
+    "akf": lambda cfg, vehicle, dt: AKFObserver(
+        cfg.akf, cfg.vehicle, cfg.rotor, vehicle, dt, compiled=cfg.loop.compiled
+    ),
     "none": lambda cfg, vehicle, dt: NoObserver(),
 }
 CONTROLLERS: dict[str, Factory] = {

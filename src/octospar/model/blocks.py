@@ -35,7 +35,7 @@ class Measurement:
         return np.concatenate([self.p, self.v, self.a, self.w, self.q])
 
     @classmethod
-    def from_vector(cls, t: float, y: np.ndarray, valid: bool = True) -> "Measurement":
+    def from_vector(cls, t: float, y: np.ndarray, valid: bool = True) -> Measurement:
         """The inverse of :attr:`vector`."""
         s = MEASUREMENT.slices
         return cls(t, y[s["p"]], y[s["v"]], y[s["a"]], y[s["w"]], y[s["q"]], valid)
@@ -67,7 +67,7 @@ class Estimate:
     wrench_ext: np.ndarray = field(default_factory=lambda: np.zeros(6))
     covariance: np.ndarray | None = None
 
-    def with_wrench(self, wrench: np.ndarray) -> "Estimate":
+    def with_wrench(self, wrench: np.ndarray) -> Estimate:
         """The same estimate with an external-wrench estimate (treat estimates as read-only)."""
         return Estimate(self.t, self.p, self.v, self.q, self.w, wrench, self.covariance)
 

@@ -136,7 +136,7 @@ class VehicleModel:
         return path
 
     @classmethod
-    def from_dict(cls, data: Any, source: str = "vehicle") -> "VehicleModel":
+    def from_dict(cls, data: Any, source: str = "vehicle") -> VehicleModel:
         """Validate a mapping written by :meth:`to_dict`.
 
         Raises
@@ -171,7 +171,7 @@ class VehicleModel:
             raise InputError(f"{source}: {str(exc).split(': ', 1)[-1]}") from None
 
     @classmethod
-    def load(cls, path: str | Path) -> "VehicleModel":
+    def load(cls, path: str | Path) -> VehicleModel:
         """Read a vehicle JSON file.
 
         Raises

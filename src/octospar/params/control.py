@@ -7,7 +7,7 @@ from typing import Annotated, Literal
 from pydantic import Field, model_validator
 from pydantic.dataclasses import dataclass
 
-from octospar.params._types import NonNeg, STRICT
+from octospar.params._types import STRICT, NonNeg
 
 
 def _check_horizons(obj):
@@ -76,7 +76,9 @@ class LoopSettings:
         float, Field(gt=0, lt=1, description="share of the rotors' spare force given to torques (E15)")
     ] = 0.5
     controller: Annotated[Literal["cascade"], Field(description="cascade: attitude + position NMPC (§6)")] = "cascade"
-    allocator: Annotated[Literal["pinv"], Field(description="pinv: Moore-Penrose pseudo-inverse, clipped (§4.4)")] = "pinv"
+    allocator: Annotated[Literal["pinv"], Field(description="pinv: Moore-Penrose pseudo-inverse, clipped (§4.4)")] = (
+        "pinv"
+    )
     computation_delay_s: Annotated[
         float, Field(ge=0, le=1, description="modelled solve time: a command acts this long after its inputs [s]")
     ] = 0.0

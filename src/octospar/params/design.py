@@ -7,7 +7,7 @@ from typing import Annotated
 from pydantic import Field, field_validator, model_validator
 from pydantic.dataclasses import dataclass
 
-from octospar.params._types import NonNeg, Pos, STRICT
+from octospar.params._types import STRICT, NonNeg, Pos
 
 
 @dataclass(frozen=True, config=STRICT)
@@ -56,7 +56,7 @@ class FeasibilitySettings:
     angle_step_deg: Annotated[float, Field(gt=0, le=360)] = 10.0
 
     @model_validator(mode="after")
-    def _check_range(self) -> "FeasibilitySettings":
+    def _check_range(self) -> FeasibilitySettings:
         if self.angle_max_deg < self.angle_min_deg:
             raise ValueError("angle_max_deg must not be below angle_min_deg")
         return self

@@ -7,7 +7,7 @@ from typing import Annotated, Literal
 from pydantic import Field
 from pydantic.dataclasses import dataclass
 
-from octospar.params._types import Pos, STRICT
+from octospar.params._types import STRICT, Pos
 
 
 @dataclass(frozen=True, config=STRICT)

@@ -83,7 +83,9 @@ class Vehicle:
 class Rotor:
     """Static and dynamic parameters of one motor/propeller/ESC unit (all rotors alike)."""
 
-    K_F_N: Annotated[float, Field(gt=0, le=1e3, description="force coefficient K_F = max thrust [N] (Eq. 3.1)")] = 10.414
+    K_F_N: Annotated[float, Field(gt=0, le=1e3, description="force coefficient K_F = max thrust [N] (Eq. 3.1)")] = (
+        10.414
+    )
     K_tau_Nm: Annotated[float, Field(gt=0, le=1e2, description="torque coefficient K_tau [N m] (Eq. 3.2)")] = 0.1123
     time_constant_s: Annotated[float, Field(gt=0, le=10, description="FOPDT time constant [s] (§3.1.2)")] = 0.085
     dead_time_s: Annotated[float, Field(ge=0, le=1, description="FOPDT dead time [s] (§3.1.2)")] = 0.02
@@ -129,7 +131,7 @@ class Config:
     loop: LoopSettings = LoopSettings()
 
     @model_validator(mode="after")
-    def _check_pairs_match_rotors(self) -> "Config":
+    def _check_pairs_match_rotors(self) -> Config:
         if 2 * len(self.design.pair_signs) != self.vehicle.n_rotors:
             raise ValueError(
                 f"design.pair_signs has {len(self.design.pair_signs)} pairs but the vehicle has "
@@ -137,5 +139,7 @@ class Config:
             )
         gain = self.truth.rotor_gain
         if gain is not None and len(gain) != self.vehicle.n_rotors:
-            raise ValueError(f"truth.rotor_gain has {len(gain)} entries but the vehicle has {self.vehicle.n_rotors} rotors")
+            raise ValueError(
+                f"truth.rotor_gain has {len(gain)} entries but the vehicle has {self.vehicle.n_rotors} rotors"
+            )
         return self

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from octospar.studies.estimation_experiment import EstimateSeries
 from octospar.report.figures import _save, plt
+from octospar.studies.estimation_experiment import EstimateSeries
 
 
 def ukf_states(series: EstimateSeries, folder: Path, stem: str = "ukf") -> Path:

@@ -13,10 +13,10 @@ from typing import Any
 
 from octospar import __version__
 from octospar.params import Config, to_dict, to_yaml
-from octospar.studies.design_pipeline import run_design, run_feasibility, run_rotors, run_sizing
 from octospar.report import figures
 from octospar.report.serialize import design_dict, feasibility_list, rotors_dict, sizing_dict
 from octospar.report.summary import mission_markdown
+from octospar.studies.design_pipeline import run_design, run_feasibility, run_rotors, run_sizing
 
 
 def new_run_folder(root: Path, label: str) -> Path:

@@ -131,7 +131,7 @@ def read_thrust_stand_csv(path: str | Path, name: str | None = None) -> ThrustSt
         if not any(cell.strip() for cell in row):
             continue
 
-        def cell(i: int | None, required: bool = True) -> float:
+        def cell(i: int | None, required: bool = True, row=row, lineno=lineno) -> float:
             if i is None:
                 return math.nan
             where = f"{path}: line {lineno}, column {header[i].strip()!r}"

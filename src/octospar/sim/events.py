@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from enum import Enum
+from enum import StrEnum
 from typing import Any
 
 
-class EventKind(str, Enum):
+class EventKind(StrEnum):
     """What happened."""
 
     COLLISION = "collision"
@@ -18,7 +18,7 @@ class EventKind(str, Enum):
     SOLVER_FAILURE = "solver_failure"
 
 
-class EndReason(str, Enum):
+class EndReason(StrEnum):
     """Why a flight ended."""
 
     COMPLETED = "completed"

@@ -9,9 +9,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from octospar.errors import InputError
+from octospar.model.vehicle import VehicleModel
 from octospar.params import Config
 from octospar.sim.result import SimResult
-from octospar.model.vehicle import VehicleModel
 from octospar.sim.simulator import InitialState, Simulator
 
 
@@ -109,7 +109,9 @@ def ground_effect_demo(config: Config, vehicle: VehicleModel, seed: int = 0) -> 
     """Run Fig. 3.16 and summarise when the effect starts and how the flight ends."""
     cfg = still_blade(config)
     d = GROUND_EFFECT_DEMO
-    result = run_openloop(cfg, vehicle, (0, d["force_y_N"], 0, 0, 0, 0), duration_s=d["duration_s"], y0=d["y0"], seed=seed)
+    result = run_openloop(
+        cfg, vehicle, (0, d["force_y_N"], 0, 0, 0, 0), duration_s=d["duration_s"], y0=d["y0"], seed=seed
+    )
     on = np.flatnonzero(np.abs(result.f_ext_z) > 1e-9)
     summary = {
         "effect_start_time_s": float(result.t[on[0]]) if on.size else None,

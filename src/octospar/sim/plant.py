@@ -9,15 +9,15 @@ cached on disk; otherwise CasADi's virtual machine runs it (same numbers, a few 
 
 from __future__ import annotations
 
+import dataclasses
+
 import casadi as ca
 import numpy as np
 
-import dataclasses
-
-from octospar.model.codegen import FastFunction
 from octospar.environment.blade import centre_z_expr, clearance_expr, half_width_expr
 from octospar.environment.ground_effect import extra_force_z
 from octospar.model import N_STATES, rhs
+from octospar.model.codegen import FastFunction
 from octospar.model.quaternion import rotation
 from octospar.model.rotors import fopdt_step
 from octospar.model.vehicle import VehicleModel

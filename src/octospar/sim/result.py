@@ -112,6 +112,11 @@ class SimResult:
             paths.append(folder / "timeseries.mat")
             scipy.io.savemat(paths[-1], {**cols, **meas}, do_compression=True)
         paths.append(folder / "events.json")
-        paths[-1].write_text(json.dumps({"end_reason": self.end_reason.value, "events": [e.to_dict() for e in self.events],
-                                              "info": self.info}, indent=2, default=float))
+        paths[-1].write_text(
+            json.dumps(
+                {"end_reason": self.end_reason.value, "events": [e.to_dict() for e in self.events], "info": self.info},
+                indent=2,
+                default=float,
+            )
+        )
         return paths

@@ -27,7 +27,6 @@ from octospar.sim.plant import AUX_NAMES, QUAT_NORM_LIMIT, PlantStepper
 from octospar.sim.result import SimResult
 
 
-
 class Controller(Protocol):
     """Anything that turns a measurement into rotor force commands [N], once per tick."""
 
@@ -48,7 +47,7 @@ class InitialState:
     rotor_forces: np.ndarray | None = None
 
     @classmethod
-    def hover_at(cls, y: float = 0.0, x: float = 0.0, z: float = 0.0, rotor_forces=None) -> "InitialState":
+    def hover_at(cls, y: float = 0.0, x: float = 0.0, z: float = 0.0, rotor_forces=None) -> InitialState:
         """At rest, level, at (x, y, z) [m]."""
         s = np.zeros(13)
         s[3:6] = (x, y, z)
@@ -205,8 +204,9 @@ class Simulator:
             t=np.arange(len(X)) * dt,  # exact multiples of dt (the plant's own clock accumulates rounding)
             x=X[:, lay.rigid],
             rotor_forces=X[:, lay.rotor],
-            commands=pad(np.vstack(applied) if controller is None else
-                         self._applied(issued_steps, issued_cmds, len(X) - 1)),  # fmt: skip
+            commands=pad(
+                np.vstack(applied) if controller is None else self._applied(issued_steps, issued_cmds, len(X) - 1)
+            ),  # fmt: skip
             f_ext_z=pad(A[:, :1])[:, 0],
             thrust_z=pad(A[:, 1:2])[:, 0],
             torque_disturbance=pad(tau_kept) if len(tau_kept) else np.zeros((1, 3)),
@@ -216,8 +216,13 @@ class Simulator:
             since_reversal=X[:, lay.since],
             events=events,
             end_reason=end,
-            info={"seed": seed, "wall_time_s": time.perf_counter() - wall0, "compiled": self.plant.is_compiled,
-                  "dt_s": dt, "sensor_rate_hz": cfg.sensors.rate_hz},  # fmt: skip
+            info={
+                "seed": seed,
+                "wall_time_s": time.perf_counter() - wall0,
+                "compiled": self.plant.is_compiled,
+                "dt_s": dt,
+                "sensor_rate_hz": cfg.sensors.rate_hz,
+            },  # fmt: skip
         )
 
     def _applied(self, steps: list[int], cmds: list[np.ndarray], n: int) -> np.ndarray:

@@ -14,8 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.stats import chi2
 
-from octospar.errors import InputError
 from octospar.design import vehicle_of
+from octospar.errors import InputError
 from octospar.estimation import AKFObserver, NoObserver, UKFEstimator
 from octospar.model.blocks import Measurement
 from octospar.model.quaternion import error as quat_error

@@ -17,14 +17,14 @@ from pathlib import Path
 import numpy as np
 
 from octospar.design import vehicle_of
-from octospar.loop import ClosedLoop, Reference
-from octospar.model.vehicle import VehicleModel
 from octospar.environment import centre_line
 from octospar.errors import InputError
+from octospar.loop import ClosedLoop, Reference
 from octospar.model.quaternion import error as quat_error
+from octospar.model.vehicle import VehicleModel
 from octospar.params import Config, load_config, to_yaml
-from octospar.sim.result import SimResult
 from octospar.sim.events import EventKind
+from octospar.sim.result import SimResult
 from octospar.sim.simulator import InitialState, Simulator
 
 

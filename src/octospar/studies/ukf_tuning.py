@@ -16,8 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from octospar.studies.estimation_experiment import fly_setup, run_estimators, setup_config
 from octospar.params import Config, UKFSettings
+from octospar.studies.estimation_experiment import fly_setup, run_estimators, setup_config
 
 _SHARED: dict = {}
 
