@@ -1,3 +1,4 @@
+import pytest
 import json
 import subprocess
 import sys
@@ -55,6 +56,7 @@ def test_plots_are_written(tmp_path, cli):
             "rotor_coefficients.png"} <= names  # fmt: skip
 
 
+@pytest.mark.slow
 def test_mission_writes_a_new_run_folder_each_time(tmp_path, cli):
     code, out, err = cli("mission", "--out", str(tmp_path), "--json", "--flight-duration", "2", "--compare", "none")
     assert code == 0, err
@@ -92,6 +94,7 @@ def test_console_script_runs_without_traceback(tmp_path):
     assert "Traceback" not in proc.stderr
 
 
+@pytest.mark.slow
 def test_bench_quick_prints_json(cli):
     code, out, err = cli("bench", "--quick")
     assert code == 0, err
@@ -99,3 +102,28 @@ def test_bench_quick_prints_json(cli):
     assert data["design_5_levels"]["candidates"] == 390_625
     assert data["design_7_levels"]["candidates"] == 7**8
     assert data["design_7_levels"]["peak_rss_MB"] > 0
+
+
+def test_every_command_takes_json():
+    import typer
+
+    from octospar.cli.main import app
+
+    def leaves(cmd, prefix=""):
+        subs = getattr(cmd, "commands", None)
+        if subs is None:
+            yield prefix.strip(), cmd
+            return
+        for name, sub in subs.items():
+            yield from leaves(sub, f"{prefix} {name}")
+
+    missing = [name for name, c in leaves(typer.main.get_command(app))
+               if "--json" not in [o for p in c.params for o in getattr(p, "opts", [])]]  # fmt: skip
+    assert not missing, f"commands without --json: {missing}"
+
+
+def test_config_show_json_round_trips(cli_json):
+    from octospar.params import from_dict, preset
+
+    data = cli_json("config", "show", "matched")
+    assert from_dict(data) == preset("matched")

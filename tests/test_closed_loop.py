@@ -151,6 +151,7 @@ def test_shipped_example_config_is_the_matched_preset():
     assert load_config(Path(__file__).parents[1] / "configs" / "matched.yaml") == preset("matched")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("mult", [10.0, 30.0])
 def test_matched_preset_holds_stabilization_for_60_s(mult):
     m = fly(preset("matched"), "stabilization", disturbance=mult, duration_s=60.0).metrics
@@ -158,6 +159,7 @@ def test_matched_preset_holds_stabilization_for_60_s(mult):
     assert m["peak_pos_error_m"] < 0.2 and m["peak_q_error"] < 0.2  # thesis: 0.06 / 0.2 m, 0.1 / 0.4
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("scenario", "mult"), [("normal", 10.0), ("worst-case", 30.0)])
 def test_travelling_flights_reach_two_thirds_of_the_thesis_distance(scenario, mult):
     from octospar.studies.flights import SCENARIOS

@@ -169,6 +169,7 @@ def test_non_positive_covariance_in_config(tmp_path, cli):
     assert code == 2 and "akf.M.1: Input should be greater than 0" in err
 
 
+@pytest.mark.slow
 def test_tune_ukf_improves_on_table_5_2_and_writes_a_config(tmp_path, cli, cli_json):
     path = tmp_path / "tuned.yaml"
     r = cli_json("tune-ukf", "--levels", "3", "--resolution", "1", "--resolution", "0.25", "--workers", "2",

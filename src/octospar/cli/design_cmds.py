@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
@@ -150,8 +150,8 @@ def mission(
     if flight_duration <= 0:
         raise InputError(f"--flight-duration: must be > 0 s (got {flight_duration:g})")
     other = None if compare == "none" else preset(compare)
-    kwargs = dict(flights=flights, flight_duration_s=flight_duration, compare=other, compare_name=compare,
-                  preset_name=str(config) if config else "thesis")  # fmt: skip
+    kwargs: dict[str, Any] = dict(flights=flights, flight_duration_s=flight_duration, compare=other,
+                                  compare_name=compare, preset_name=str(config) if config else "thesis")  # fmt: skip
     if json_out or not flights:
         folder = run_mission(cfg, out, **kwargs)
     else:

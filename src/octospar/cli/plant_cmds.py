@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import numpy as np
 import typer
@@ -50,7 +50,7 @@ def openloop(
     cfg = with_options(load_config(config), ideal=ideal, disturbance=disturbance,
                        walls=walls if walls is not None else spec is None)  # fmt: skip
     w = spec.wrench if spec else (wrench or (0, 0, 0, 0, 0, 0))
-    kwargs = dict(duration_s=duration, hover=not no_hover, y0=y0, seed=seed)
+    kwargs: dict[str, Any] = dict(duration_s=duration, hover=not no_hover, y0=y0, seed=seed)
     model = vehicle_for(vehicle, cfg)
     result = run_openloop(cfg, model, w, rotors_from_rest=bool(spec and spec.rotors_from_rest), **kwargs)
     if plots:

@@ -79,12 +79,12 @@ def refine(grid: DesignResult, vehicle: Vehicle, rotor: Rotor, settings: DesignS
         The same parameters the grid search used.
     """
     X0 = grid.directions
-    z0 = []
+    parts: list[float] = []
     for g in range(len(settings.pair_signs)):
         _, b, c = X0[:, 2 * g]
         bmax = np.sqrt(max(1.0 - c * c, 0.0))
-        z0 += [abs(c), abs(b) / bmax if bmax > 0 else 0.0]
-    z0 = np.array(z0)
+        parts += [abs(c), abs(b) / bmax if bmax > 0 else 0.0]
+    z0 = np.array(parts)
 
     def objective(z: np.ndarray) -> float:
         return -float(np.abs(cam(_directions(z, settings), vehicle.positions(normalised=True), rotor.kappa_m)).sum())

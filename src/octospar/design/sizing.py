@@ -116,7 +116,7 @@ def size_vehicle(settings: SizingSettings, vehicle: Vehicle) -> SizingResult:
         mass_listed_sum_kg=float(listed),
         mass_computed_sum_kg=float(computed),
         mass_used_kg=vehicle.mass_kg,
-        cuboid_m=tuple(float(v) for v in cuboid),
+        cuboid_m=(float(cuboid[0]), float(cuboid[1]), float(cuboid[2])),
         inertia_kg_m2=inertia,
         inertia_used_kg_m2=vehicle.inertia_kg_m2,
         cube_side_for_used_inertia_m=cube_side,

@@ -120,4 +120,5 @@ def find_collision(blade: Blade, t: np.ndarray, x: np.ndarray, y: np.ndarray, z:
             first, which = int(idx[0]), name
     if first is None:
         return None
+    assert which is not None  # set together with first
     return Collision(float(t[first]), float(y[first]), which, first)

@@ -42,9 +42,8 @@ class ClosedLoop:
         self.estimator, self.observer, self.controller, self.allocator = blocks_for(config, vehicle, self.tick_s)
         self.cam = vehicle.cam
         self.estimate = Estimate(0.0, np.zeros(3), np.zeros(3), np.array([1.0, 0, 0, 0]), np.zeros(3))
-        self.command = getattr(self.controller, "wrench", None)
-        if self.command is None:
-            self.command = np.zeros(vehicle.n_rotors)
+        command = getattr(self.controller, "wrench", None)
+        self.command: np.ndarray = np.zeros(vehicle.n_rotors) if command is None else command
         self.rotors = self._to_rotors(self.command)
         delay = math.ceil(round(config.loop.computation_delay_s / self.tick_s, 9))
         self._pending: collections.deque = collections.deque([self.command] * delay)

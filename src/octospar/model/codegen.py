@@ -13,6 +13,7 @@ import shutil
 import subprocess
 import tempfile
 from pathlib import Path
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -20,7 +21,7 @@ import numpy as np
 
 def content_key(fn: ca.Function) -> str:
     """Hash of what a function computes (its serialised expression graph, name excluded)."""
-    ins = fn.sx_in() if fn.is_a("SXFunction") else fn.mx_in()
+    ins: list[Any] = fn.sx_in() if fn.is_a("SXFunction") else fn.mx_in()  # SX or MX: casadi overloads take either
     anon = ca.Function("f", ins, fn.call(ins))
     return hashlib.sha1(anon.serialize().encode()).hexdigest()[:16]
 
@@ -32,7 +33,7 @@ def content_named(fn: ca.Function, prefix: str | None = None) -> ca.Function:
     prefixed by it, so two different functions must never share a name; functions derived
     from this one (``mapaccum``, Jacobians) inherit the key through their names.
     """
-    ins = fn.sx_in() if fn.is_a("SXFunction") else fn.mx_in()
+    ins: list[Any] = fn.sx_in() if fn.is_a("SXFunction") else fn.mx_in()  # SX or MX: casadi overloads take either
     name = f"{prefix or fn.name()}_{content_key(fn)}"
     return ca.Function(name, ins, fn.call(ins), fn.name_in(), fn.name_out())
 
@@ -80,7 +81,7 @@ def _dense_outputs(fn: ca.Function) -> ca.Function:
     """``fn`` with every output made dense (a buffer holds all entries, not just the nonzeros)."""
     if all(fn.sparsity_out(i).is_dense() for i in range(fn.n_out())):
         return fn
-    ins = fn.sx_in() if fn.is_a("SXFunction") else fn.mx_in()
+    ins: list[Any] = fn.sx_in() if fn.is_a("SXFunction") else fn.mx_in()  # SX or MX: casadi overloads take either
     outs = fn.call(ins)
     return ca.Function(fn.name(), ins, [ca.densify(o) for o in outs], fn.name_in(), fn.name_out())
 
@@ -134,9 +135,11 @@ class FastFunction:
                 raise ValueError(f"{fn.name()}: output {i} must be dense")
         self._buf, self._trigger = self.fn.buffer()
         for i, a in enumerate(self.inputs):
-            self._buf.set_arg(i, memoryview(a.reshape(-1, order="F")))
+            # casadi's stub wants a size argument the SWIG wrapper takes from the memoryview itself; numpy's
+            # stub declares ndarray.__buffer__ only for Python >= 3.12
+            self._buf.set_arg(i, memoryview(a.reshape(-1, order="F")))  # type: ignore[call-arg, arg-type]
         for i, a in enumerate(self.outputs):
-            self._buf.set_res(i, memoryview(a.reshape(-1, order="F")))
+            self._buf.set_res(i, memoryview(a.reshape(-1, order="F")))  # type: ignore[call-arg, arg-type]  # as above
 
     def __call__(self, *args) -> list[np.ndarray]:
         """Copy ``args`` into the input buffers, run, return the output buffers."""

@@ -14,6 +14,7 @@ from typing import Any
 
 import yaml
 from pydantic import TypeAdapter, ValidationError
+from pydantic_core import ErrorDetails
 
 from octospar.errors import InputError
 from octospar.params.design import SizingSettings
@@ -97,7 +98,7 @@ def _merge(base: dict[str, Any], override: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def _describe(err: dict[str, Any]) -> str:
+def _describe(err: ErrorDetails) -> str:
     field = ".".join(str(p) for p in err["loc"]) or "(top level)"
     if err["type"] in ("unexpected_keyword_argument", "extra_forbidden"):
         return f"{field}: unknown key"

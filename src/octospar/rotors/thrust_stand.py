@@ -64,7 +64,7 @@ class ThrustStandData:
 
 
 def _columns(header: list[str]) -> dict[tuple[str, str], int]:
-    found = {}
+    found: dict[tuple[str, str], int] = {}
     for i, cell in enumerate(header):
         m = _HEADER.match(cell.replace("\ufeff", ""))
         if m:
@@ -123,6 +123,7 @@ def read_thrust_stand_csv(path: str | Path, name: str | None = None) -> ThrustSt
         missing.append("'Motor Electrical Speed (RPM)' / 'Motor Optical Speed (RPM)'")
     if missing:
         raise InputError(f"{path}: missing column {' and '.join(missing)}")
+    assert thrust is not None  # else reported missing above
     efficiency = cols.get(("motor efficiency", "%"))
     header = rows[0]
 
@@ -145,7 +146,9 @@ def read_thrust_stand_csv(path: str | Path, name: str | None = None) -> ThrustSt
             backup = cell(optical, required=False)
             speed = 0.0 if math.isnan(backup) else backup
         if speed < 0:
-            col = header[electrical if electrical is not None else optical].strip()
+            speed_col = electrical if electrical is not None else optical
+            assert speed_col is not None  # else reported missing above
+            col = header[speed_col].strip()
             raise InputError(f"{path}: line {lineno}, column {col!r}: negative speed ({speed:g} RPM)")
         rpm.append(speed)
         force.append(cell(thrust[0]) * thrust[1])

@@ -7,6 +7,8 @@ position p [m], velocity p' [m/s], acceleration p'' [m/s^2], body rates w [rad/s
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from octospar.model.blocks import Measurement
@@ -33,8 +35,8 @@ class SensorSuite:
         self.settings = settings
         self._rng = rng
         s = settings
-        variance = {"p": s.var_position_m2, "v": s.var_velocity_m2_s2, "a": s.var_acceleration_m2_s4,
-                    "w": s.var_rate_rad2_s2, "q": s.var_quaternion}  # fmt: skip
+        variance: dict[str, Any] = {"p": s.var_position_m2, "v": s.var_velocity_m2_s2, "a": s.var_acceleration_m2_s4,
+                                    "w": s.var_rate_rad2_s2, "q": s.var_quaternion}  # fmt: skip
         self._std = np.sqrt(MEASUREMENT.pack(**variance))
         self._draws, self._next = np.zeros((0, MEASUREMENT.size)), 0
 

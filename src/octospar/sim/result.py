@@ -95,9 +95,9 @@ class SimResult:
         """
         folder = Path(folder)
         folder.mkdir(parents=True, exist_ok=True)
-        cols = {k: v[::every] for k, v in self._columns().items()}
+        cols: dict[str, Any] = {k: v[::every] for k, v in self._columns().items()}
         extra = {k: v[::every] if len(v) == len(self.t) else v for k, v in self.extra.items()}
-        meas = {"t_meas": self.t_meas, "y_meas": self.y_meas, "meas_valid": self.meas_valid, **extra}
+        meas: dict[str, Any] = {"t_meas": self.t_meas, "y_meas": self.y_meas, "meas_valid": self.meas_valid, **extra}
         paths = []
         if "npz" in formats:
             paths.append(folder / "timeseries.npz")

@@ -6,6 +6,7 @@ the same code: orientation design -> feasibility -> rotor choice -> sizing.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -55,7 +56,7 @@ def rotor_hover_force(config: Config, design: DesignResult) -> float:
 
 
 def run_rotors(
-    config: Config, design: DesignResult, data: list[str | Path] | None = None, include_shipped: bool = True
+    config: Config, design: DesignResult, data: Sequence[str | Path] | None = None, include_shipped: bool = True
 ) -> tuple[list[Candidate], Ranking]:
     """Fit the shipped and/or imported thrust-stand sets and choose one (§2.3.3)."""
     force = rotor_hover_force(config, design)

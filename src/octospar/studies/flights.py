@@ -13,6 +13,7 @@ import json
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any, Literal, cast
 
 import numpy as np
 
@@ -60,8 +61,9 @@ def scenario_config(config: Config, name: str, *, disturbance: float, geometry: 
     if geometry not in (None, "thesis", "spar"):
         raise InputError(f"--geometry: must be thesis or spar (got {geometry!r})")
     s = SCENARIOS[name]
+    geometry_name = cast(Literal["thesis", "spar"], geometry or config.blade.geometry)  # checked above
     blade = dataclasses.replace(config.blade, deflection_x_m=s.deflection_x_m, deflection_z_m=s.deflection_z_m,
-                                frequency_hz=s.frequency_hz, geometry=geometry or config.blade.geometry)  # fmt: skip
+                                frequency_hz=s.frequency_hz, geometry=geometry_name)  # fmt: skip
     return dataclasses.replace(
         config,
         blade=blade,
@@ -179,6 +181,7 @@ def flight_metrics(cfg: Config, r: SimResult, reference: Reference, loop: Closed
     est_after = est_t >= 1.0
     est_err = np.abs(est_p - _reference_at(cfg, reference, est_t, est_p[:, 1]))[est_after]
     hit = r.first(EventKind.COLLISION)
+    assert r.since_reversal is not None  # the simulator always records it
     slow = r.since_reversal < cfg.rotor.reversal_duration_s
     dt = cfg.simulation.dt_s
     ctrl = loop.controller.summary()
@@ -240,8 +243,8 @@ def refly(folder: Path, progress=None) -> Flight:
             raise InputError(f"{folder}: not a flight folder ({name} missing)")
     try:
         spec = json.loads((folder / "flight.json").read_text(encoding="utf-8"))
-        args = dict(disturbance=float(spec["disturbance"]), geometry=str(spec["geometry"]), seed=int(spec["seed"]),
-                    duration_s=float(spec["duration_s"]))  # fmt: skip
+        args: dict[str, Any] = dict(disturbance=float(spec["disturbance"]), geometry=str(spec["geometry"]),
+                                    seed=int(spec["seed"]), duration_s=float(spec["duration_s"]))  # fmt: skip
         scenario = str(spec["scenario"])
     except (ValueError, KeyError, TypeError) as exc:
         raise InputError(f"{folder / 'flight.json'}: malformed ({exc})") from None

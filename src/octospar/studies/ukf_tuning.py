@@ -13,6 +13,7 @@ import itertools
 import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -55,10 +56,11 @@ def tune_ukf(config: Config, seed: int = 0, workers: int | None = None) -> Tunin
     cfg = setup_config(config)
     result = fly_setup(cfg, tuning.duration_s, seed)
     names = tuple(tuning.parameters)
-    centre = {n: float(tuning.centre_log10) for n in names}
+    centre: dict[str, float] = {n: float(tuning.centre_log10) for n in names}
     _init(cfg, result)
     baseline = _score(((), ()))
-    history, evaluations = [], 0
+    history: list[dict[str, Any]] = []
+    evaluations = 0
     n_workers = workers or tuning.workers
     with ProcessPoolExecutor(max_workers=n_workers, initializer=_init, initargs=(cfg, result)) as pool:
         for res in tuning.resolutions:

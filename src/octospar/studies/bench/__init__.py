@@ -12,11 +12,12 @@ import os
 import platform
 import subprocess
 import sys
+from collections.abc import Callable
 from typing import Any
 
 from octospar.studies.bench import closed_loop, design, estimation, plant
 
-CASES = {
+CASES: dict[str, Callable[..., dict[str, Any]]] = {
     "design": design.search_case,
     "plant": plant.plant_case,
     "estimation": estimation.filters_case,

@@ -1,0 +1,110 @@
+"""The control blocks on their own: allocation, the E15 bounds, the SQP, both MPCs."""
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from octospar.control import Allocator, AttitudeMPC, GaussNewtonSQP, PositionMPC, derive_bounds
+from octospar.design import vehicle_of
+from octospar.errors import InputError
+from octospar.params import preset
+
+
+@pytest.fixture(scope="module")
+def vehicle():
+    return vehicle_of(preset())
+
+
+def test_allocator_realises_a_feasible_wrench_exactly(vehicle):
+    alloc = Allocator(vehicle)
+    w = np.array([0.3, -0.2, 8.5, 0.02, -0.05, 0.01])
+    f = alloc(w)
+    np.testing.assert_allclose(vehicle.cam @ f, w, atol=1e-12)
+    assert alloc.saturations == 0 and np.abs(f).max() < vehicle.K_F_N
+
+
+def test_allocator_clips_and_counts(vehicle):
+    alloc = Allocator(vehicle)
+    f = alloc(np.array([0, 0, 60.0, 0, 0, 0]))  # far beyond what 8 rotors of 10.4 N can push up
+    assert np.abs(f).max() == pytest.approx(vehicle.K_F_N)
+    assert alloc.saturations > 0
+    up, down = alloc(np.array([0, 0, 8.0, 0.3, 0, 0])), alloc(np.array([0, 0, 8.0, -0.3, 0, 0]))
+    flipped = int(np.sum(up * down < 0))
+    assert alloc.summary()["command_sign_changes"] == flipped + int(np.sum(f * up < 0))
+
+
+def test_bounds_are_the_largest_boxes_every_corner_of_which_is_realisable(vehicle):
+    cfg = preset()
+    b = derive_bounds(vehicle.cam, vehicle.K_F_N, cfg.vehicle.hover_force_N, 0.5)
+    P = np.linalg.pinv(vehicle.cam)
+    corners = np.array(np.meshgrid(*[[-1, 1]] * 6)).reshape(6, -1).T
+    worst = 0.0
+    for c in corners:
+        w = np.concatenate([b.hover_force_N + b.force_dev_N * c[:3], b.torque_Nm * c[3:]])
+        worst = max(worst, np.abs(P @ w).max())
+    assert worst <= vehicle.K_F_N + 1e-9
+    assert worst == pytest.approx(vehicle.K_F_N, rel=0.05)  # and nearly tight: no slack thrown away
+    assert b.torque_Nm == pytest.approx(0.172, abs=1e-3) and b.force_dev_N == pytest.approx(2.85, abs=0.01)
+
+
+def test_bounds_reject_rotors_that_cannot_hover(vehicle):
+    with pytest.raises(InputError, match="rotor.K_F_N: 1 N cannot hold the vehicle's weight"):
+        derive_bounds(vehicle.cam, 1.0, 8.25, 0.5)
+
+
+def _box_ls(n=4):
+    u, p = ca.SX.sym("u", n), ca.SX.sym("p", n)
+    return ca.Function("box_ls", [u, p], [ca.vertcat(u - p, 0.1 * u[0] * u[1])])
+
+
+def test_sqp_solves_a_box_constrained_least_squares_problem():
+    solver = GaussNewtonSQP(_box_ls(), -np.ones(4), np.ones(4), max_iter=20, compiled=False)
+    target = np.array([0.3, -2.0, 0.5, 3.0])
+    u, info = solver.solve(np.zeros(4), target)
+    assert info.status == "ok" and info.success
+    np.testing.assert_allclose(u[[1, 3]], [-1.0, 1.0])  # on the bounds
+    # free entries: u2 = 0.5; u0 minimises (u0 - 0.3)^2 + (0.1 u0 u1)^2 with u1 = -1
+    assert u[2] == pytest.approx(0.5, abs=1e-9)
+    assert u[0] == pytest.approx(0.3 / 1.01, abs=1e-7)
+    assert solver.cost(u, target) <= solver.cost(np.clip(target, -1, 1), target) + 1e-12
+
+
+def test_sqp_reports_nonfinite_parameters():
+    solver = GaussNewtonSQP(_box_ls(), -np.ones(4), np.ones(4), compiled=False)
+    u, info = solver.solve(np.zeros(4), np.array([np.nan, 0, 0, 0]))
+    assert info.status == "nonfinite" and not info.success
+
+
+def _attitude(**weights):
+    import dataclasses
+
+    cfg = preset("matched")
+    return AttitudeMPC(dataclasses.replace(cfg.attitude_mpc, **weights), cfg.vehicle, cfg.rotor, 0.172)
+
+
+def test_attitude_mpc_turns_against_a_tilt_within_its_bounds():
+    mpc = _attitude()
+    q = np.array([np.cos(0.05), np.sin(0.05), 0, 0])  # rolled by +0.1 rad
+    tau, info = mpc.step(np.zeros(3), q)
+    assert info.success and tau[0] < 0 and abs(tau[1]) < 1e-6 * abs(tau[0])
+    assert np.all(np.abs(mpc.horizon.plan) <= 0.172 + 1e-12)
+    # q and -q are the same attitude: the same answer
+    np.testing.assert_allclose(_attitude().step(np.zeros(3), -q)[0], tau, rtol=1e-9)
+
+
+def test_attitude_weights_act_at_run_time():
+    q = np.array([np.cos(0.05), np.sin(0.05), 0, 0])
+    soft = _attitude(R=1e6).step(np.zeros(3), q)[0]
+    firm = _attitude().step(np.zeros(3), q)[0]
+    assert abs(soft[0]) < 0.5 * abs(firm[0])
+
+
+def test_position_mpc_climbs_to_a_reference_above():
+    cfg = preset("matched")
+    hover = np.array([0.0, 0.0, cfg.vehicle.hover_force_N])
+    mpc = PositionMPC(cfg.position_mpc, cfg.vehicle, cfg.rotor, hover, 2.85)
+    ref = np.zeros((cfg.position_mpc.Np, 6))
+    ref[:, 5] = 0.2
+    F, info = mpc.step(np.zeros(3), np.zeros(3), np.array([1.0, 0, 0, 0]), 0.0, ref)
+    assert info.success and F[2] > hover[2] and abs(F[0]) < 1e-6 and abs(F[1]) < 1e-6
+    assert np.all(mpc.horizon.plan <= np.tile(hover + 2.85, cfg.position_mpc.Nc) + 1e-12)
