@@ -1,9 +1,9 @@
-import pytest
 import json
 import subprocess
 import sys
 
 import numpy as np
+import pytest
 
 
 def test_design_json_keys(cli_json):

@@ -1,9 +1,17 @@
 """Exceptions that the command line turns into a one-line message and exit status 2."""
 
+from __future__ import annotations
+
 
 class InputError(ValueError):
-    """Bad user input: a config value, a data file or a command-line argument.
+    """Bad user input: a config value, a data file or an argument.
 
-    The message must name the offending field, column or line; the CLI prints it on one
-    line and exits with status 2.
+    The message must name the offending field, column or line; the CLI prints it on one line and
+    exits with status 2. ``field`` names a function argument the error is about (library
+    wording, e.g. ``duration_s``); the CLI shows it as the option that set it (``--duration``).
     """
+
+    def __init__(self, message: str, field: str | None = None):
+        super().__init__(f"{field}: {message}" if field else message)
+        self.field = field
+        self.detail = message

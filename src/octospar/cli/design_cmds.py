@@ -16,16 +16,21 @@ from octospar.params import from_dict, json_schema, load_config, preset, to_dict
 
 @config_app.command("show")
 def config_show(
-    name: Annotated[str, typer.Argument(help="Preset name: thesis or consistent.")] = "thesis",
+    name: Annotated[str, typer.Argument(help="Preset name: thesis, consistent or matched.")] = "thesis",
     config: ConfigOpt = None,
+    json_out: JsonOpt = False,
 ) -> None:
-    """Print a preset (or a config file merged over it) as YAML."""
-    sys.stdout.write(to_yaml(load_config(config, preset_name=name) if config else preset(name)))
+    """Print a preset (or a config file merged over it) as YAML (or JSON)."""
+    cfg = load_config(config, preset_name=name) if config else preset(name)
+    if json_out:
+        emit(to_dict(cfg))
+    else:
+        sys.stdout.write(to_yaml(cfg))
 
 
 @config_app.command("schema")
-def config_schema(config: ConfigOpt = None) -> None:
-    """Print the JSON Schema of config files."""
+def config_schema(config: ConfigOpt = None, json_out: JsonOpt = True) -> None:
+    """Print the JSON Schema of config files (always JSON)."""
     if config:
         load_config(config)
     emit(json_schema())

@@ -13,13 +13,18 @@ from octospar.cli.app import app
 from octospar.errors import InputError
 from octospar.params.config import describe_validation_error
 
+#: library argument names and the command-line options that set them
+OPTION_OF = {"duration_s": "--duration", "disturbance": "--disturbance", "geometry": "--geometry",
+             "wrench": "--wrench", "dropout": "--dropout"}  # fmt: skip
+
 
 def main(argv: list[str] | None = None) -> None:
     """Entry point: run the app; bad input becomes one line on stderr and exit status 2."""
     try:
         code = app(args=argv, standalone_mode=False)
     except InputError as exc:
-        _fail(str(exc))
+        flag = OPTION_OF.get(exc.field or "")
+        _fail(f"{flag}: {exc.detail}" if flag else str(exc))
     except ValidationError as exc:
         _fail(describe_validation_error(exc, "options"))
     except typer.Abort:

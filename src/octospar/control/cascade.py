@@ -45,9 +45,9 @@ class CascadeController:
         v, r, loop = config.vehicle, config.rotor, config.loop
         self.bounds: InputBounds = derive_bounds(vehicle.cam, vehicle.K_F_N, v.hover_force_N, loop.torque_share)
         tb = config.attitude_mpc.torque_bound_Nm or self.bounds.torque_Nm
-        self.att = AttitudeMPC(config.attitude_mpc, v, r, tb, compiled=loop.compiled)
+        self.att = AttitudeMPC(config.attitude_mpc, v, r, tb, compiled=config.simulation.compiled)
         self.pos = PositionMPC(config.position_mpc, v, r, self.bounds.hover_force_N, self.bounds.force_dev_N,
-                               compiled=loop.compiled)  # fmt: skip
+                               compiled=config.simulation.compiled)  # fmt: skip
         self.every_att = round(config.attitude_mpc.sample_time_s / tick_s)
         self.every_pos = round(config.position_mpc.sample_time_s / tick_s)
         self.Np, self.Ts_pos = config.position_mpc.Np, config.position_mpc.sample_time_s

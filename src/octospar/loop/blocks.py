@@ -18,12 +18,12 @@ from octospar.params import Config
 Factory = Callable[..., Any]
 
 STATE_ESTIMATORS: dict[str, Factory] = {
-    "ukf": lambda cfg, vehicle, dt: UKFEstimator(cfg.ukf, cfg.vehicle, dt, compiled=cfg.loop.compiled),
+    "ukf": lambda cfg, vehicle, dt: UKFEstimator(cfg.ukf, cfg.vehicle, dt, compiled=cfg.simulation.compiled),
     "none": lambda cfg, vehicle, dt: MeasuredState(),
 }
 DISTURBANCE_OBSERVERS: dict[str, Factory] = {
     "akf": lambda cfg, vehicle, dt: AKFObserver(
-        cfg.akf, cfg.vehicle, cfg.rotor, vehicle, dt, compiled=cfg.loop.compiled
+        cfg.akf, cfg.vehicle, cfg.rotor, vehicle, dt, compiled=cfg.simulation.compiled
     ),
     "none": lambda cfg, vehicle, dt: NoObserver(),
 }

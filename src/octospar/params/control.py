@@ -82,7 +82,6 @@ class LoopSettings:
     computation_delay_s: Annotated[
         float, Field(ge=0, le=1, description="modelled solve time: a command acts this long after its inputs [s]")
     ] = 0.0
-    compiled: Annotated[bool, Field(description="compile the MPCs' and filters' functions to C")] = True
 
 
 @dataclass(frozen=True, config=STRICT)

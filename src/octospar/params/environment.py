@@ -79,7 +79,9 @@ class Simulation:
     """Integration of the plant."""
 
     dt_s: Annotated[float, Field(gt=0, le=0.01, description="fixed integration step [s] (RK4)")] = 0.001
-    compiled: Annotated[bool, Field(description="compile the plant step to C with gcc when available")] = True
+    compiled: Annotated[
+        bool, Field(description="compile the plant's, the MPCs' and the filters' functions to C (gcc) when available")
+    ] = True
     ideal_rotors: Annotated[bool, Field(description="rotor forces follow their commands at once")] = False
     collisions: Annotated[bool, Field(description="end the flight when the vehicle touches a wall")] = True
 

@@ -52,9 +52,15 @@ def flight_figures(flight: Flight, folder: Path) -> list[Path]:
 
 
 def reproduction_table(rows: list[dict]) -> str:
-    """Markdown table of our six flights beside the thesis's numbers."""
+    """Markdown table of our six flights beside the thesis's numbers, like beside like.
+
+    The thesis's position deviation (§7.4.1) is the per-axis peak of the *estimated* position; it
+    stands beside ours of the same kind (``peak_est_axis_error_m``), with the norm of the true
+    error after it. A caption says which geometry the depths belong to (E27).
+    """
     head = ("| scenario | torques | distance [m] (thesis) | collision [s] (thesis) | peak q error (thesis) | "
-            "peak pos. error [m] | rms pos. error [m] | sign changes | att. MPC p50/p99 [ms] | RTF |")  # fmt: skip
+            "est. pos. dev., axis peak [m] (thesis) | true pos. error peak / rms [m] | sign changes | "
+            "att. MPC p50/p99 [ms] | RTF |")  # fmt: skip
     lines = [head, "|" + "---|" * 10]
     for m in rows:
         th = m.get("thesis") or {}
@@ -62,10 +68,21 @@ def reproduction_table(rows: list[dict]) -> str:
         col = "-" if m["collision_time_s"] is None else f"{m['collision_time_s']:.1f}"
         col += f" ({th.get('collision_time_s', '-')})"
         q = f"{m['peak_q_error']:.3f} ({th.get('peak_q_error', '-')})"
-        dev = f"{m['peak_pos_error_m']:.3f}" + (f" ({th['pos_dev_m']})" if "pos_dev_m" in th else "")
+        dev = f"{m['peak_est_axis_error_m']:.3f}" + (f" ({th['pos_dev_m']})" if "pos_dev_m" in th else "")
+        err = f"{m['peak_pos_error_m']:.3f} / {m['rms_pos_error_m']:.3f}"
         att = m["mpc_att"]
         lines.append(
-            f"| {m['scenario']} | x{m['disturbance']:g} | {dist} | {col} | {q} | {dev} | {m['rms_pos_error_m']:.3f} | "
+            f"| {m['scenario']} | x{m['disturbance']:g} | {dist} | {col} | {q} | {dev} | {err} | "
             f"{m['rotor_sign_changes']} | {att['p50_ms']:.3f}/{att['p99_ms']:.3f} | {m['realtime_factor']:.1f} |"
         )
-    return "\n".join(lines)
+    return depth_caption(rows) + "\n\n" + "\n".join(lines)
+
+
+def depth_caption(rows: list[dict]) -> str:
+    """Which geometry the table's depths belong to, and where they are measured from (E27)."""
+    where = {
+        "thesis": "geometry `thesis`: the tube of Eq. 3.41-3.42, depth y from where the flight starts, which "
+        "the tube's formula puts at the first spar section, 10.6 m from the root (E27)",
+        "spar": "geometry `spar`: Tables B.1-B.2, depth y from the blade root",
+    }
+    return "Depths: " + "; ".join(where.get(g, g) for g in sorted({m["geometry"] for m in rows})) + "."

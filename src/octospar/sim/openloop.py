@@ -49,7 +49,7 @@ def with_options(config: Config, *, ideal: bool | None = None, disturbance: floa
         sim = dataclasses.replace(sim, collisions=walls)
     if disturbance is not None:
         if disturbance < 0:
-            raise InputError(f"--disturbance: must be >= 0 (got {disturbance:g})")
+            raise InputError(f"must be >= 0 (got {disturbance:g})", "disturbance")
         dist = dataclasses.replace(dist, multiplier=disturbance)
         ge = dataclasses.replace(ge, enabled=ge.enabled and disturbance > 0)
     return dataclasses.replace(config, simulation=sim, disturbance=dist, ground_effect=ge)
@@ -73,10 +73,10 @@ def run_openloop(config: Config, vehicle: VehicleModel, wrench, *, duration_s: f
         Start the rotors at zero force instead of at their command.
     """
     if duration_s <= 0:
-        raise InputError(f"--duration: must be > 0 s (got {duration_s:g})")
+        raise InputError(f"must be > 0 s (got {duration_s:g})", "duration_s")
     w = np.asarray(wrench, dtype=float)
     if w.shape != (6,) or not np.all(np.isfinite(w)):
-        raise InputError("--wrench: needs six finite numbers FX FY FZ MX MY MZ")
+        raise InputError("needs six finite numbers FX FY FZ MX MY MZ", "wrench")
     if hover:
         w = w + np.array([0, 0, config.vehicle.hover_force_N, 0, 0, 0])
     sim = Simulator(config, vehicle)
@@ -91,7 +91,7 @@ def run_openloop(config: Config, vehicle: VehicleModel, wrench, *, duration_s: f
 def still_blade(config: Config, *, disturbance: float = 0.0) -> Config:
     """A still blade (z_ref = 0, as in §3.5.1 and §5.3), ground/ceiling effect on, torques x ``disturbance``."""
     if disturbance < 0:
-        raise InputError(f"--disturbance: must be >= 0 (got {disturbance:g})")
+        raise InputError(f"must be >= 0 (got {disturbance:g})", "disturbance")
     return dataclasses.replace(
         config,
         blade=dataclasses.replace(config.blade, deflection_x_m=0.0, deflection_z_m=0.0),

@@ -37,7 +37,7 @@ def fly_setup(config: Config, duration_s: float, seed: int = 0, vehicle: Vehicle
     """Simulate the §5.3 flight (``config`` from :func:`setup_config`)."""
     d = config.sensors.dropout
     if d is not None and d[0] + d[1] > duration_s:
-        raise InputError(f"--dropout: the window {d[0]:g}..{d[0] + d[1]:g} s ends after the run ({duration_s:g} s)")
+        raise InputError(f"the window {d[0]:g}..{d[0] + d[1]:g} s ends after the run ({duration_s:g} s)", "dropout")
     vehicle = vehicle_of(config) if vehicle is None else vehicle
     return run_openloop(config, vehicle, (0, SETUP["force_y_N"], 0, 0, 0, 0), duration_s=duration_s,
                         y0=SETUP["y0"], seed=seed)  # fmt: skip

@@ -57,9 +57,9 @@ def scenario_config(config: Config, name: str, *, disturbance: float, geometry: 
     if name not in SCENARIOS:
         raise InputError(f"unknown scenario {name!r}; choose one of: {', '.join(SCENARIOS)}")
     if disturbance < 0:
-        raise InputError(f"--disturbance: must be >= 0 (got {disturbance:g})")
+        raise InputError(f"must be >= 0 (got {disturbance:g})", "disturbance")
     if geometry not in (None, "thesis", "spar"):
-        raise InputError(f"--geometry: must be thesis or spar (got {geometry!r})")
+        raise InputError(f"must be thesis or spar (got {geometry!r})", "geometry")
     s = SCENARIOS[name]
     geometry_name = cast(Literal["thesis", "spar"], geometry or config.blade.geometry)  # checked above
     blade = dataclasses.replace(config.blade, deflection_x_m=s.deflection_x_m, deflection_z_m=s.deflection_z_m,
@@ -97,7 +97,7 @@ def fly(config: Config, name: str, *, disturbance: float = 10.0, geometry: str |
         Optional callable(loop) run before the flight (e.g. to wrap a solver and record its problems).
     """
     if duration_s <= 0:
-        raise InputError(f"--duration: must be > 0 s (got {duration_s:g})")
+        raise InputError(f"must be > 0 s (got {duration_s:g})", "duration_s")
     cfg = scenario_config(config, name, disturbance=disturbance, geometry=geometry)
     s = SCENARIOS[name]
     reference = Reference(cfg.blade, s.speed_y_m_s, cfg.reference.start_time_s)
