@@ -160,3 +160,17 @@ def test_thesis_quantity_beside_ours():
     assert m["end_reason"] == "completed"
     # §7.4.1 quotes the per-axis peak of the estimated position; ours is the norm of the true error
     assert m["peak_est_axis_error_m"] > 0 and m["peak_est_axis_error_m"] != m["peak_pos_error_m"]
+
+
+def test_a_slow_machine_flies_the_same_flight(monkeypatch):
+    """Solve times are measured, never acted on: a clock that says every solve took a second
+    (far beyond every sample time) changes nothing but the reported times."""
+    import octospar.control.solver as solver
+
+    ref = fly(preset("matched"), "worst-case", duration_s=1.5, seed=3).metrics
+    ticks = iter(range(10**9))
+    monkeypatch.setattr(solver.time, "perf_counter", lambda: float(next(ticks)))
+    slow = fly(preset("matched"), "worst-case", duration_s=1.5, seed=3).metrics
+    assert slow["mpc_att"]["p50_ms"] >= 1000.0  # the fake clock was in force
+    for key in ("sse", "peak_pos_error_m", "distance_m", "peak_q_error"):
+        assert slow[key] == ref[key]

@@ -64,6 +64,7 @@ def openloop(
             )
     if out:
         result.save(out)
+        _keep_inputs(out, cfg, model)
     summary = {
         "case": case,
         "final_state": result.final_state,
@@ -101,11 +102,13 @@ def ground_effect_demo(
     from octospar.sim.openloop import ground_effect_demo as demo
 
     cfg = load_config(config)
-    result, summary = demo(cfg, vehicle_for(vehicle, cfg), seed=seed)
+    model = vehicle_for(vehicle, cfg)
+    result, summary = demo(cfg, model, seed=seed)
     if plots:
         plant_figures.ground_effect(result, plots)
     if out:
         result.save(out)
+        _keep_inputs(out, cfg, model)
     if json_out:
         emit(summary)
         return
@@ -131,3 +134,11 @@ def bandwidth(config: ConfigOpt = None, json_out: JsonOpt = False) -> None:
     console.print(f"rotational (roll angle from M_x): {r.rotational_rad_s:.2f} rad/s   (Table 4.2: 29.4)")
     console.print(f"rotational (quaternion q1 from M_x): {r.rotational_quaternion_rad_s:.2f} rad/s   (E7)")
     console.print(f"blade oscillation: {r.blade_rad_s:.2f} rad/s   (Eq. 4.18 prints 4.49, E7)")
+
+
+def _keep_inputs(out, cfg, model) -> None:
+    """A run folder holds the config and the vehicle it flew."""
+    from octospar.params import to_yaml
+
+    (out / "config.yaml").write_text(to_yaml(cfg), encoding="utf-8")
+    model.save(out / "vehicle.json")

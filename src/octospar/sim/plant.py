@@ -18,11 +18,13 @@ from octospar.environment.blade import centre_z_expr, clearance_expr, half_width
 from octospar.environment.ground_effect import extra_force_z
 from octospar.model import N_STATES, rhs
 from octospar.model.codegen import FastFunction
+from octospar.model.layout import STATE
 from octospar.model.quaternion import rotation
 from octospar.model.rotors import fopdt_step
 from octospar.model.vehicle import VehicleModel
 from octospar.params import Config, Rotor, Vehicle
 
+Q = STATE.slice("q")
 AUX_NAMES = ("f_ext_z", "thrust_z", "quat_norm_error", "ax", "ay", "az", "alarm")
 #: a step's ``alarm`` is > 0 (or NaN) when the simulator must look closer: a non-finite state, the
 #: quaternion norm off by more than this, or the hull within ``CLEARANCE_SCREEN_M`` of a wall
@@ -73,7 +75,7 @@ def build_step(config: Config, vehicle: VehicleModel) -> ca.Function:
     params = dict(mass=v.mass_kg, inertia=v.inertia_kg_m2, drag=v.drag_N_s_m, gravity=v.gravity_m_s2)
 
     def deriv(s, time):
-        thrust_z = ca.mtimes(rotation(s[9:13]), wrench[:3])[2]
+        thrust_z = ca.mtimes(rotation(s[Q]), wrench[:3])[2]
         zc = centre_z_expr(config.blade, s[4], time)
         h = half_width_expr(config.blade, s[4])
         dz = s[5] - zc
@@ -85,8 +87,8 @@ def build_step(config: Config, vehicle: VehicleModel) -> ca.Function:
     k3, _, _ = deriv(x + dt / 2 * k2, t + dt / 2)
     k4, _, _ = deriv(x + dt * k3, t + dt)
     x_next = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-    qn = ca.norm_2(x_next[9:13])
-    x_next = ca.vertcat(x_next[:9], x_next[9:13] / qn)
+    qn = ca.norm_2(x_next[Q])
+    x_next = ca.vertcat(x_next[: Q.start], x_next[Q] / qn)
     f_out = u if sim.ideal_rotors else f_next
     nan_if_nonfinite = ca.sum1(x_next - x_next)  # 0 for finite numbers, NaN otherwise
     alarm = ca.fabs(qn - 1) - QUAT_NORM_LIMIT + nan_if_nonfinite

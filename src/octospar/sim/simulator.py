@@ -19,6 +19,7 @@ from typing import Protocol
 import numpy as np
 
 from octospar.environment import TorqueProcess, find_collision
+from octospar.model.layout import STATE
 from octospar.model.vehicle import VehicleModel
 from octospar.params import Config
 from octospar.sensors import Measurement, SensorSuite
@@ -50,8 +51,8 @@ class InitialState:
     def hover_at(cls, y: float = 0.0, x: float = 0.0, z: float = 0.0, rotor_forces=None) -> InitialState:
         """At rest, level, at (x, y, z) [m]."""
         s = np.zeros(13)
-        s[3:6] = (x, y, z)
-        s[9] = 1.0
+        s[STATE.slice("p")] = (x, y, z)
+        s[STATE.slice("q")] = (1.0, 0.0, 0.0, 0.0)
         return cls(s, None if rotor_forces is None else np.asarray(rotor_forces, dtype=float))
 
 

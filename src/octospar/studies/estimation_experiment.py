@@ -18,6 +18,7 @@ from octospar.design import vehicle_of
 from octospar.errors import InputError
 from octospar.estimation import AKFObserver, NoObserver, UKFEstimator
 from octospar.model.blocks import Measurement
+from octospar.model.layout import MEASUREMENT, STATE
 from octospar.model.quaternion import error as quat_error
 from octospar.model.vehicle import VehicleModel
 from octospar.params import Config, UKFSettings
@@ -83,7 +84,7 @@ def run_estimators(config: Config, result: SimResult, ukf_settings: UKFSettings 
     vehicle = vehicle_of(config) if vehicle is None else vehicle
     dt = 1.0 / config.sensors.rate_hz
     idx = np.rint(result.t_meas / config.simulation.dt_s).astype(int)
-    truth = np.hstack([result.x[idx, 3:6], result.x[idx, 9:13]])
+    truth = np.hstack([result.x[idx, STATE.slice("p")], result.x[idx, STATE.slice("q")]])
     y, valid = result.y_meas, result.meas_valid
     u = np.asarray(result.info["rotor_commands_N"])
     force_body = vehicle.cam[:3] @ u
@@ -102,7 +103,7 @@ def run_estimators(config: Config, result: SimResult, ukf_settings: UKFSettings 
         started = True
         F[k] = observer.step(e, sample, u)[2] if with_akf else np.nan
         est[k] = np.concatenate([e.p, e.q])
-    return EstimateSeries(result.t_meas, truth, np.hstack([y[:, 0:3], y[:, 12:16]]), est, F,
+    return EstimateSeries(result.t_meas, truth, np.hstack([y[:, MEASUREMENT.slice("p")], y[:, MEASUREMENT.slice("q")]]), est, F,
                           result.f_ext_z[idx], nis, valid)  # fmt: skip
 
 

@@ -21,6 +21,7 @@ from octospar.design import vehicle_of
 from octospar.environment import centre_line
 from octospar.errors import InputError
 from octospar.loop import ClosedLoop, Reference
+from octospar.model.layout import STATE
 from octospar.model.quaternion import error as quat_error
 from octospar.model.vehicle import VehicleModel
 from octospar.params import Config, load_config, to_yaml
@@ -174,9 +175,10 @@ def _reference_at(cfg: Config, reference: Reference, t: np.ndarray, y: np.ndarra
 def flight_metrics(cfg: Config, r: SimResult, reference: Reference, loop: ClosedLoop) -> FlightMetrics:
     """The metrics of a finished flight."""
     t, x = r.t, r.x
-    q_err = quat_error(x[:, 9:13], np.array([1.0, 0, 0, 0]))
+    q_err = quat_error(x[:, STATE.slice("q")], np.array([1.0, 0, 0, 0]))
     after = t >= 1.0
-    pos_err = np.linalg.norm(x[:, 3:6] - _reference_at(cfg, reference, t, x[:, 4]), axis=1)[after]
+    p = x[:, STATE.slice("p")]
+    pos_err = np.linalg.norm(p - _reference_at(cfg, reference, t, p[:, 1]), axis=1)[after]
     est_t, est_p = r.extra["est_t"], r.extra["est_pq"][:, :3]
     est_after = est_t >= 1.0
     est_err = np.abs(est_p - _reference_at(cfg, reference, est_t, est_p[:, 1]))[est_after]
@@ -189,7 +191,7 @@ def flight_metrics(cfg: Config, r: SimResult, reference: Reference, loop: Closed
         end_reason=r.end_reason.value,
         collided=hit is not None,
         collision_time_s=hit.time_s if hit else None,
-        distance_m=float(np.max(x[:, 4])),
+        distance_m=float(np.max(p[:, 1])),
         peak_q_error=float(np.max(np.abs(q_err))),
         rms_q_error=float(np.sqrt(np.mean(np.sum(q_err**2, axis=1)))),
         peak_pos_error_m=float(pos_err.max()) if pos_err.size else 0.0,
