@@ -58,7 +58,8 @@ def test_plots_are_written(tmp_path, cli):
 
 @pytest.mark.slow
 def test_mission_writes_a_new_run_folder_each_time(tmp_path, cli):
-    code, out, err = cli("mission", "--out", str(tmp_path), "--json", "--flight-duration", "2", "--compare", "none")
+    code, out, err = cli("mission", "--out", str(tmp_path), "--json", "--flight-duration", "2", "--compare", "none",
+                         "--spar", "octospar")  # fmt: skip
     assert code == 0, err
     first = json.loads(out)["run_folder"]
     code, out, _ = cli("mission", "--out", str(tmp_path), "--json", "--no-flights")
@@ -72,8 +73,10 @@ def test_mission_writes_a_new_run_folder_each_time(tmp_path, cli):
     assert [(f["scenario"], f["disturbance"]) for f in results["flights"]] == [
         (s, d) for s in ("stabilization", "normal", "worst-case") for d in (10, 30)
     ]
+    assert {f["geometry"] for f in results["flights_octospar_spar"]} == {"spar"}
     table = (tmp_path / first.split("/")[-1] / "reproduction.md").read_text()
-    assert table.count("\n| ") == 6 + 1  # header and six flights
+    assert table.count("\n| ") == 2 * (6 + 1)  # two tables: header and six flights each
+    assert "Preset `octospar`, geometry `spar`" in table and "depth y from the blade root" in table
     assert "flights" not in json.loads((tmp_path / second.split("/")[-1] / "results.json").read_text())
     assert len(list((tmp_path / first.split("/")[-1] / "figures").glob("*.png"))) == 5
 

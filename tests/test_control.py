@@ -1,5 +1,7 @@
 """The control blocks on their own: allocation, the E15 bounds, the SQP, both MPCs."""
 
+import itertools
+
 import casadi as ca
 import numpy as np
 import pytest
@@ -108,3 +110,84 @@ def test_position_mpc_climbs_to_a_reference_above():
     F, info = mpc.step(np.zeros(3), np.zeros(3), np.array([1.0, 0, 0, 0]), 0.0, ref)
     assert info.success and F[2] > hover[2] and abs(F[0]) < 1e-6 and abs(F[1]) < 1e-6
     assert np.all(mpc.horizon.plan <= np.tile(hover + 2.85, cfg.position_mpc.Nc) + 1e-12)
+
+
+def test_reference_follows_the_spar_centre_line_the_walls_are_built_on():
+    from octospar.environment import centre_line, find_collision
+    from octospar.loop import Reference
+    from octospar.studies.flights import scenario_config
+
+    cfg = scenario_config(preset("octospar"), "worst-case", disturbance=10.0, geometry="spar")
+    ref = Reference(cfg.blade, 1.0, 1.0, follow="centre_line")
+    t = np.linspace(1.0, 40.0, 4000)
+    p = ref.position(t)
+    cx, cz = centre_line(cfg.blade, p[:, 1], t)
+    np.testing.assert_allclose(p[:, 0], cx, atol=1e-12)
+    np.testing.assert_allclose(p[:, 2], cz, atol=1e-12)
+    assert find_collision(cfg.blade, t, p[:, 0], p[:, 1], p[:, 2]) is None  # flying the reference touches nothing
+    old = Reference(cfg.blade, 1.0, 1.0, follow="deflection").position(t)
+    assert find_collision(cfg.blade, t, old[:, 0], old[:, 1], old[:, 2]) is not None  # the thesis's does
+
+
+def test_reference_derivatives():
+    from octospar.loop import Reference
+    from octospar.studies.flights import scenario_config
+
+    cfg = scenario_config(preset("thesis"), "worst-case", disturbance=10.0)
+    ref = Reference(cfg.blade, 1.0, 1.0)
+    t = np.linspace(5.0, 40.0, 50)
+    w, L, X = 2 * np.pi * cfg.blade.frequency_hz, cfg.blade.length_m, cfg.blade.deflection_x_m / 2
+    y = t - 1.0  # x = X (y/L)^2 cos(w (t - 1)) (App. G.2, E10)
+    A, dA, ddA = X * (y / L) ** 2, 2 * X * y / L**2, 2 * X / L**2
+    c, s = np.cos(w * y), np.sin(w * y)
+    v, a = dA * c - A * w * s, ddA * c - 2 * dA * w * s - A * w**2 * c
+    # central differences over +-50 ms: within (w h)^2 / 6 of the exact derivatives
+    np.testing.assert_allclose(ref.velocity(t)[:, 0], v, atol=0.01 * np.abs(v).max())
+    np.testing.assert_allclose(ref.acceleration(t)[:, 0], a, atol=0.01 * np.abs(a).max())
+    np.testing.assert_allclose(ref.velocity(t)[:, 1], 1.0, rtol=1e-9)
+
+
+def _constrained(vehicle):
+    from octospar.control.constrained import ConstrainedAllocator
+
+    cfg = preset("octospar")
+    return ConstrainedAllocator(vehicle, cfg.vehicle.hover_force_N, cfg.allocator), cfg
+
+
+def test_constrained_allocation_keeps_every_rotor_sign(vehicle):
+    alloc, cfg = _constrained(vehicle)
+    hover_sign = np.sign(vehicle.allocate(np.array([0, 0, cfg.vehicle.hover_force_N, 0, 0, 0])))
+    rng = np.random.default_rng(11)
+    for _ in range(200):
+        w = np.r_[rng.normal(0, 6, 3) + [0, 0, cfg.vehicle.hover_force_N], rng.normal(0, 0.3, 3)]
+        f = alloc(w)
+        assert np.all(np.sign(f) == hover_sign) and np.all(np.abs(f) >= cfg.allocator.min_force_N - 1e-9)
+        assert np.all(np.abs(f) <= vehicle.K_F_N + 1e-9)
+    assert alloc.summary()["unattainable"] > 0  # some of those were beyond the rotors
+
+
+def test_constrained_allocation_is_exact_when_attainable_and_holds_torque_first(vehicle):
+    alloc, cfg = _constrained(vehicle)
+    w = np.array([5.0, 1.0, 8.5, 0.02, -0.05, 0.03])  # the pinv answer reverses a rotor; the null space fixes it
+    f = alloc(w)
+    np.testing.assert_allclose(vehicle.cam @ f, w, atol=1e-6)
+    too_much = np.array([30.0, 0.0, 8.25, 0.03, 0.05, 0.02])
+    f = alloc(too_much)
+    err = vehicle.cam @ f - too_much
+    assert abs(err[0]) > 1.0 and np.abs(err[3:]).max() < 1e-3  # F_x given up, torques held
+
+
+def test_attainable_bounds_are_attainable(vehicle):
+    from octospar.control.constrained import attainable_bounds
+
+    alloc, cfg = _constrained(vehicle)
+    b = attainable_bounds(vehicle, cfg.vehicle.hover_force_N, cfg.allocator)
+    lo, hi = b.force_box_N()
+    assert hi[0] - b.hover_force_N[0] > 2 * 2.85  # far beyond E15's uniform box in x
+    for axis in range(3):
+        for edge in (lo, hi):
+            F = b.hover_force_N.copy()
+            F[axis] = edge[axis]
+            for tau in itertools.product(*[(-t, t) for t in b.torque_per_axis_Nm]):
+                w = np.r_[F, tau]
+                np.testing.assert_allclose(vehicle.cam @ alloc(w), w, atol=1e-5)

@@ -145,7 +145,12 @@ def mission(
     out: Annotated[Path, typer.Option("--out", help="Folder that receives the new run folder.")] = Path("runs"),
     flights: Annotated[bool, typer.Option("--flights/--no-flights", help="Fly the six thesis flights.")] = True,
     flight_duration: Annotated[float, typer.Option("--flight-duration", help="Length of each flight [s].")] = 60.0,
-    compare: Annotated[str, typer.Option("--compare", help="Also fly this preset ('none': do not).")] = "matched",
+    compare: Annotated[
+        str, typer.Option("--compare", help="Also fly these presets, comma-separated ('none': do not).")
+    ] = "matched,octospar",
+    spar: Annotated[
+        str, typer.Option("--spar", help="Fly these presets in the spar geometry too ('none': do not).")
+    ] = "matched,octospar",
     json_out: JsonOpt = False,
 ) -> None:
     """Run the pipeline end to end and write a run folder with a Markdown summary and figures."""
@@ -154,9 +159,10 @@ def mission(
     cfg = load_config(config)
     if flight_duration <= 0:
         raise InputError(f"--flight-duration: must be > 0 s (got {flight_duration:g})")
-    other = None if compare == "none" else preset(compare)
-    kwargs: dict[str, Any] = dict(flights=flights, flight_duration_s=flight_duration, compare=other,
-                                  compare_name=compare, preset_name=str(config) if config else "thesis")  # fmt: skip
+    names = lambda text: [] if text == "none" else [n.strip() for n in text.split(",") if n.strip()]  # noqa: E731
+    others = [(n, preset(n), "thesis") for n in names(compare)] + [(n, preset(n), "spar") for n in names(spar)]
+    kwargs: dict[str, Any] = dict(flights=flights, flight_duration_s=flight_duration, compare=others,
+                                  preset_name=str(config) if config else "thesis")  # fmt: skip
     if json_out or not flights:
         folder = run_mission(cfg, out, **kwargs)
     else:

@@ -24,12 +24,15 @@ def fly(
     json_out: JsonOpt = False,
     out: Annotated[Path | None, typer.Option("--out", help="Save metrics, time series and figures here.")] = None,
     vehicle: VehicleOpt = None,
+    preset: Annotated[
+        str, typer.Option("--preset", help="Base preset (a config file's own `preset:` wins).")
+    ] = "octospar",
 ) -> None:
-    """Fly a §7.4 scenario in closed loop (UKF + AKF + attitude and position NMPC)."""
+    """Fly a §7.4 scenario in closed loop (by default preset `octospar`; `thesis` flies App. G as flown)."""
     from octospar.studies.flights import fly as fly_scenario
     from octospar.studies.flights import scenario_config
 
-    cfg = load_config(config)
+    cfg = load_config(config, preset_name=preset)
     scenario_config(cfg, scenario, disturbance=disturbance, geometry=geometry)  # validate before any output
     if duration <= 0:
         raise InputError(f"--duration: must be > 0 s (got {duration:g})")

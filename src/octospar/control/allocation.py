@@ -23,11 +23,23 @@ from octospar.model.vehicle import VehicleModel, least_norm
 
 @dataclass(frozen=True)
 class InputBounds:
-    """Boxes for the MPCs: torques |tau_i| <= torque_Nm; body force F_hover +- force_dev_N (per axis)."""
+    """Boxes for the MPCs: torques |tau_i| <= torque_Nm (or ``torque_box_Nm`` per axis); body force
+    F_hover +- force_dev_N: a number for every axis, one per axis (3,), or (2, 3) below/above [N, N m]."""
 
     torque_Nm: float
-    force_dev_N: float
+    force_dev_N: float | np.ndarray
     hover_force_N: np.ndarray
+    torque_box_Nm: np.ndarray | None = None
+
+    def force_box_N(self) -> tuple[np.ndarray, np.ndarray]:
+        """(lower, upper) body-force bounds (3,) [N]."""
+        dev = np.broadcast_to(np.asarray(self.force_dev_N, dtype=float), (2, 3))
+        return self.hover_force_N - dev[0], self.hover_force_N + dev[1]
+
+    @property
+    def torque_per_axis_Nm(self) -> np.ndarray:
+        """|tau_i| bound per axis [N m]."""
+        return np.full(3, self.torque_Nm) if self.torque_box_Nm is None else self.torque_box_Nm
 
 
 def derive_bounds(cam_real: np.ndarray, K_F: float, weight_N: float, torque_share: float) -> InputBounds:

@@ -19,8 +19,8 @@ from octospar.model.rotors import second_order_coefficients
 from octospar.params import AttitudeMPCSettings, Rotor, Vehicle
 
 #: the OCP's parameters: state, torque-model history u(k-1), u(k-2), last applied input, the
-#: reference, and the square roots of the four weights
-PARAMETERS = VectorLayout({"w": 3, "q": 4, "m1": 3, "m2": 3, "u_last": 3, "q_ref": 4,
+#: reference, the external torque estimate (body, held over the horizon) and the square roots of the weights
+PARAMETERS = VectorLayout({"w": 3, "q": 4, "m1": 3, "m2": 3, "u_last": 3, "q_ref": 4, "tau_ext": 3,
                            "sqrt_Q_w": 1, "sqrt_Q_q": 1, "sqrt_R": 1, "sqrt_R_d": 1})  # fmt: skip
 
 
@@ -35,7 +35,7 @@ def attitude_residual(s: AttitudeMPCSettings, vehicle: Vehicle, rotor: Rotor) ->
         u = held_inputs(U, k, 3, s.Nc)
         tau = c.b0 * u + c.a1 * m1 + c.a2 * m2
         m2, m1 = m1, tau
-        w, q = (w + s.sample_time_s * angular_acceleration(w, tau, inertia=vehicle.inertia_kg_m2),
+        w, q = (w + s.sample_time_s * angular_acceleration(w, tau + P["tau_ext"], inertia=vehicle.inertia_kg_m2),
                 q + s.sample_time_s * quaternion_rate(q, w))  # fmt: skip
         res += [P["sqrt_Q_w"] * w, P["sqrt_Q_q"] * (q - P["q_ref"]), P["sqrt_R"] * u,
                 P["sqrt_R_d"] * input_change(U, k, 3, s.Nc, P["u_last"], s.du)]  # fmt: skip
@@ -50,13 +50,13 @@ class AttitudeMPC:
     settings, vehicle, rotor
         Tuning (Table 7.3), inertia, discrete rotor model.
     torque_bound_Nm
-        |tau_i| bound [N m] (E15).
+        |tau_i| bound [N m] (E15), a number or one per axis.
     """
 
-    def __init__(self, settings: AttitudeMPCSettings, vehicle: Vehicle, rotor: Rotor, torque_bound_Nm: float,
+    def __init__(self, settings: AttitudeMPCSettings, vehicle: Vehicle, rotor: Rotor, torque_bound_Nm,
                  *, compiled: bool = True):  # fmt: skip
         self.settings = settings
-        b = np.full(3, torque_bound_Nm)
+        b = np.broadcast_to(np.asarray(torque_bound_Nm, dtype=float), (3,)).copy()
         self.horizon = RecedingHorizon(attitude_residual(settings, vehicle, rotor), 3, settings.Nc, -b, b,
                                        max_iter=settings.max_iter, compiled=compiled)  # fmt: skip
         self.coef = second_order_coefficients(rotor, settings.sample_time_s)
@@ -72,14 +72,15 @@ class AttitudeMPC:
         """The |tau_i| bound in force [N m]."""
         return float(self.horizon.solver.ub[0])
 
-    def parameters(self, w: np.ndarray, q: np.ndarray) -> np.ndarray:
-        """The OCP's parameter vector for the current state."""
+    def parameters(self, w: np.ndarray, q: np.ndarray, tau_ext=None) -> np.ndarray:
+        """The OCP's parameter vector for the current state (and external torque [N m], None: zero)."""
         q = q if q @ self.q_ref >= 0 else -q  # q and -q: predict from the one nearer the reference
-        return PARAMETERS.pack(self._p.copy(), w=w, q=q, m1=self.m1, m2=self.m2, u_last=self.u_last, q_ref=self.q_ref)
+        return PARAMETERS.pack(self._p.copy(), w=w, q=q, m1=self.m1, m2=self.m2, u_last=self.u_last, q_ref=self.q_ref,
+                               tau_ext=0.0 if tau_ext is None else tau_ext)  # fmt: skip
 
-    def step(self, w: np.ndarray, q: np.ndarray):
+    def step(self, w: np.ndarray, q: np.ndarray, tau_ext=None):
         """Solve and return the torque command [N m] and the solve info."""
-        u, info = self.horizon.solve(self.parameters(w, q))
+        u, info = self.horizon.solve(self.parameters(w, q, tau_ext))
         c = self.coef
         self.m2, self.m1 = self.m1, c.b0 * u + c.a1 * self.m1 + c.a2 * self.m2
         self.u_last = u

@@ -13,8 +13,10 @@ import numpy as np
 
 from octospar.control.allocation import InputBounds, derive_bounds
 from octospar.control.attitude import AttitudeMPC
+from octospar.control.constrained import attainable_bounds
 from octospar.control.position import PositionMPC
 from octospar.model.blocks import Estimate, Trajectory
+from octospar.model.quaternion import rotation_np
 from octospar.model.vehicle import VehicleModel
 from octospar.params import Config
 
@@ -43,8 +45,11 @@ class CascadeController:
 
     def __init__(self, config: Config, vehicle: VehicleModel, tick_s: float):
         v, r, loop = config.vehicle, config.rotor, config.loop
-        self.bounds: InputBounds = derive_bounds(vehicle.cam, vehicle.K_F_N, v.hover_force_N, loop.torque_share)
-        tb = config.attitude_mpc.torque_bound_Nm or self.bounds.torque_Nm
+        if loop.bounds == "attainable":
+            self.bounds: InputBounds = attainable_bounds(vehicle, v.hover_force_N, config.allocator)
+        else:
+            self.bounds = derive_bounds(vehicle.cam, vehicle.K_F_N, v.hover_force_N, loop.torque_share)
+        tb = config.attitude_mpc.torque_bound_Nm or self.bounds.torque_per_axis_Nm
         self.att = AttitudeMPC(config.attitude_mpc, v, r, tb, compiled=config.simulation.compiled)
         self.pos = PositionMPC(config.position_mpc, v, r, self.bounds.hover_force_N, self.bounds.force_dev_N,
                                compiled=config.simulation.compiled)  # fmt: skip
@@ -53,24 +58,47 @@ class CascadeController:
         self.Np, self.Ts_pos = config.position_mpc.Np, config.position_mpc.sample_time_s
         self.torque = np.zeros(3)
         self.force = self.bounds.hover_force_N.copy()
+        self.feedforward = config.position_mpc.input_penalty == "feedforward"
+        self.hold_world = config.position_mpc.hold == "world"
+        self.force_world = self.force.copy()
+        self._q_used: np.ndarray | None = None
+        self.lead_s = 2 * r.damping / r.natural_frequency_rad_s + r.dead_time_s  # rotor lag + dead time
+
         self.wrench = np.concatenate([self.force, self.torque])
         self.tick_s = tick_s
 
     def due(self, tick: int) -> bool:
-        """Whether either MPC solves at loop tick ``tick`` (t = tick * tick_s)."""
+        """Whether the command can change at loop tick ``tick`` (t = tick * tick_s)."""
         return tick % self.every_att == 0 or tick % self.every_pos == 0
+
+    def _feedforward(self, ts: np.ndarray, estimate: Estimate, trajectory: Trajectory) -> np.ndarray:
+        """Body forces (len(ts), 3) that fly the reference at ts + the rotors' lag [N]."""
+        ahead = ts + self.lead_s
+        return self.pos.feedforward(estimate.q, estimate.wrench_ext[:3], trajectory.velocity(ahead),
+                                    trajectory.acceleration(ahead))  # fmt: skip
 
     def step(self, t: float, estimate: Estimate, trajectory: Trajectory) -> np.ndarray:
         """The body wrench for this tick (the same array as before when neither MPC ran)."""
         tick = round(t / self.tick_s)
         ran = False
         if tick % self.every_att == 0:
-            self.torque, _ = self.att.step(estimate.w, estimate.q)
+            tau_ext = estimate.wrench_ext[3:] if self.att.settings.use_disturbance_estimate else None
+            self.torque, _ = self.att.step(estimate.w, estimate.q, tau_ext)
             ran = True
         if tick % self.every_pos == 0:
             ref = trajectory.preview(t, self.Np, self.Ts_pos)
-            self.force, _ = self.pos.step(estimate.v, estimate.p, estimate.q, estimate.wrench_ext[2], ref)
+            u_ff = None
+            if self.feedforward:  # the force that flies the reference, led by the rotors' lag
+                u_ff = self._feedforward(t + self.Ts_pos * np.arange(self.Np), estimate, trajectory)
+            self.force, _ = self.pos.step(estimate.v, estimate.p, estimate.q, estimate.wrench_ext[:3], ref, u_ff)
+            self.force_world = rotation_np(estimate.q) @ self.force
             ran = True
+        elif self.hold_world and estimate.q is not self._q_used:
+            # hold the planned force in the inertial frame: turn it with every new attitude estimate, so
+            # an attitude error between position updates does not push the vehicle sideways
+            self.force = self.force_world @ rotation_np(estimate.q)
+            ran = True
+        self._q_used = estimate.q
         if ran:
             self.wrench = np.concatenate([self.force, self.torque])
         return self.wrench
@@ -78,4 +106,5 @@ class CascadeController:
     def summary(self) -> dict[str, Any]:
         """Solve statistics of both MPCs and the bounds they planned in."""
         return {"mpc_att": self.att.horizon.stats.summary(), "mpc_pos": self.pos.horizon.stats.summary(),
-                "torque_bound_Nm": self.att.torque_bound_Nm, "force_bound_dev_N": self.bounds.force_dev_N}  # fmt: skip
+                "torque_bound_Nm": self.att.torque_bound_Nm,
+                "force_bound_dev_N": np.ravel(self.bounds.force_dev_N).tolist()}  # fmt: skip

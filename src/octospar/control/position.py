@@ -17,14 +17,16 @@ import numpy as np
 from octospar.control.mpc import RecedingHorizon, held_inputs, input_change
 from octospar.model import translational_acceleration
 from octospar.model.layout import VectorLayout
+from octospar.model.quaternion import rotation_np
 from octospar.model.rotors import second_order_coefficients
 from octospar.params import PositionMPCSettings, Rotor, Vehicle
 
 
 def parameter_layout(s: PositionMPCSettings) -> VectorLayout:
-    """State, attitude, external force, rotor history, last input, reference (N_p x 6), sqrt weights."""
-    return VectorLayout({"v": 3, "p": 3, "q": 4, "f_ext_z": 1, "m1": 3, "m2": 3, "u_last": 3, "ref": 6 * s.Np,
-                         "sqrt_Q": 6, "sqrt_R": 3, "sqrt_R_d": 3})  # fmt: skip
+    """State, attitude, external force (inertial), rotor history, last input, reference (N_p x 6), the
+    inputs' feed-forward (N_p x 3; zero: the thesis's absolute penalty R u^2), sqrt weights."""
+    return VectorLayout({"v": 3, "p": 3, "q": 4, "f_ext": 3, "m1": 3, "m2": 3, "u_last": 3, "ref": 6 * s.Np,
+                         "u_ff": 3 * s.Np, "sqrt_Q": 6, "sqrt_R": 3, "sqrt_R_d": 3})  # fmt: skip
 
 
 def state_weights(s: PositionMPCSettings) -> np.ndarray:
@@ -38,8 +40,9 @@ def position_residual(s: PositionMPCSettings, vehicle: Vehicle, rotor: Rotor) ->
     U = ca.SX.sym("U", 3 * s.Nc)
     p, P = parameter_layout(s).symbols()
     v, pos, q, ref, m1, m2 = P["v"], P["p"], P["q"], P["ref"], P["m1"], P["m2"]
-    c = second_order_coefficients(rotor, s.sample_time_s)
-    extra = ca.vertcat(0, 0, P["f_ext_z"])
+    # App. G.2 (E28) builds the predicted rotor response with T in milliseconds: b0 ~ 0.999, no lag
+    c = second_order_coefficients(rotor, s.sample_time_s * (1000.0 if s.rotor_model_time_unit == "ms" else 1.0))
+    extra = P["f_ext"]
     res = []
     for k in range(s.Np):
         u = held_inputs(U, k, 3, s.Nc)
@@ -47,8 +50,12 @@ def position_residual(s: PositionMPCSettings, vehicle: Vehicle, rotor: Rotor) ->
         m2, m1 = m1, F
         acc = translational_acceleration(q, v, F, mass=vehicle.mass_kg, drag=vehicle.drag_N_s_m,
                                          gravity=vehicle.gravity_m_s2, force_world_extra=extra)  # fmt: skip
-        v, pos = v + s.sample_time_s * acc, pos + s.sample_time_s * v
-        res += [P["sqrt_Q"] * (ca.vertcat(v, pos) - ref[6 * k : 6 * k + 6]), P["sqrt_R"] * u,
+        T = s.sample_time_s
+        if s.integrator == "euler":  # Eq. 6.13: the position moves with the old velocity
+            v, pos = v + T * acc, pos + T * v
+        else:  # exact for a force held over the step (ZOH): no artificial step of delay
+            v, pos = v + T * acc, pos + T * v + 0.5 * T * T * acc
+        res += [P["sqrt_Q"] * (ca.vertcat(v, pos) - ref[6 * k : 6 * k + 6]), P["sqrt_R"] * (u - P["u_ff"][3 * k : 3 * k + 3]),
                 P["sqrt_R_d"] * input_change(U, k, 3, s.Nc, P["u_last"], s.du)]  # fmt: skip
     return ca.Function("position_ocp", [U, p], [ca.vertcat(*res)])
 
@@ -61,14 +68,16 @@ class PositionMPC:
     settings, vehicle, rotor
         Tuning (Table 7.6), mass/drag/gravity, discrete rotor model.
     hover_force_N, force_dev_N
-        Body force bounds: hover +- deviation per axis [N] (E15).
+        Body force bounds: hover +- deviation (a number, one per axis, or (2, 3) below/above hover) [N]
+        (E15 or the attainable set).
     """
 
     def __init__(self, settings: PositionMPCSettings, vehicle: Vehicle, rotor: Rotor, hover_force_N: np.ndarray,
-                 force_dev_N: float, *, compiled: bool = True):  # fmt: skip
-        self.settings = settings
+                 force_dev_N: float | np.ndarray, *, compiled: bool = True):  # fmt: skip
+        self.settings, self.vehicle = settings, vehicle
         self.layout = parameter_layout(settings)
-        lb, ub = hover_force_N - force_dev_N, hover_force_N + force_dev_N
+        dev = np.broadcast_to(np.asarray(force_dev_N, dtype=float), (2, 3))
+        lb, ub = hover_force_N - dev[0], hover_force_N + dev[1]
         self.horizon = RecedingHorizon(position_residual(settings, vehicle, rotor), 3, settings.Nc, lb, ub,
                                        max_iter=settings.max_iter, compiled=compiled)  # fmt: skip
         self.horizon.plan = np.tile(hover_force_N, settings.Nc)
@@ -79,12 +88,19 @@ class PositionMPC:
         self._p = self.layout.pack(sqrt_Q=np.sqrt(state_weights(settings)), sqrt_R=np.sqrt(settings.R),
                                    sqrt_R_d=np.sqrt(settings.R_d))  # fmt: skip
 
-    def step(self, v, p, q, f_ext_z: float, reference: np.ndarray):
-        """Solve; ``reference`` is (N_p, 6) of [p'_ref, p_ref] at t + k T_s, k = 1..N_p."""
-        if not self.settings.use_disturbance_estimate:
-            f_ext_z = 0.0
-        par = self.layout.pack(self._p.copy(), v=v, p=p, q=q, f_ext_z=f_ext_z, m1=self.m1, m2=self.m2,
-                               u_last=self.u_last, ref=np.ravel(reference))  # fmt: skip
+    def feedforward(self, q: np.ndarray, f_ext: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray):
+        """Body forces (N_p, 3) that fly the reference exactly: Q(q)^T (m a + m g e_z + C_d v - F_ext) [N]."""
+        m, g, cd = self.vehicle.mass_kg, self.vehicle.gravity_m_s2, self.vehicle.drag_N_s_m
+        world = m * (np.asarray(acceleration) + np.array([0.0, 0.0, g])) + cd * np.asarray(velocity) - f_ext
+        return world @ rotation_np(q)  # rows: Q^T F_world
+
+    def step(self, v, p, q, f_ext: np.ndarray, reference: np.ndarray, u_ff: np.ndarray | None = None):
+        """Solve; ``reference`` is (N_p, 6) of [p'_ref, p_ref] at t + k T_s, k = 1..N_p; ``f_ext`` the
+        external force (inertial, 3) [N]; ``u_ff`` (N_p, 3) the inputs' feed-forward (None: zero)."""
+        f_ext = np.asarray(f_ext, dtype=float) if self.settings.use_disturbance_estimate else np.zeros(3)
+        ff = 0.0 if u_ff is None else np.ravel(u_ff)
+        par = self.layout.pack(self._p.copy(), v=v, p=p, q=q, f_ext=f_ext, m1=self.m1, m2=self.m2,
+                               u_last=self.u_last, ref=np.ravel(reference), u_ff=ff)  # fmt: skip
         u, info = self.horizon.solve(par)
         c = self.coef
         self.m2, self.m1 = self.m1, c.b0 * u + c.a1 * self.m1 + c.a2 * self.m2

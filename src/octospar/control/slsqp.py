@@ -17,7 +17,7 @@ def attitude_cost(U: np.ndarray, p: np.ndarray, mpc: AttitudeMPC, inertia) -> fl
     s, c = mpc.settings, mpc.coef
     J = np.asarray(inertia)
     P = PARAMETERS.split(p)
-    w, q, m1, m2, u_last, q_ref = (P[k].copy() for k in ("w", "q", "m1", "m2", "u_last", "q_ref"))
+    w, q, m1, m2, u_last, q_ref, tau_ext = (P[k].copy() for k in ("w", "q", "m1", "m2", "u_last", "q_ref", "tau_ext"))
     Q_w, Q_q, R, R_d = (float(P[k][0]) ** 2 for k in ("sqrt_Q_w", "sqrt_Q_q", "sqrt_R", "sqrt_R_d"))
     plan = U.reshape(s.Nc, 3)
     total = 0.0
@@ -25,7 +25,7 @@ def attitude_cost(U: np.ndarray, p: np.ndarray, mpc: AttitudeMPC, inertia) -> fl
         u = plan[min(k, s.Nc - 1)]
         tau = c.b0 * u + c.a1 * m1 + c.a2 * m2
         m2, m1 = m1, tau
-        w_dot = (tau - np.cross(w, J * w)) / J
+        w_dot = (tau + tau_ext - np.cross(w, J * w)) / J
         q_dot = 0.5 * np.array([-w @ q[1:], *(q[0] * w + np.cross(q[1:], w))])
         w, q = w + s.sample_time_s * w_dot, q + s.sample_time_s * q_dot
         if s.du == "first":

@@ -11,6 +11,7 @@ from typing import Any
 
 from octospar.control.allocation import Allocator
 from octospar.control.cascade import CascadeController
+from octospar.control.constrained import ConstrainedAllocator
 from octospar.estimation import AKFObserver, MeasuredState, NoObserver, UKFEstimator
 from octospar.model.vehicle import VehicleModel
 from octospar.params import Config
@@ -32,6 +33,7 @@ CONTROLLERS: dict[str, Factory] = {
 }
 ALLOCATORS: dict[str, Factory] = {
     "pinv": lambda cfg, vehicle: Allocator(vehicle),
+    "constrained": lambda cfg, vehicle: ConstrainedAllocator(vehicle, cfg.vehicle.hover_force_N, cfg.allocator),
 }
 
 

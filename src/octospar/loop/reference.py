@@ -1,38 +1,67 @@
-"""The flight reference (§2.2, §7.4, App. G.2): a y ramp after a wait, x and z on the centre line.
+"""The flight reference (§2.2, §7.4, App. G.2): a y ramp after a wait, x and z on the blade.
 
 As in App. G.2 the reference is zero until ``t_wait``; then y_ref = v_y (t - t_wait) and
-(x_ref, z_ref) is the blade's deflection at y_ref and t (:func:`octospar.environment.oscillation`).
-The velocity reference is zero, as flown.
+(x_ref, z_ref) follows the blade at y_ref and t. ``follow``:
+
+* ``deflection`` — the blade's deflection about the first section's centre
+  (:func:`~octospar.environment.oscillation`), as the thesis flies it;
+* ``centre_line`` — the flown geometry's own centre line (:func:`~octospar.environment.centre_line`):
+  in the spar, Table B.1's section centres plus the deflection, the line the walls are built
+  around. In the thesis's tube both are the same.
+
+``velocity``: ``zero`` as App. G.2 flies it, or ``trajectory``, the reference's own velocity.
+The trajectory is known ahead (Assumption 24), so velocity and acceleration are available over
+any preview; they are central differences of the position over +-50 ms, which smooths the kinks
+of the spar's piecewise-linear centre line (its acceleration there would be a spike) and is
+within 0.4 % of the exact derivatives of the blade's 0.7 Hz oscillation.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 
-from octospar.environment import oscillation
+from octospar.environment import centre_line, oscillation
 from octospar.params import Blade
+
+_H = 0.05  # s, difference step for the reference's velocity and acceleration
 
 
 @dataclass(frozen=True)
 class Reference:
-    """Reference position as a function of time."""
+    """Reference position (and its derivatives) as a function of time."""
 
     blade: Blade
     speed_y_m_s: float
     t_wait_s: float = 1.0
+    follow: Literal["deflection", "centre_line"] = "deflection"
+    velocity_mode: Literal["zero", "trajectory"] = "zero"
 
     def position(self, t) -> np.ndarray:
         """[x, y, z]_ref at time(s) t, shape (..., 3) [m]."""
         t = np.asarray(t, dtype=float)
         y = self.speed_y_m_s * np.maximum(t - self.t_wait_s, 0.0)
-        x, z = oscillation(self.blade, y, t)
+        x, z = oscillation(self.blade, y, t) if self.follow == "deflection" else centre_line(self.blade, y, t)
         moving = t >= self.t_wait_s
         return np.stack([np.where(moving, x, 0.0), y, np.where(moving, z, 0.0)], axis=-1)
 
+    def velocity(self, t) -> np.ndarray:
+        """d/dt of :meth:`position`, shape (..., 3) [m/s]."""
+        t = np.asarray(t, dtype=float)
+        return (self.position(t + _H) - self.position(t - _H)) / (2 * _H)
+
+    def acceleration(self, t) -> np.ndarray:
+        """d²/dt² of :meth:`position`, shape (..., 3) [m/s²]."""
+        t = np.asarray(t, dtype=float)
+        return (self.position(t + _H) - 2 * self.position(t) + self.position(t - _H)) / _H**2
+
     def preview(self, t: float, n: int, step_s: float) -> np.ndarray:
         """[p'_ref, p_ref] at t + k step_s, k = 1..n, shape (n, 6) (Assumption 24)."""
+        ts = t + step_s * np.arange(1, n + 1)
         out = np.zeros((n, 6))
-        out[:, 3:] = self.position(t + step_s * np.arange(1, n + 1))
+        out[:, 3:] = self.position(ts)
+        if self.velocity_mode == "trajectory":
+            out[:, :3] = self.velocity(ts)
         return out

@@ -108,6 +108,14 @@ class Trajectory(Protocol):
         """[v_ref, p_ref] at t + k step_s, k = 1..n, shape (n, 6) [m/s, m]."""
         ...
 
+    def velocity(self, t) -> np.ndarray:
+        """The trajectory's velocity at time(s) t, shape (..., 3) [m/s]."""
+        ...
+
+    def acceleration(self, t) -> np.ndarray:
+        """The trajectory's acceleration at time(s) t, shape (..., 3) [m/s^2]."""
+        ...
+
 
 class Controller(Protocol):
     """Called every loop tick; solves when its own schedule says so and holds its output between."""

@@ -1,7 +1,13 @@
 """Parameters: frozen validated dataclasses, named presets and YAML config files."""
 
 from octospar.params.config import from_dict, json_schema, load_config, preset, to_dict, to_yaml
-from octospar.params.control import AttitudeMPCSettings, LoopSettings, PositionMPCSettings, ReferenceSettings
+from octospar.params.control import (
+    AllocatorSettings,
+    AttitudeMPCSettings,
+    LoopSettings,
+    PositionMPCSettings,
+    ReferenceSettings,
+)
 from octospar.params.design import (
     Component,
     DesignSettings,
@@ -15,6 +21,7 @@ from octospar.params.estimation import AKFSettings, UKFSettings, UKFTuning
 from octospar.params.settings import Config, Rotor, Vehicle
 
 __all__ = [
+    "AllocatorSettings",
     "AttitudeMPCSettings",
     "LoopSettings",
     "PositionMPCSettings",

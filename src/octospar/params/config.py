@@ -23,10 +23,28 @@ from octospar.params.settings import Config, Vehicle
 _ADAPTER = TypeAdapter(Config)
 
 
+def _thesis() -> Config:
+    """The thesis as flown (App. G): Table 7.3/7.6 settings with App. G.1's attitude weights as its code
+    applies them (67.473 on the rates, 55,620 on the quaternion, R 1,219.3, R_d 99,642; E26), its
+    +-15 N m torque bounds (E15) and App. G.2's predicted rotor model with T in milliseconds (E28)."""
+    import dataclasses
+
+    from octospar.params.control import AttitudeMPCSettings
+
+    base = Config()
+    return dataclasses.replace(
+        base,
+        attitude_mpc=AttitudeMPCSettings(Q_w=67.473, Q_q=55620.0, R=1219.3, R_d=99642.0, torque_bound_Nm=15.0),
+        position_mpc=dataclasses.replace(base.position_mpc, rotor_model_time_unit="ms"),
+    )
+
+
 def _consistent() -> Config:
-    """Thesis values, but with the mass that Table 2.5's components actually sum to (E5)."""
+    """The thesis as flown, but with the mass that Table 2.5's components actually sum to (E5)."""
+    import dataclasses
+
     budget = sum(c.listed_mass_kg or c.units * c.unit_mass_kg for c in SizingSettings().components)
-    return Config(vehicle=Vehicle(mass_kg=round(budget, 6)))
+    return dataclasses.replace(_thesis(), vehicle=Vehicle(mass_kg=round(budget, 6)))
 
 
 def _matched() -> Config:
@@ -50,10 +68,32 @@ def _matched() -> Config:
     )
 
 
+def _octospar() -> Config:
+    """The best configuration we have: ``matched``, flying the geometry's own centre line with the
+    trajectory's velocity, inputs penalised against their feed-forward, the constrained allocator
+    (no rotor reversal) and MPC bounds from its attainable set, the AKF on the full rotated force."""
+    import dataclasses
+
+    from octospar.params.control import LoopSettings, ReferenceSettings
+
+    base = _matched()
+    return dataclasses.replace(
+        base,
+        reference=ReferenceSettings(follow="centre_line", velocity="trajectory"),
+        position_mpc=dataclasses.replace(
+            base.position_mpc, input_penalty="feedforward", integrator="zoh", hold="world"
+        ),
+        loop=LoopSettings(allocator="constrained", bounds="attainable"),
+        akf=dataclasses.replace(base.akf, variant="full") if base.akf.variant != "full" else base.akf,
+    )
+
+
 PRESETS: dict[str, Any] = {
-    "thesis": Config,
+    "thesis": _thesis,
+    "table": Config,
     "consistent": _consistent,
     "matched": _matched,
+    "octospar": _octospar,
 }
 
 
@@ -63,9 +103,10 @@ def preset(name: str = "thesis") -> Config:
     Parameters
     ----------
     name
-        ``thesis`` (SPEC.md §2, as flown in the thesis), ``consistent`` (mass from the
-        component budget, erratum E5) or ``matched`` (filters matched to the sensor noise, attitude
-        weights as App. G.6.2 applies them, E22/E23/E26).
+        ``thesis`` (as flown, App. G: E15, E26, E28), ``table`` (Tables 7.3/7.6 read literally, with
+        E15's bounds: octospar's wave-1 ``thesis``), ``consistent`` (``thesis`` with the mass of the
+        component budget, E5), ``matched`` (``table`` with filters matched to the sensor noise and the
+        attitude weights as App. G.6.2 applies them, E22/E23/E26) or ``octospar`` (the best we have).
     """
     try:
         return PRESETS[name]()

@@ -7,7 +7,7 @@ from typing import Annotated, Literal
 from pydantic import Field, model_validator
 from pydantic.dataclasses import dataclass
 
-from octospar.params._types import STRICT, NonNeg
+from octospar.params._types import STRICT, NonNeg, Pos
 
 
 def _check_horizons(obj):
@@ -35,6 +35,9 @@ class AttitudeMPCSettings:
         float | None, Field(gt=0, description="|tau_i| bound [N m]; null: from the rotor saturation (E15)")
     ] = None
     max_iter: Annotated[int, Field(ge=1, le=100, description="Gauss-Newton SQP iterations per solve")] = 4
+    use_disturbance_estimate: Annotated[
+        bool, Field(description="hold the observer's external torque over the horizon (zero from the AKF)")
+    ] = True
 
     @model_validator(mode="after")
     def _horizons(self):
@@ -58,7 +61,25 @@ class PositionMPCSettings:
     R: Annotated[tuple[NonNeg, NonNeg, NonNeg], Field(description="R_x, R_y, R_z")] = (10**4.96, 10**4.74, 10**4.91)
     R_d: Annotated[tuple[NonNeg, NonNeg, NonNeg], Field(description="R_dx, R_dy, R_dz")] = (10**2.73, 10**4.74, 10**2.9)
     du: Literal["previous", "first"] = "previous"
-    use_disturbance_estimate: Annotated[bool, Field(description="feed the AKF's F_ext,z to the prediction")] = True
+    use_disturbance_estimate: Annotated[
+        bool, Field(description="hold the observer's external force over the horizon (Eq. 6.16)")
+    ] = True
+    rotor_model_time_unit: Annotated[
+        Literal["s", "ms"],
+        Field(description="T of the predicted rotor model (Eq. 6.12): s, or ms as App. G.2 flew it (no lag, E28)"),
+    ] = "s"
+    hold: Annotated[
+        Literal["body", "world"],
+        Field(description="between updates hold the body force (thesis) or the inertial force (turned with q)"),
+    ] = "body"
+    integrator: Annotated[
+        Literal["euler", "zoh"],
+        Field(description="prediction: forward Euler (Eq. 6.13) or exact for held inputs (p += T v + T^2 a / 2)"),
+    ] = "euler"
+    input_penalty: Annotated[
+        Literal["absolute", "feedforward"],
+        Field(description="R on u (App. G.2) or on u minus the force that flies the reference (hover + m a + drag)"),
+    ] = "absolute"
     max_iter: Annotated[int, Field(ge=1, le=100, description="Gauss-Newton SQP iterations per solve")] = 4
 
     @model_validator(mode="after")
@@ -76,9 +97,14 @@ class LoopSettings:
         float, Field(gt=0, lt=1, description="share of the rotors' spare force given to torques (E15)")
     ] = 0.5
     controller: Annotated[Literal["cascade"], Field(description="cascade: attitude + position NMPC (§6)")] = "cascade"
-    allocator: Annotated[Literal["pinv"], Field(description="pinv: Moore-Penrose pseudo-inverse, clipped (§4.4)")] = (
-        "pinv"
-    )
+    allocator: Annotated[
+        Literal["pinv", "constrained"],
+        Field(description="pinv: pseudo-inverse, clipped (§4.4); constrained: QP keeping rotor signs (allocator)"),
+    ] = "pinv"
+    bounds: Annotated[
+        Literal["e15", "attainable"],
+        Field(description="MPC input boxes: e15 (uniform, pinv corners) or the attainable set of `allocator`"),
+    ] = "e15"
     computation_delay_s: Annotated[
         float, Field(ge=0, le=1, description="modelled solve time: a command acts this long after its inputs [s]")
     ] = 0.0
@@ -90,4 +116,33 @@ class ReferenceSettings:
 
     start_time_s: Annotated[
         float, Field(ge=0, le=3600, description="the ramp and the x/z tracking start here [s] (App. G.2: 1 s)")
+    ] = 1.0
+    follow: Annotated[
+        Literal["deflection", "centre_line"],
+        Field(description="deflection: about the first section (as the thesis flies); centre_line: the geometry's own"),
+    ] = "deflection"
+    velocity: Annotated[
+        Literal["zero", "trajectory"], Field(description="velocity reference: zero (App. G.2) or the trajectory's own")
+    ] = "zero"
+
+
+@dataclass(frozen=True, config=STRICT)
+class AllocatorSettings:
+    """The constrained allocator and the attainable input set (``loop.allocator: constrained``)."""
+
+    min_force_N: Annotated[float, Field(ge=0, le=10, description="keep every rotor this far from zero [N]")] = 0.3
+    allow_reversal: Annotated[bool, Field(description="let rotors change sign (bounds +-K_F)")] = False
+    priority_weights: Annotated[
+        tuple[Pos, Pos, Pos, Pos, Pos, Pos],
+        Field(description="weights of F_x, F_y, F_z, tau_x, tau_y, tau_z when the wrench is not attainable"),
+    ] = (10.0, 1.0, 100.0, 1e5, 1e5, 1e5)
+    rho: Annotated[float, Field(gt=0, le=1e9, description="weight of the wrench error against moving the forces")] = 1e3
+    attainable_tol: Annotated[float, Field(gt=0, le=1, description="relative wrench error counted as unattainable")] = (
+        1e-6
+    )
+    torque_reserve_Nm: Annotated[
+        tuple[Pos, Pos, Pos], Field(description="the attitude MPC's torque box, held at every force bound [N m]")
+    ] = (0.04, 0.1, 0.06)
+    box_margin: Annotated[
+        float, Field(gt=0, le=1, description="share of each force axis's attainable range given to the MPC")
     ] = 1.0

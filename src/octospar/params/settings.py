@@ -16,7 +16,13 @@ from pydantic import Field, field_validator, model_validator
 from pydantic.dataclasses import dataclass
 
 from octospar.params._types import STRICT, Pos
-from octospar.params.control import AttitudeMPCSettings, LoopSettings, PositionMPCSettings, ReferenceSettings
+from octospar.params.control import (
+    AllocatorSettings,
+    AttitudeMPCSettings,
+    LoopSettings,
+    PositionMPCSettings,
+    ReferenceSettings,
+)
 from octospar.params.design import DesignSettings, FeasibilitySettings, RotorSelection, SizingSettings
 from octospar.params.environment import Blade, Disturbance, GroundEffect, Sensors, Simulation, Truth
 from octospar.params.estimation import AKFSettings, UKFSettings, UKFTuning
@@ -129,6 +135,7 @@ class Config:
     position_mpc: PositionMPCSettings = PositionMPCSettings()
     reference: ReferenceSettings = ReferenceSettings()
     loop: LoopSettings = LoopSettings()
+    allocator: AllocatorSettings = AllocatorSettings()
 
     @model_validator(mode="after")
     def _check_pairs_match_rotors(self) -> Config:

@@ -51,7 +51,8 @@ def design_results(config: Config, data: list[str] | None = None) -> tuple[dict[
 FLIGHTS = [(s, d) for s in ("stabilization", "normal", "worst-case") for d in (10.0, 30.0)]
 
 
-def run_flights(config: Config, folder: Path, duration_s: float, progress=None, label: str = "") -> list[dict]:
+def run_flights(config: Config, folder: Path, duration_s: float, progress=None, label: str = "",
+                geometry: str | None = None) -> list[dict]:  # fmt: skip
     """The six thesis flights; each gets a subfolder with its metrics, time series and figures."""
     from octospar.design import vehicle_of
     from octospar.report.flight_figures import flight_figures
@@ -60,7 +61,8 @@ def run_flights(config: Config, folder: Path, duration_s: float, progress=None, 
     rows = []
     vehicle = vehicle_of(config)
     for k, (scenario, mult) in enumerate(FLIGHTS):
-        flight = fly(config, scenario, disturbance=mult, duration_s=duration_s, seed=0, vehicle=vehicle)
+        flight = fly(config, scenario, disturbance=mult, duration_s=duration_s, seed=0, vehicle=vehicle,
+                     geometry=geometry)  # fmt: skip
         sub = folder / "flights" / f"{label}{scenario}_x{mult:g}"
         # 100 Hz, compressed: the mission keeps a minute per flight small; `octospar fly --out` writes it all
         save_flight(flight, sub, config, vehicle, duration_s=duration_s, formats=("npz",), every=10)
@@ -72,9 +74,13 @@ def run_flights(config: Config, folder: Path, duration_s: float, progress=None, 
 
 
 def run_mission(config: Config, out_root: Path, *, preset_name: str = "thesis", flights: bool = True,
-                flight_duration_s: float = 60.0, progress=None, compare: Config | None = None,
-                compare_name: str = "") -> Path:  # fmt: skip
-    """Run the mission and write its folder; returns the folder."""
+                flight_duration_s: float = 60.0, progress=None,
+                compare: list[tuple[str, Config, str]] | None = None) -> Path:  # fmt: skip
+    """Run the mission and write its folder; returns the folder.
+
+    The six flights are flown with ``config`` in the thesis geometry, then once per ``compare``
+    entry (label, config, geometry: e.g. another preset, or the spar), all into one reproduction table.
+    """
     results, objs = design_results(config)
     folder = new_run_folder(out_root, "mission")
     fig_dir = folder / "figures"
@@ -91,19 +97,19 @@ def run_mission(config: Config, out_root: Path, *, preset_name: str = "thesis", 
     if flights:
         from octospar.report.flight_figures import reproduction_table
 
-        share = (lambda f: progress(f / 2)) if (progress and compare) else progress  # noqa: E731
-        rows = run_flights(config, folder, flight_duration_s, share)
-        results["flights"] = rows
-        table = reproduction_table(rows)
-        text = f"# Six thesis flights, config `{preset_name}`: octospar (thesis)\n\n{table}\n"
-        if compare is not None:
-            late = (lambda f: progress(0.5 + f / 2)) if progress else None  # noqa: E731
-            other = run_flights(compare, folder, flight_duration_s, late, label=f"{compare_name}_")
-            results[f"flights_{compare_name}"] = other
-            extra = f"\n\n### Preset `{compare_name}`: octospar (thesis)\n\n{reproduction_table(other)}"
-            table += extra
-            text += extra + "\n"
-        (folder / "reproduction.md").write_text(text)
+        sets = [(preset_name, config, "thesis"), *(compare or [])]
+        parts = []
+        for k, (label, cfg, geometry) in enumerate(sets):
+            share = (lambda f, k=k: progress((k + f) / len(sets))) if progress else None
+            key = "flights" if k == 0 else f"flights_{label}" + ("" if geometry == "thesis" else f"_{geometry}")
+            prefix = "" if k == 0 else key.removeprefix("flights_") + "_"
+            rows = run_flights(cfg, folder, flight_duration_s, share, label=prefix, geometry=geometry)
+            results[key] = rows
+            parts.append(
+                f"### Preset `{label}`, geometry `{geometry}`: octospar (thesis)\n\n{reproduction_table(rows)}"
+            )
+        table = "\n\n".join(parts)
+        (folder / "reproduction.md").write_text(f"# Six thesis flights per preset and geometry\n\n{table}\n")
     (folder / "results.json").write_text(json.dumps(results, indent=2, default=float), encoding="utf-8")
     (folder / "summary.md").write_text(mission_markdown(results, rel, table), encoding="utf-8")
     return folder

@@ -101,7 +101,8 @@ def fly(config: Config, name: str, *, disturbance: float = 10.0, geometry: str |
         raise InputError(f"must be > 0 s (got {duration_s:g})", "duration_s")
     cfg = scenario_config(config, name, disturbance=disturbance, geometry=geometry)
     s = SCENARIOS[name]
-    reference = Reference(cfg.blade, s.speed_y_m_s, cfg.reference.start_time_s)
+    r = cfg.reference
+    reference = Reference(cfg.blade, s.speed_y_m_s, r.start_time_s, r.follow, r.velocity)
     vehicle = vehicle_of(cfg) if vehicle is None else vehicle
     loop = ClosedLoop(cfg, vehicle, reference)
     if instrument is not None:
