@@ -166,3 +166,19 @@ def test_travelling_flights_reach_two_thirds_of_the_thesis_distance(scenario, mu
 
     m = fly(preset(), scenario, disturbance=mult, duration_s=60.0).metrics
     assert m["distance_m"] >= 2 / 3 * SCENARIOS[scenario].thesis[int(mult)]["distance_m"]
+
+
+@pytest.mark.slow
+def test_thesis_as_flown_holds_stabilization_x30():
+    # App. G as flown (G.1's weights, +-15 N m, G.2's rotor model): the thesis printed 0.2 m
+    m = fly(preset("thesis"), "stabilization", disturbance=30.0, duration_s=60.0, seed=4).metrics
+    assert not m["collided"] and m["peak_pos_error_m"] <= 0.3
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("scenario", "mult", "reach"), [("normal", 10.0, 39.5), ("worst-case", 30.0, 31.0)])
+def test_octospar_flies_the_spar(scenario, mult, reach):
+    m = fly(preset("octospar"), scenario, disturbance=mult, geometry="spar", duration_s=60.0, seed=5).metrics
+    assert m["distance_m"] >= reach and m["rotor_sign_changes"] == 0
+    matched = fly(preset("matched"), scenario, disturbance=mult, geometry="spar", duration_s=60.0, seed=5).metrics
+    assert matched["distance_m"] < m["distance_m"] - 5.0  # the wave-1 controller hits the side wall far earlier

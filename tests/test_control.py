@@ -188,6 +188,6 @@ def test_attainable_bounds_are_attainable(vehicle):
         for edge in (lo, hi):
             F = b.hover_force_N.copy()
             F[axis] = edge[axis]
-            for tau in itertools.product(*[(-t, t) for t in b.torque_per_axis_Nm]):
+            for tau in itertools.product(*[(-t, t) for t in cfg.allocator.torque_reserve_Nm]):
                 w = np.r_[F, tau]
                 np.testing.assert_allclose(vehicle.cam @ alloc(w), w, atol=1e-5)

@@ -65,9 +65,10 @@ def _largest_step(P, N, lb, ub, base, direction, corners) -> float:
 def attainable_bounds(vehicle: VehicleModel, weight_N: float, settings: AllocatorSettings) -> InputBounds:
     """Input boxes from the attainable set within :func:`rotor_bounds`, using the null space.
 
-    The torque box is ``settings.torque_reserve_Nm``; each body-force axis gets, in each direction,
-    the largest deviation from hover at which every corner of that torque box is still realised
-    (the other force axes at hover), times ``settings.box_margin``: ``force_dev_N`` is then (2, 3),
+    The attitude MPC's torque box is ``settings.attitude_torque_Nm``. Each body-force axis gets, in each
+    direction, with a torque box of ``settings.torque_reserve_Nm``
+    kept free, the largest deviation from hover at which every corner of that torque box is still
+    realised (the other force axes at hover), times ``settings.box_margin``: ``force_dev_N`` is then (2, 3),
     the deviations below and above hover. Requests beyond what the rotors
     can give at once (two axes at their limits together) are left to the allocator's priorities.
 
@@ -94,7 +95,8 @@ def attainable_bounds(vehicle: VehicleModel, weight_N: float, settings: Allocato
     dev *= settings.box_margin  # rows: below hover, above hover
     if np.any(dev <= 0):
         raise InputError(f"no force deviation is attainable with a torque reserve of ({shown}) N m", "allocator")
-    return InputBounds(float(tau.min()), dev, hover[:3].copy(), torque_box_Nm=tau.copy())
+    att = np.asarray(settings.attitude_torque_Nm, dtype=float)
+    return InputBounds(float(att.min()), dev, hover[:3].copy(), torque_box_Nm=att.copy())
 
 
 def _hover_ok(P, N, lb, ub, hover, corners) -> bool:

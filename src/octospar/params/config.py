@@ -68,10 +68,17 @@ def _matched() -> Config:
     )
 
 
+def _tenth(v: tuple[float, float, float]) -> tuple[float, float, float]:
+    return (v[0] / 10, v[1] / 10, v[2] / 10)
+
+
 def _octospar() -> Config:
     """The best configuration we have: ``matched``, flying the geometry's own centre line with the
-    trajectory's velocity, inputs penalised against their feed-forward, the constrained allocator
-    (no rotor reversal) and MPC bounds from its attainable set, the AKF on the full rotated force."""
+    trajectory's velocity, inputs penalised against their feed-forward and predicted exactly for held
+    inputs, the planned force held in the inertial frame, the constrained allocator (no rotor reversal)
+    and MPC bounds from its attainable set, the AKF on the full rotated force, and firmer attitude
+    weights (10^5.5 on q, 10^2.5 on w) and a tenth of Table 7.6's R and R_d (the penalty is now on the
+    deviation from the feed-forward); weights chosen by hand on a few flights, pending tuning."""
     import dataclasses
 
     from octospar.params.control import LoopSettings, ReferenceSettings
@@ -79,9 +86,15 @@ def _octospar() -> Config:
     base = _matched()
     return dataclasses.replace(
         base,
+        attitude_mpc=dataclasses.replace(base.attitude_mpc, Q_q=10**5.5, Q_w=10**2.5),
         reference=ReferenceSettings(follow="centre_line", velocity="trajectory"),
         position_mpc=dataclasses.replace(
-            base.position_mpc, input_penalty="feedforward", integrator="zoh", hold="world"
+            base.position_mpc,
+            input_penalty="feedforward",
+            integrator="zoh",
+            hold="world",
+            R=_tenth(base.position_mpc.R),
+            R_d=_tenth(base.position_mpc.R_d),
         ),
         loop=LoopSettings(allocator="constrained", bounds="attainable"),
         akf=dataclasses.replace(base.akf, variant="full") if base.akf.variant != "full" else base.akf,

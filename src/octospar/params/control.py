@@ -141,8 +141,12 @@ class AllocatorSettings:
         1e-6
     )
     torque_reserve_Nm: Annotated[
-        tuple[Pos, Pos, Pos], Field(description="the attitude MPC's torque box, held at every force bound [N m]")
+        tuple[Pos, Pos, Pos], Field(description="torques still attainable at every bound of the force box [N m]")
     ] = (0.04, 0.1, 0.06)
+    attitude_torque_Nm: Annotated[
+        tuple[Pos, Pos, Pos],
+        Field(description="the attitude MPC's torque box [N m]; beyond the reserve the allocator holds torques first"),
+    ] = (0.17, 0.17, 0.17)
     box_margin: Annotated[
         float, Field(gt=0, le=1, description="share of each force axis's attainable range given to the MPC")
     ] = 1.0
