@@ -182,3 +182,33 @@ def test_octospar_flies_the_spar(scenario, mult, reach):
     assert m["distance_m"] >= reach and m["rotor_sign_changes"] == 0
     matched = fly(preset("matched"), scenario, disturbance=mult, geometry="spar", duration_s=60.0, seed=5).metrics
     assert matched["distance_m"] < m["distance_m"] - 5.0  # the wave-1 controller hits the side wall far earlier
+
+
+def test_failed_solves_and_unattainable_wrenches_are_events_and_the_flight_goes_on():
+    cfg = scenario_config(preset("octospar"), "worst-case", disturbance=10.0, geometry="spar")
+    vehicle = vehicle_of(cfg)
+    loop = ClosedLoop(cfg, vehicle, Reference(cfg.blade, 1.0, 1.0, "centre_line", "trajectory"))
+
+    class SometimesFailing:
+        def __init__(self, solver):
+            self.solver, self.calls = solver, 0
+
+        def solve(self, u0, p):
+            self.calls += 1
+            return (
+                (u0, SolveInfo("qp_failed", 1, float("nan"), 0.0)) if self.calls % 50 == 0 else self.solver.solve(u0, p)
+            )
+
+    loop.controller.att.horizon.solver = SometimesFailing(loop.controller.att.horizon.solver)
+    r = Simulator(cfg, vehicle).run(4.0, initial=InitialState.hover_at(), controller=loop, control_period_s=loop.tick_s)
+    kinds = [e.kind.value for e in loop.events]
+    assert kinds.count("solver_failure") >= 4 and r.t[-1] == pytest.approx(4.0)
+    assert all(e.data["mpc"] == "attitude" for e in loop.events if e.kind.value == "solver_failure")
+    # a controller that asks for far more than the rotors can give: one event per episode, finite commands
+    too_much = np.array([40.0, 0, 8.25, 0, 0, 0])
+    loop.controller.step = lambda t, est, traj: too_much.copy()
+    before = len(loop.events)
+    for k in range(3):
+        f = loop.step(4.0 + 0.005 * k, None)
+    new = [e for e in loop.events[before:] if e.kind.value == "unattainable_wrench"]
+    assert len(new) == 1 and np.all(np.isfinite(f)) and np.all(np.abs(f) <= vehicle.K_F_N)

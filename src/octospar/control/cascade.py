@@ -61,6 +61,8 @@ class CascadeController:
         self.feedforward = config.position_mpc.input_penalty == "feedforward"
         self.hold_world = config.position_mpc.hold == "world"
         self.force_world = self.force.copy()
+        #: (t, kind, details) of every failed solve (the loop turns them into events; the plan falls back)
+        self.incidents: list[tuple[float, str, dict]] = []
         self._q_used: np.ndarray | None = None
         self.lead_s = 2 * r.damping / r.natural_frequency_rad_s + r.dead_time_s  # rotor lag + dead time
 
@@ -83,14 +85,19 @@ class CascadeController:
         ran = False
         if tick % self.every_att == 0:
             tau_ext = estimate.wrench_ext[3:] if self.att.settings.use_disturbance_estimate else None
-            self.torque, _ = self.att.step(estimate.w, estimate.q, tau_ext)
+            torque, info = self.att.step(estimate.w, estimate.q, tau_ext)
+            if not info.success:
+                self.incidents.append((t, "solver_failure", {"mpc": "attitude", "status": info.status}))
+            self.torque = torque
             ran = True
         if tick % self.every_pos == 0:
             ref = trajectory.preview(t, self.Np, self.Ts_pos)
             u_ff = None
             if self.feedforward:  # the force that flies the reference, led by the rotors' lag
                 u_ff = self._feedforward(t + self.Ts_pos * np.arange(self.Np), estimate, trajectory)
-            self.force, _ = self.pos.step(estimate.v, estimate.p, estimate.q, estimate.wrench_ext[:3], ref, u_ff)
+            self.force, info = self.pos.step(estimate.v, estimate.p, estimate.q, estimate.wrench_ext[:3], ref, u_ff)
+            if not info.success:
+                self.incidents.append((t, "solver_failure", {"mpc": "position", "status": info.status}))
             self.force_world = rotation_np(estimate.q) @ self.force
             ran = True
         elif self.hold_world and estimate.q is not self._q_used:

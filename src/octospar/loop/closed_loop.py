@@ -49,6 +49,10 @@ class ClosedLoop:
         self._pending: collections.deque = collections.deque([self.command] * delay)
         self.events: list[Event] = []
         self.recorder = Recorder()
+        self._short = False
+
+    def _unattainable(self) -> int:
+        return int(self.allocator.summary().get("unattainable", 0))
 
     def due(self, tick: int) -> bool:
         """Whether :meth:`step` can change the command at loop tick ``tick`` without a new measurement."""
@@ -81,9 +85,18 @@ class ClosedLoop:
         if self._pending:
             self._pending.append(command)
             command = self._pending.popleft()
+        for when, kind, details in getattr(self.controller, "incidents", ()):
+            self.events.append(Event(EventKind(kind), when, details))
+        if getattr(self.controller, "incidents", None):
+            self.controller.incidents.clear()
         if command is not self.command:
             self.command = command
+            before = self._unattainable()
             self.rotors = self._to_rotors(command)
+            short = self._unattainable() > before
+            if short and not self._short:  # a new episode of requests the rotors cannot realise
+                self.events.append(Event(EventKind.UNATTAINABLE_WRENCH, t, {"wrench": np.round(command, 4).tolist()}))
+            self._short = short
         if m is not None:
             self.recorder.record(t, self.estimate, self.command)
         return self.rotors

@@ -16,6 +16,7 @@ class EventKind(StrEnum):
     NONFINITE_COMMAND = "nonfinite_command"
     ESTIMATOR_NONFINITE = "estimator_nonfinite"
     SOLVER_FAILURE = "solver_failure"
+    UNATTAINABLE_WRENCH = "unattainable_wrench"
 
 
 class EndReason(StrEnum):
