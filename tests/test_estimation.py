@@ -180,3 +180,23 @@ def test_tune_ukf_improves_on_table_5_2_and_writes_a_config(tmp_path, cli, cli_j
     assert tuned["sse"] == pytest.approx(r["sse"], rel=1e-9)
     code, _, err = cli("tune-ukf", "--levels", "2", "--out", str(path))
     assert code == 2 and "exists" in err
+
+
+def test_wrench_observer_finds_a_heavier_vehicle_and_a_weak_rotor():
+    import dataclasses
+
+    from octospar.studies.flights import fly
+
+    cfg = preset("octospar")
+    heavy = dataclasses.replace(cfg, truth=dataclasses.replace(cfg.truth, mass_kg=1.1 * cfg.vehicle.mass_kg))
+    f = fly(heavy, "stabilization", disturbance=0.0, duration_s=6.0)
+    late = f.result.extra["est_t"] > 3.0
+    missing = 0.1 * cfg.vehicle.mass_kg * cfg.vehicle.gravity_m_s2  # N the believed mass does not carry
+    assert np.mean(f.result.extra["est_f_ext_z"][late]) == pytest.approx(-missing, rel=0.1)
+    assert abs(f.metrics["peak_pos_error_m"]) < 0.05  # and the position MPC flies with it
+    weak = dataclasses.replace(cfg, truth=dataclasses.replace(cfg.truth, rotor_gain=(0.8,) + (1.0,) * 7))
+    f = fly(weak, "stabilization", disturbance=0.0, duration_s=6.0)
+    late = f.result.extra["est_t"] > 3.0
+    lost = f.loop.cam[:, 0] * -0.2 * np.mean(f.result.rotor_forces[3000:, 0])  # wrench rotor 1 does not give
+    est = np.mean(f.result.extra["est_wrench_ext"][late], axis=0)
+    np.testing.assert_allclose(est[3:], lost[3:], atol=0.15 * np.abs(lost[3:]).max())

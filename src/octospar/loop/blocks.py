@@ -13,6 +13,7 @@ from octospar.control.allocation import Allocator
 from octospar.control.cascade import CascadeController
 from octospar.control.constrained import ConstrainedAllocator
 from octospar.estimation import AKFObserver, MeasuredState, NoObserver, UKFEstimator
+from octospar.estimation.wrench import WrenchObserver
 from octospar.model.vehicle import VehicleModel
 from octospar.params import Config
 
@@ -26,6 +27,7 @@ DISTURBANCE_OBSERVERS: dict[str, Factory] = {
     "akf": lambda cfg, vehicle, dt: AKFObserver(
         cfg.akf, cfg.vehicle, cfg.rotor, vehicle, dt, compiled=cfg.simulation.compiled
     ),
+    "wrench": lambda cfg, vehicle, dt: WrenchObserver(cfg.wrench_observer, cfg.vehicle, cfg.rotor, vehicle, dt),
     "none": lambda cfg, vehicle, dt: NoObserver(),
 }
 CONTROLLERS: dict[str, Factory] = {

@@ -17,7 +17,7 @@ from octospar.params.design import (
     SizingSettings,
 )
 from octospar.params.environment import Blade, Disturbance, GroundEffect, Sensors, Simulation, Truth
-from octospar.params.estimation import AKFSettings, UKFSettings, UKFTuning
+from octospar.params.estimation import AKFSettings, UKFSettings, UKFTuning, WrenchObserverSettings
 from octospar.params.settings import Config, Rotor, Vehicle
 
 __all__ = [
@@ -29,6 +29,7 @@ __all__ = [
     "AKFSettings",
     "UKFSettings",
     "UKFTuning",
+    "WrenchObserverSettings",
     "Blade",
     "Disturbance",
     "GroundEffect",

@@ -76,7 +76,9 @@ def _octospar() -> Config:
     """The best configuration we have: ``matched``, flying the geometry's own centre line with the
     trajectory's velocity, inputs penalised against their feed-forward and predicted exactly for held
     inputs, the planned force held in the inertial frame, the constrained allocator (no rotor reversal)
-    and MPC bounds from its attainable set, the AKF on the full rotated force, and firmer attitude
+    and MPC bounds from its attainable set, the full-axis wrench observer (its force estimate feeds the
+    position MPC; the torque estimate of the 100 Hz random torques only adds noise to the attitude MPC,
+    measured, so it is not fed there), the AKF on the full rotated force if chosen, and firmer attitude
     weights (10^5.5 on q, 10^2.5 on w) and a tenth of Table 7.6's R and R_d (the penalty is now on the
     deviation from the feed-forward); weights chosen by hand on a few flights, pending tuning."""
     import dataclasses
@@ -86,7 +88,7 @@ def _octospar() -> Config:
     base = _matched()
     return dataclasses.replace(
         base,
-        attitude_mpc=dataclasses.replace(base.attitude_mpc, Q_q=10**5.5, Q_w=10**2.5),
+        attitude_mpc=dataclasses.replace(base.attitude_mpc, Q_q=10**5.5, Q_w=10**2.5, use_disturbance_estimate=False),
         reference=ReferenceSettings(follow="centre_line", velocity="trajectory"),
         position_mpc=dataclasses.replace(
             base.position_mpc,
@@ -96,7 +98,7 @@ def _octospar() -> Config:
             R=_tenth(base.position_mpc.R),
             R_d=_tenth(base.position_mpc.R_d),
         ),
-        loop=LoopSettings(allocator="constrained", bounds="attainable"),
+        loop=LoopSettings(allocator="constrained", bounds="attainable", disturbance_estimator="wrench"),
         akf=dataclasses.replace(base.akf, variant="full") if base.akf.variant != "full" else base.akf,
     )
 

@@ -92,7 +92,10 @@ class LoopSettings:
     """Which blocks the closed loop uses (Figs. 3.19, 4.2)."""
 
     state_estimator: Annotated[Literal["ukf", "none"], Field(description="none: raw measurements")] = "ukf"
-    disturbance_estimator: Annotated[Literal["akf", "none"], Field(description="none: F_ext,z = 0")] = "akf"
+    disturbance_estimator: Annotated[
+        Literal["akf", "wrench", "none"],
+        Field(description="akf: F_ext,z (§5.4); wrench: force and torque in every axis; none: zero"),
+    ] = "akf"
     torque_share: Annotated[
         float, Field(gt=0, lt=1, description="share of the rotors' spare force given to torques (E15)")
     ] = 0.5

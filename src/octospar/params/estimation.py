@@ -52,3 +52,17 @@ class UKFTuning:
     centre_log10: Annotated[float, Field(ge=-10, le=10, description="centre of the outer grid [decades]")] = 0.0
     duration_s: Annotated[float, Field(gt=0, le=600, description="length of the scoring run [s]")] = 5.0
     workers: Annotated[int, Field(ge=1, le=256, description="parallel processes")] = 2
+
+
+@dataclass(frozen=True, config=STRICT)
+class WrenchObserverSettings:
+    """The full-axis disturbance observer (``loop.disturbance_estimator: wrench``), per-sample variances."""
+
+    q_velocity: Annotated[float, Field(gt=0, description="process variance of v [m^2/s^2]")] = 1e-6
+    q_force: Annotated[float, Field(gt=0, description="random-walk variance of F_ext [N^2]")] = 1e-3
+    r_velocity: Annotated[float, Field(gt=0, description="measured v variance [m^2/s^2] (Table 3.5)")] = 1e-3
+    q_rate: Annotated[float, Field(gt=0, description="process variance of w [rad^2/s^2]")] = 1e-6
+    q_torque: Annotated[float, Field(gt=0, description="random-walk variance of tau_ext [N^2 m^2]")] = 1e-6
+    r_rate: Annotated[float, Field(gt=0, description="measured w variance [rad^2/s^2] (Table 3.5)")] = 4e-4
+    p0_force: Annotated[float, Field(gt=0, description="initial variance of F_ext [N^2]")] = 0.1
+    p0_torque: Annotated[float, Field(gt=0, description="initial variance of tau_ext [N^2 m^2]")] = 1e-4

@@ -25,7 +25,7 @@ from octospar.params.control import (
 )
 from octospar.params.design import DesignSettings, FeasibilitySettings, RotorSelection, SizingSettings
 from octospar.params.environment import Blade, Disturbance, GroundEffect, Sensors, Simulation, Truth
-from octospar.params.estimation import AKFSettings, UKFSettings, UKFTuning
+from octospar.params.estimation import AKFSettings, UKFSettings, UKFTuning, WrenchObserverSettings
 
 #: Rotor position sign pattern S of the thesis (SPEC.md §2); P_hat = S / sqrt(3).
 THESIS_SIGNS: tuple[tuple[int, ...], ...] = (
@@ -130,6 +130,7 @@ class Config:
     truth: Truth = Truth()
     ukf: UKFSettings = UKFSettings()
     akf: AKFSettings = AKFSettings()
+    wrench_observer: WrenchObserverSettings = WrenchObserverSettings()
     ukf_tuning: UKFTuning = UKFTuning()
     attitude_mpc: AttitudeMPCSettings = AttitudeMPCSettings()
     position_mpc: PositionMPCSettings = PositionMPCSettings()
