@@ -212,3 +212,17 @@ def test_failed_solves_and_unattainable_wrenches_are_events_and_the_flight_goes_
         f = loop.step(4.0 + 0.005 * k, None)
     new = [e for e in loop.events[before:] if e.kind.value == "unattainable_wrench"]
     assert len(new) == 1 and np.all(np.isfinite(f)) and np.all(np.abs(f) <= vehicle.K_F_N)
+
+
+@pytest.mark.slow
+def test_pose_nmpc_flies_on_rotor_forces_without_reversal():
+    cfg = preset("octospar")
+    cfg = dataclasses.replace(cfg, loop=dataclasses.replace(cfg.loop, controller="pose"))
+    f = fly(cfg, "worst-case", disturbance=10.0, geometry="spar", duration_s=8.0, seed=6)
+    m = f.metrics
+    assert not m["collided"] and m["rotor_sign_changes"] == 0 and m["peak_pos_error_m"] < 0.05
+    assert m["mpc_pose"]["calls"] == pytest.approx(8.0 / cfg.pose_mpc.sample_time_s, abs=1)
+    assert m["mpc_pose"]["failures"] == 0 and m["mpc_att"] == {}
+    # the commands are rotor forces: the loop does not allocate, and they keep the hover signs
+    hover = np.sign(vehicle_of(cfg).allocate(np.array([0, 0, cfg.vehicle.hover_force_N, 0, 0, 0])))
+    assert np.all(np.sign(f.result.commands[1:]) == hover)

@@ -22,9 +22,10 @@ from octospar.params import Config
 
 
 def loop_tick(config: Config) -> float:
-    """The tick that all rates divide: gcd of the sensor and both MPC periods [s]."""
-    ms = [round(1000 / config.sensors.rate_hz), round(config.attitude_mpc.sample_time_s * 1000),
-          round(config.position_mpc.sample_time_s * 1000)]  # fmt: skip
+    """The tick that all rates divide: gcd of the sensor period and the controller's MPC periods [s]."""
+    periods = ([config.pose_mpc.sample_time_s] if config.loop.controller == "pose" else
+               [config.attitude_mpc.sample_time_s, config.position_mpc.sample_time_s])  # fmt: skip
+    ms = [round(1000 / config.sensors.rate_hz), *(round(p * 1000) for p in periods)]
     return math.gcd(*ms) / 1000.0
 
 

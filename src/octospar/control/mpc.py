@@ -64,10 +64,11 @@ class RecedingHorizon:
         Per-step input bounds (nu,).
     """
 
-    def __init__(self, residual: ca.Function, nu: int, Nc: int, lb, ub, *, max_iter: int, compiled: bool):
+    def __init__(self, residual: ca.Function, nu: int, Nc: int, lb, ub, *, max_iter: int, compiled: bool,
+                 expand: bool = True):  # fmt: skip
         self.nu, self.Nc = nu, Nc
         self.solver = GaussNewtonSQP(residual, np.tile(lb, Nc), np.tile(ub, Nc), max_iter=max_iter,
-                                     compiled=compiled)  # fmt: skip
+                                     compiled=compiled, expand=expand)  # fmt: skip
         self.plan = np.tile(np.clip(np.zeros(nu), lb, ub), Nc)
         self.stats = MPCStats()
 

@@ -54,10 +54,13 @@ class GaussNewtonSQP:
         Iteration limit and step tolerance (infinity norm).
     compiled
         Compile the residual/Jacobian function to C.
+    expand
+        Flatten the functions into one scalar expression graph (fast for small OCPs); a long horizon
+        of calls to one step function compiles far smaller code unexpanded.
     """
 
     def __init__(self, residual: ca.Function, lb: np.ndarray, ub: np.ndarray, *, max_iter: int = 5,
-                 tol: float = 1e-6, compiled: bool = True):  # fmt: skip
+                 tol: float = 1e-6, compiled: bool = True, expand: bool = True):  # fmt: skip
         u, p = residual.mx_in()
         n = u.shape[0]
         self.n = n
@@ -67,8 +70,9 @@ class GaussNewtonSQP:
         H, g = ca.mtimes(J.T, J), ca.mtimes(J.T, r)
         lo, hi, d, step = ca.MX.sym("lb", n), ca.MX.sym("ub", n), ca.MX.sym("d", n), ca.MX.sym("step")
         # the linearisation with what the QP needs (bounds on the step) and the convergence test's terms
-        rj = ca.Function(f"{name}_rj", [u, p, lo, hi], [r, H, g, lo - u, hi - u, ca.mmax(ca.fabs(g)),
-                                                          ca.mmax(ca.diag(H))]).expand()  # fmt: skip
+        flat = (lambda f: f.expand()) if expand else (lambda f: f)  # noqa: E731
+        rj = flat(ca.Function(f"{name}_rj", [u, p, lo, hi], [r, H, g, lo - u, hi - u, ca.mmax(ca.fabs(g)),
+                                                               ca.mmax(ca.diag(H))]))  # fmt: skip
         self._rj = FastFunction(rj, compiled=compiled, kind="mpc")
         qp = ca.conic(f"{name}_qp", "qrqp", {"h": ca.Sparsity.dense(n, n), "a": ca.Sparsity(0, n)},
                       {"print_iter": False, "print_header": False, "print_info": False, "error_on_fail": False})  # fmt: skip
@@ -76,10 +80,10 @@ class GaussNewtonSQP:
         self._qp = FastFunction(qp, compiled=False, kind="mpc", shared={0: out[1], 1: out[2], 5: out[3], 6: out[4]})
         # a line-search trial: the clipped point u + step d, its residual and the largest step entry
         trial = ca.fmin(ca.fmax(u + step * d, lo), hi)
-        line = ca.Function(f"{name}_line", [u, d, step, lo, hi, p],
-                           [trial, residual(trial, p), ca.mmax(ca.fabs(step * d))]).expand()  # fmt: skip
+        line = flat(ca.Function(f"{name}_line", [u, d, step, lo, hi, p],
+                                [trial, residual(trial, p), ca.mmax(ca.fabs(step * d))]))  # fmt: skip
         self._line = FastFunction(line, compiled=compiled, kind="mpc", shared={1: self._qp.outputs[0]})
-        self._r = FastFunction(ca.Function(f"{name}_r", [u, p], [r]).expand(), compiled=compiled, kind="mpc")
+        self._r = FastFunction(flat(ca.Function(f"{name}_r", [u, p], [r])), compiled=compiled, kind="mpc")
         self.lb, self.ub = np.asarray(lb, dtype=float), np.asarray(ub, dtype=float)
         self.max_iter, self.tol = max_iter, tol
 
@@ -118,10 +122,10 @@ class GaussNewtonSQP:
                 status = "ok"  # no descent along the GN direction: converged to working precision
                 break
             u = trial.copy()
-            done = step_max[0] < self.tol
+            if step_max[0] < self.tol or it == self.max_iter:  # the line search's cost is the new cost:
+                cost = new  # no linearisation that nothing would use
+                status = "ok" if step_max[0] < self.tol else "max_iter"
+                break
             r, H, g, _, _, gmax, hmax = self._rj(u, p, lb, ub)
             cost = float(r @ r)
-            if done:
-                status = "ok"
-                break
         return u, SolveInfo(status, it, cost, time.perf_counter() - t0)

@@ -12,6 +12,7 @@ from typing import Any
 from octospar.control.allocation import Allocator
 from octospar.control.cascade import CascadeController
 from octospar.control.constrained import ConstrainedAllocator
+from octospar.control.pose import PoseController
 from octospar.estimation import AKFObserver, MeasuredState, NoObserver, UKFEstimator
 from octospar.estimation.wrench import WrenchObserver
 from octospar.model.vehicle import VehicleModel
@@ -32,6 +33,7 @@ DISTURBANCE_OBSERVERS: dict[str, Factory] = {
 }
 CONTROLLERS: dict[str, Factory] = {
     "cascade": lambda cfg, vehicle, tick_s: CascadeController(cfg, vehicle, tick_s),
+    "pose": lambda cfg, vehicle, tick_s: PoseController(cfg, vehicle, tick_s),
 }
 ALLOCATORS: dict[str, Factory] = {
     "pinv": lambda cfg, vehicle: Allocator(vehicle),

@@ -5,6 +5,7 @@ from octospar.params.control import (
     AllocatorSettings,
     AttitudeMPCSettings,
     LoopSettings,
+    PoseMPCSettings,
     PositionMPCSettings,
     ReferenceSettings,
 )
@@ -24,6 +25,7 @@ __all__ = [
     "AllocatorSettings",
     "AttitudeMPCSettings",
     "LoopSettings",
+    "PoseMPCSettings",
     "PositionMPCSettings",
     "ReferenceSettings",
     "AKFSettings",

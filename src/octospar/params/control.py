@@ -99,7 +99,10 @@ class LoopSettings:
     torque_share: Annotated[
         float, Field(gt=0, lt=1, description="share of the rotors' spare force given to torques (E15)")
     ] = 0.5
-    controller: Annotated[Literal["cascade"], Field(description="cascade: attitude + position NMPC (§6)")] = "cascade"
+    controller: Annotated[
+        Literal["cascade", "pose"],
+        Field(description="cascade: attitude + position NMPC (§6); pose: one NMPC on the rotor forces (pose_mpc)"),
+    ] = "cascade"
     allocator: Annotated[
         Literal["pinv", "constrained"],
         Field(description="pinv: pseudo-inverse, clipped (§4.4); constrained: QP keeping rotor signs (allocator)"),
@@ -153,3 +156,24 @@ class AllocatorSettings:
     box_margin: Annotated[
         float, Field(gt=0, le=1, description="share of each force axis's attainable range given to the MPC")
     ] = 1.0
+
+
+@dataclass(frozen=True, config=STRICT)
+class PoseMPCSettings:
+    """Full-pose NMPC on the rotor forces (``loop.controller: pose``)."""
+
+    sample_time_s: Annotated[float, Field(gt=0, le=1, description="prediction step and solve period [s]")] = 0.02
+    Np: Annotated[int, Field(ge=1, le=200, description="prediction horizon [samples] (>= 0.4 s)")] = 20
+    Nc: Annotated[int, Field(ge=1, le=200, description="control moves (the last held to the horizon's end)")] = 4
+    Q_p: Annotated[tuple[NonNeg, NonNeg, NonNeg], Field(description="weights on the x, y, z position errors")] = (
+        1e4, 1e4, 1e4)  # fmt: skip
+    Q_v: Annotated[float, Field(ge=0, description="weight on each velocity error")] = 1e2
+    Q_q: Annotated[float, Field(ge=0, description="weight on each vector-part quaternion error")] = 1e5
+    Q_w: Annotated[float, Field(ge=0, description="weight on each body rate")] = 10.0
+    R: Annotated[float, Field(ge=0, description="weight on each rotor force's deviation from feed-forward")] = 1.0
+    R_d: Annotated[float, Field(ge=0, description="weight on each rotor force change")] = 10.0
+    max_iter: Annotated[int, Field(ge=1, le=100, description="Gauss-Newton SQP iterations per solve (1: RTI)")] = 1
+
+    @model_validator(mode="after")
+    def _horizons(self):
+        return _check_horizons(self)

@@ -20,6 +20,7 @@ from octospar.params.control import (
     AllocatorSettings,
     AttitudeMPCSettings,
     LoopSettings,
+    PoseMPCSettings,
     PositionMPCSettings,
     ReferenceSettings,
 )
@@ -135,6 +136,7 @@ class Config:
     attitude_mpc: AttitudeMPCSettings = AttitudeMPCSettings()
     position_mpc: PositionMPCSettings = PositionMPCSettings()
     reference: ReferenceSettings = ReferenceSettings()
+    pose_mpc: PoseMPCSettings = PoseMPCSettings()
     loop: LoopSettings = LoopSettings()
     allocator: AllocatorSettings = AllocatorSettings()
 

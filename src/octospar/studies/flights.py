@@ -145,6 +145,7 @@ class FlightMetrics:
     allocator: dict
     mpc_att: dict
     mpc_pos: dict
+    mpc_pose: dict
     torque_bound_Nm: float | None
     force_bound_dev_N: float | None
     sim_time_s: float
@@ -204,6 +205,7 @@ def flight_metrics(cfg: Config, r: SimResult, reference: Reference, loop: Closed
         allocator=loop.allocator.summary(),
         mpc_att=ctrl.get("mpc_att", {}),
         mpc_pos=ctrl.get("mpc_pos", {}),
+        mpc_pose=ctrl.get("mpc_pose", {}),
         torque_bound_Nm=ctrl.get("torque_bound_Nm"),
         force_bound_dev_N=ctrl.get("force_bound_dev_N"),
         sim_time_s=float(t[-1]),

@@ -46,8 +46,11 @@ def run(quick: bool = False) -> dict[str, Any]:
         "estimation": in_subprocess("estimation", 500 if quick else 10000),
         "closed_loop_thesis": in_subprocess("flight", "thesis", 3.0 if quick else 60.0, 5 if quick else 50),
         "closed_loop_matched": in_subprocess("flight", "matched", 3.0 if quick else 60.0, 0),
+        "closed_loop_octospar_spar": in_subprocess("flight", "octospar", 3.0 if quick else 60.0, 0, None, "spar"),
+        "closed_loop_pose_spar": in_subprocess("flight", "octospar", 3.0 if quick else 60.0, 0, "pose", "spar"),
         "new_weights": in_subprocess("new_weights", 2.0 if quick else 10.0),
     }
+    results["mpc_pose"] = results["closed_loop_pose_spar"]["mpc_pose"]
     if not quick:
         results["design_7_levels_exhaustive"] = in_subprocess("design", 7, False, 1)
         results["plant_60s_casadi_vm"] = in_subprocess("plant", False, 3)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -30,22 +30,29 @@ class RecordingSolver:
         return getattr(self.solver, name)
 
 
-def flight_case(preset_name: str, duration_s: float, n_slsqp: int) -> dict[str, Any]:
+def flight_case(preset_name: str, duration_s: float, n_slsqp: int, controller: str | None = None,
+                geometry: str | None = None) -> dict[str, Any]:  # fmt: skip
     """Worst case x10: MPC p50/p99, real-time factor and (``n_slsqp`` > 0) the SLSQP comparison."""
     cfg = preset(preset_name)
-    fly(cfg, "worst-case", disturbance=10, duration_s=1.0)  # build and compile once
+    if controller is not None:
+        cfg = dataclasses.replace(cfg, loop=dataclasses.replace(cfg.loop, controller=cast(Any, controller)))
+    fly(cfg, "worst-case", disturbance=10, duration_s=1.0, geometry=geometry)  # build and compile once
     recorder: dict[str, RecordingSolver] = {}
 
     def instrument(loop) -> None:
         h = loop.controller.att.horizon
         recorder["att"] = h.solver = RecordingSolver(h.solver)
 
-    f = fly(cfg, "worst-case", disturbance=10, duration_s=duration_s, instrument=instrument)
+    f = fly(cfg, "worst-case", disturbance=10, duration_s=duration_s, geometry=geometry,
+            instrument=instrument if n_slsqp > 0 else None)  # fmt: skip
     m = f.metrics
     out: dict[str, Any] = {
         "preset": preset_name,
+        "controller": cfg.loop.controller,
+        "geometry": cfg.blade.geometry if geometry is None else geometry,
         "mpc_att": m["mpc_att"],
         "mpc_pos": m["mpc_pos"],
+        "mpc_pose": m["mpc_pose"],
         "realtime_factor": m["realtime_factor"],
         "flight": {k: m[k] for k in ("sim_time_s", "wall_time_s", "collided", "distance_m")},
     }

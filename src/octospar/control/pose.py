@@ -1,0 +1,156 @@
+"""Full-pose NMPC on rotor forces (``loop.controller: pose``).
+
+One OCP plans the N rotor force commands directly on the 13-state model with the rotors' dynamics:
+first-order lag (time constant tau, exact discretisation) and the dead time (whole prediction
+steps, filled with the commands already issued). The prediction integrates the one rigid-body model
+with one RK4 step per sample; the disturbance wrench estimate is held over the horizon; the
+reference (position and velocity of the flown centre line, a level attitude) is previewed. The
+inputs are penalised as deviations from the feed-forward rotor forces (the least-norm allocation of
+the wrench that flies the reference), and bounded by the constrained allocator's per-rotor bounds,
+so no rotor reverses. The plan is N_c moves, the last one held to the end of the horizon (move
+blocking), solved by the Gauss-Newton SQP of :mod:`octospar.control.solver` (single shooting,
+compiled), warm-started from the shifted previous plan.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Literal
+
+import casadi as ca
+import numpy as np
+
+from octospar.control.constrained import rotor_bounds
+from octospar.control.mpc import RecedingHorizon, held_inputs, input_change
+from octospar.model import rhs
+from octospar.model.blocks import Estimate, Trajectory
+from octospar.model.layout import VectorLayout
+from octospar.model.quaternion import rotation_np
+from octospar.model.vehicle import VehicleModel, least_norm
+from octospar.params import Config, PoseMPCSettings
+
+
+def parameter_layout(s: PoseMPCSettings, n: int, delay: int) -> VectorLayout:
+    """State (13), rotor forces (n), commands in the dead time (delay x n), last command (n), external
+    wrench (6), reference [v, p] (N_p x 6), feed-forward forces (N_p x n), sqrt weights."""
+    return VectorLayout({"x": 13, "f": n, "pending": max(delay, 1) * n, "u_last": n, "wrench_ext": 6,
+                         "ref": 6 * s.Np, "u_ff": n * s.Np, "sqrt_Q": 12, "sqrt_R": 1, "sqrt_R_d": 1})  # fmt: skip
+
+
+def _step_function(config: Config, vehicle: VehicleModel, T: float) -> ca.Function:
+    """One prediction step (x, f, command acting, external wrench) -> (x+, f+): rotor lag, then RK4."""
+    n, v = vehicle.n_rotors, config.vehicle
+    x, f, act, ext = ca.SX.sym("x", 13), ca.SX.sym("f", n), ca.SX.sym("u", n), ca.SX.sym("ext", 6)
+    a = math.exp(-T / config.rotor.time_constant_s)
+    f_next = a * f + (1 - a) * act  # exact for a command held over the step
+    w = ca.mtimes(ca.DM(vehicle.cam), f_next)
+    kw = dict(mass=v.mass_kg, inertia=v.inertia_kg_m2, drag=v.drag_N_s_m, gravity=v.gravity_m_s2)
+
+    def deriv(state):
+        return rhs(state, w[:3], w[3:] + ext[3:], force_world_extra=ext[:3], **kw)
+
+    k1 = deriv(x)
+    k2 = deriv(x + T / 2 * k1)
+    k3 = deriv(x + T / 2 * k2)
+    k4 = deriv(x + T * k3)
+    return ca.Function("pose_step", [x, f, act, ext], [x + T / 6 * (k1 + 2 * k2 + 2 * k3 + k4), f_next])
+
+
+def pose_residual(s: PoseMPCSettings, config: Config, vehicle: VehicleModel, delay: int) -> ca.Function:
+    """The OCP residual (U[n N_c], p) -> r, as calls to one step function (compiled once, not unrolled)."""
+    n = vehicle.n_rotors
+    step = _step_function(config, vehicle, s.sample_time_s)
+    U = ca.MX.sym("U", n * s.Nc)
+    p = ca.MX.sym("p", parameter_layout(s, n, delay).size)
+    P = parameter_layout(s, n, delay).split(p)
+    x, f, ext = P["x"], P["f"], P["wrench_ext"]
+    pending = [P["pending"][i * n : (i + 1) * n] for i in range(delay)]
+    res = []
+    for k in range(s.Np):
+        u = held_inputs(U, k, n, s.Nc)
+        acting = pending[k] if k < delay else held_inputs(U, k - delay, n, s.Nc)  # dead time: `delay` samples
+        x, f = step(x, f, acting, ext)
+        ref = P["ref"][6 * k : 6 * k + 6]
+        err = ca.vertcat(x[0:6] - ref, x[6:9], x[10:13])  # q0 >= 0 hemisphere: q[1:4] = 0 is level
+        res += [P["sqrt_Q"] * err, P["sqrt_R"] * (u - P["u_ff"][n * k : n * (k + 1)]),
+                P["sqrt_R_d"] * input_change(U, k, n, s.Nc, P["u_last"], "previous")]  # fmt: skip
+    return ca.Function("pose_ocp", [U, p], [ca.vertcat(*res)])
+
+
+class PoseController:
+    """:class:`~octospar.model.blocks.Controller` that outputs rotor forces, solving every T_s.
+
+    Parameters
+    ----------
+    config
+        ``pose_mpc`` settings, the believed vehicle and rotor, ``allocator`` (the rotor bounds).
+    vehicle
+        The vehicle (CAM, K_F).
+    tick_s
+        The loop tick [s].
+    """
+
+    output: Literal["wrench", "rotors"] = "rotors"
+
+    def __init__(self, config: Config, vehicle: VehicleModel, tick_s: float):
+        s = config.pose_mpc
+        self.settings, self.vehicle, self.config = s, vehicle, config
+        n = vehicle.n_rotors
+        self.delay = round(config.rotor.dead_time_s / s.sample_time_s)
+        self.layout = parameter_layout(s, n, self.delay)
+        weight = config.vehicle.hover_force_N
+        self.hover_wrench = np.array([0.0, 0.0, weight, 0.0, 0.0, 0.0])
+        lb, ub = rotor_bounds(vehicle, self.hover_wrench, config.allocator)
+        self.horizon = RecedingHorizon(pose_residual(s, config, vehicle, self.delay), n, s.Nc, lb, ub,
+                                       max_iter=s.max_iter, compiled=config.simulation.compiled,
+                                       expand=False)  # fmt: skip
+        self.P = vehicle.pinv()
+        hover = least_norm(self.P, vehicle.cam, self.hover_wrench)
+        self.horizon.plan = np.tile(np.clip(hover, lb, ub), s.Nc)
+        self.rotors = np.clip(hover, lb, ub)
+        self.f_model = self.rotors.copy()  # the rotor forces the model believes
+        self.pending = [self.rotors.copy() for _ in range(max(self.delay, 1))]
+        self.every, self.tick_s = round(s.sample_time_s / tick_s), tick_s
+        sq = np.sqrt(np.r_[np.full(3, s.Q_v), s.Q_p, np.full(3, s.Q_w), np.full(3, s.Q_q)])
+        self._p = self.layout.pack(sqrt_Q=sq, sqrt_R=math.sqrt(s.R), sqrt_R_d=math.sqrt(s.R_d))
+        self.a = math.exp(-s.sample_time_s / config.rotor.time_constant_s)
+        self.incidents: list[tuple[float, str, dict]] = []
+
+    def due(self, tick: int) -> bool:
+        """Whether the MPC solves at loop tick ``tick``."""
+        return tick % self.every == 0
+
+    def _feedforward(self, ts: np.ndarray, q: np.ndarray, ext: np.ndarray, trajectory: Trajectory) -> np.ndarray:
+        v = self.config.vehicle
+        world = (v.mass_kg * (trajectory.acceleration(ts) + np.array([0.0, 0.0, v.gravity_m_s2]))
+                 + v.drag_N_s_m * trajectory.velocity(ts) - ext[:3])  # fmt: skip
+        body = world @ rotation_np(q)
+        wrench = np.hstack([body, np.tile(-ext[3:], (len(ts), 1))])
+        return wrench @ self.P.T  # least-norm rotor forces per row
+
+    def step(self, t: float, estimate: Estimate, trajectory: Trajectory) -> np.ndarray:
+        """Rotor force commands for this tick (the same array between solves)."""
+        if round(t / self.tick_s) % self.every:
+            return self.rotors
+        s = self.settings
+        x = np.r_[estimate.v, estimate.p, estimate.w, estimate.q if estimate.q[0] >= 0 else -estimate.q]
+        ref = trajectory.preview(t, s.Np, s.sample_time_s)
+        ts = t + s.sample_time_s * np.arange(s.Np)
+        u_ff = self._feedforward(ts, x[9:13], estimate.wrench_ext, trajectory)
+        par = self.layout.pack(self._p.copy(), x=x, f=self.f_model, pending=np.ravel(self.pending[: max(self.delay, 1)]),
+                               u_last=self.rotors, wrench_ext=estimate.wrench_ext, ref=np.ravel(ref),
+                               u_ff=np.ravel(u_ff))  # fmt: skip
+        u, info = self.horizon.solve(par)
+        if not info.success:
+            self.incidents.append((t, "solver_failure", {"mpc": "pose", "status": info.status}))
+        acting = self.pending[0] if self.delay else u
+        self.f_model = self.a * self.f_model + (1 - self.a) * acting
+        if self.delay:
+            self.pending = self.pending[1:] + [u]
+        self.rotors = u
+        return u
+
+    def summary(self) -> dict[str, Any]:
+        """Solve statistics and the rotor bounds."""
+        return {"mpc_pose": self.horizon.stats.summary(), "mpc_att": {}, "mpc_pos": {},
+                "torque_bound_Nm": None, "force_bound_dev_N": None}  # fmt: skip
