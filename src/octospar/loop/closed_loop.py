@@ -50,9 +50,10 @@ class ClosedLoop:
         self.events: list[Event] = []
         self.recorder = Recorder()
         self._short = False
+        self._incidents: list = getattr(self.controller, "incidents", [])  # filled by the controller
 
     def _unattainable(self) -> int:
-        return int(self.allocator.summary().get("unattainable", 0))
+        return int(getattr(self.allocator, "unattainable", 0))
 
     def due(self, tick: int) -> bool:
         """Whether :meth:`step` can change the command at loop tick ``tick`` without a new measurement."""
@@ -85,10 +86,10 @@ class ClosedLoop:
         if self._pending:
             self._pending.append(command)
             command = self._pending.popleft()
-        for when, kind, details in getattr(self.controller, "incidents", ()):
-            self.events.append(Event(EventKind(kind), when, details))
-        if getattr(self.controller, "incidents", None):
-            self.controller.incidents.clear()
+        incidents = self._incidents
+        if incidents:
+            self.events.extend(Event(EventKind(kind), when, details) for when, kind, details in incidents)
+            incidents.clear()
         if command is not self.command:
             self.command = command
             before = self._unattainable()

@@ -8,7 +8,6 @@ one class that implements its protocol, registered under a config key in
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Any, Literal, Protocol
 
@@ -17,9 +16,9 @@ import numpy as np
 from octospar.model.layout import MEASUREMENT
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class Measurement:
-    """One sample of all sensors at time ``t`` [s]; ``valid`` is False inside a drop-out."""
+    """One sample of all sensors at time ``t`` [s]; ``valid`` is False inside a drop-out (read-only)."""
 
     t: float
     p: np.ndarray
@@ -74,7 +73,7 @@ class Estimate:
     @property
     def finite(self) -> bool:
         """False if any entry is NaN or infinite."""
-        return math.isfinite(self.p.sum() + self.v.sum() + self.q.sum() + self.w.sum() + self.wrench_ext.sum())
+        return bool(np.isfinite(np.concatenate((self.p, self.v, self.q, self.w, self.wrench_ext))).all())
 
 
 class StateEstimator(Protocol):
