@@ -200,3 +200,26 @@ def test_wrench_observer_finds_a_heavier_vehicle_and_a_weak_rotor():
     lost = f.loop.cam[:, 0] * -0.2 * np.mean(f.result.rotor_forces[3000:, 0])  # wrench rotor 1 does not give
     est = np.mean(f.result.extra["est_wrench_ext"][late], axis=0)
     np.testing.assert_allclose(est[3:], lost[3:], atol=0.15 * np.abs(lost[3:]).max())
+
+
+def test_compiled_wrench_observer_matches_the_numpy_one():
+    from octospar.design import vehicle_of
+    from octospar.estimation.wrench import WrenchObserver
+    from octospar.model.blocks import Estimate, Measurement
+
+    cfg = preset("octospar")
+    vehicle = vehicle_of(cfg)
+    args = (cfg.wrench_observer, cfg.vehicle, cfg.rotor, vehicle, 0.01)
+    fast, slow = WrenchObserver(*args), WrenchObserver(*args, compiled=False)
+    rng = np.random.default_rng(8)
+    hover = vehicle.allocate(np.array([0, 0, cfg.vehicle.hover_force_N, 0, 0, 0]))
+    for k in range(300):
+        q = np.array([1.0, *rng.normal(0, 0.02, 3)])
+        q /= np.linalg.norm(q)
+        m = Measurement(0.01 * k, rng.normal(0, 0.02, 3), rng.normal(0, 0.05, 3), np.zeros(3),
+                        rng.normal(0, 0.05, 3), q, valid=k % 37 != 5)  # fmt: skip
+        est = Estimate(m.t, m.p, m.v, q, m.w)
+        f = hover + rng.normal(0, 0.2, vehicle.n_rotors)
+        a, b = fast.step(est, m, f), slow.step(est, m, f)
+        np.testing.assert_allclose(a, b, rtol=1e-8, atol=1e-10)
+    assert fast._fast is not None and np.abs(a).max() > 0

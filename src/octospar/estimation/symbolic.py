@@ -101,3 +101,51 @@ def akf_step_function(n_rotors: int) -> ca.Function:
     Pu = ca.if_else(on, Pp - ca.mtimes(K, Pp[:2, :]), Pp)
     nis = ca.mtimes(ca.mtimes(nu.T, Sinv), nu)
     return ca.Function("akf_step", [x, P, q, f_des, f1, f2, VF, zr, zz, upd, p], [xu, Pu, f_p, nu, nis])
+
+
+#: wrench-observer parameters: mass, gravity, drag, dt, b0, a1, a2, J (3), variances (6: q_v, q_F, r_v,
+#: q_w, q_tau, r_w)
+WRENCH_PARAMS = 16
+
+
+def _kf6(x, P, rate, jac, gain, meas, upd, dt, q_s, q_d, r):
+    """One step of the 6-state filter [s, d] of :mod:`octospar.estimation.wrench`."""
+    A = ca.SX.eye(6)
+    A[:3, :3] = A[:3, :3] + dt * jac
+    A[:3, 3:] = dt * ca.diag(gain)
+    xp = ca.vertcat(x[:3] + dt * (rate + gain * x[3:]), x[3:])
+    Pp = ca.mtimes(ca.mtimes(A, P), A.T) + ca.diag(ca.vertcat(q_s, q_s, q_s, q_d, q_d, q_d))
+    S = Pp[:3, :3] + r * ca.SX.eye(3)
+    K = ca.mtimes(Pp[:, :3], ca.inv(S))
+    xu = xp + ca.mtimes(K, meas - xp[:3])
+    Pu = Pp - ca.mtimes(K, Pp[:3, :])
+    Pu = 0.5 * (Pu + Pu.T)
+    on = upd > 0.5
+    return ca.if_else(on, xu, xp), ca.if_else(on, Pu, Pp)
+
+
+@cache
+def wrench_step_function(n_rotors: int) -> ca.Function:
+    """(xf, Pf, xt, Pt, q, f_des, f1, f2, V, v_meas, w_meas, do_update, p) -> (xf, Pf, xt, Pt, f_p)."""
+    n = n_rotors
+    xf, Pf, xt, Pt = ca.SX.sym("xf", 6), ca.SX.sym("Pf", 6, 6), ca.SX.sym("xt", 6), ca.SX.sym("Pt", 6, 6)
+    q, f_des, f1, f2 = ca.SX.sym("q", 4), ca.SX.sym("f", n), ca.SX.sym("f1", n), ca.SX.sym("f2", n)
+    V, vm, wm, upd = ca.SX.sym("V", 6, n), ca.SX.sym("vm", 3), ca.SX.sym("wm", 3), ca.SX.sym("upd")
+    p = ca.SX.sym("p", WRENCH_PARAMS)
+    mass, gravity, drag, dt, b0, a1, a2 = (p[i] for i in range(7))
+    J = p[7:10]
+    q_v, q_F, r_v, q_w, q_tau, r_w = (p[10 + i] for i in range(6))
+    f_p = b0 * f_des + a1 * f1 + a2 * f2
+    wrench = ca.mtimes(V, f_p)
+    vel, w = xf[:3], xt[:3]
+    acc = ca.mtimes(rotation(q), wrench[:3]) / mass - ca.vertcat(0, 0, gravity) - drag * vel / mass
+    gyro = ca.vertcat((J[2] - J[1]) * w[1] * w[2], (J[0] - J[2]) * w[2] * w[0], (J[1] - J[0]) * w[0] * w[1])
+    w_dot = (wrench[3:] - gyro) / J
+    diff = ca.vertcat(J[2] - J[1], J[0] - J[2], J[1] - J[0]) / J
+    jac_w = -ca.vertcat(ca.horzcat(0, w[2], w[1]) * diff[0], ca.horzcat(w[2], 0, w[0]) * diff[1],
+                        ca.horzcat(w[1], w[0], 0) * diff[2])  # fmt: skip
+    xf_n, Pf_n = _kf6(xf, Pf, acc, -drag / mass * ca.SX.eye(3), ca.vertcat(1, 1, 1) / mass, vm, upd, dt,
+                      q_v, q_F, r_v)  # fmt: skip
+    xt_n, Pt_n = _kf6(xt, Pt, w_dot, jac_w, 1 / J, wm, upd, dt, q_w, q_tau, r_w)
+    return ca.Function("wrench_step", [xf, Pf, xt, Pt, q, f_des, f1, f2, V, vm, wm, upd, p],
+                       [xf_n, Pf_n, xt_n, Pt_n, f_p])  # fmt: skip

@@ -14,7 +14,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from octospar.estimation.symbolic import wrench_step_function
 from octospar.model.blocks import Estimate, Measurement
+from octospar.model.codegen import FastFunction
 from octospar.model.quaternion import rotation_np
 from octospar.model.rotors import second_order_coefficients
 from octospar.model.vehicle import VehicleModel
@@ -63,11 +65,15 @@ class WrenchObserver:
     """
 
     def __init__(self, settings: WrenchObserverSettings, vehicle: Vehicle, rotor: Rotor, model: VehicleModel,
-                 dt: float):  # fmt: skip
+                 dt: float, *, compiled: bool = True):  # fmt: skip
         self.s, self.v, self.dt, self.V = settings, vehicle, dt, model.cam
         c = second_order_coefficients(rotor, dt)
         self.b0, self.a1, self.a2 = c.b0, c.a1, c.a2
         self.J = np.asarray(vehicle.inertia_kg_m2, dtype=float)
+        s = settings
+        self._p = np.r_[vehicle.mass_kg, vehicle.gravity_m_s2, vehicle.drag_N_s_m, dt, c.b0, c.a1, c.a2, self.J,
+                        s.q_velocity, s.q_force, s.r_velocity, s.q_rate, s.q_torque, s.r_rate]  # fmt: skip
+        self._fast = FastFunction(wrench_step_function(model.n_rotors), kind="estimation") if compiled else None
         self.reset()
 
     def reset(self) -> None:
@@ -86,6 +92,13 @@ class WrenchObserver:
             self.force.x[:3], self.torque.x[:3] = m.v, m.w
             self.f1 = self.f2 = np.asarray(rotor_forces, dtype=float)
             return np.zeros(6)
+        if self._fast is not None:  # the same filters as below, in one native call
+            fk, tk = self.force, self.torque
+            xf, Pf, xt, Pt, f_p = self._fast(fk.x, fk.P, tk.x, tk.P, estimate.q, rotor_forces, self.f1, self.f2,
+                                             self.V, m.v, m.w, 1.0 if m.valid else 0.0, self._p)  # fmt: skip
+            fk.x, fk.P, tk.x, tk.P = xf.copy(), Pf.copy(), xt.copy(), Pt.copy()
+            self.f2, self.f1 = self.f1, f_p.copy()
+            return np.r_[fk.x[3:], tk.x[3:]]
         f_p = self.b0 * rotor_forces + self.a1 * self.f1 + self.a2 * self.f2
         self.f2, self.f1 = self.f1, f_p
         wrench = self.V @ f_p

@@ -28,7 +28,9 @@ DISTURBANCE_OBSERVERS: dict[str, Factory] = {
     "akf": lambda cfg, vehicle, dt: AKFObserver(
         cfg.akf, cfg.vehicle, cfg.rotor, vehicle, dt, compiled=cfg.simulation.compiled
     ),
-    "wrench": lambda cfg, vehicle, dt: WrenchObserver(cfg.wrench_observer, cfg.vehicle, cfg.rotor, vehicle, dt),
+    "wrench": lambda cfg, vehicle, dt: WrenchObserver(
+        cfg.wrench_observer, cfg.vehicle, cfg.rotor, vehicle, dt, compiled=cfg.simulation.compiled
+    ),
     "none": lambda cfg, vehicle, dt: NoObserver(),
 }
 CONTROLLERS: dict[str, Factory] = {
