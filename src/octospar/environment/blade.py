@@ -48,22 +48,24 @@ def half_width(blade: Blade, y):
     return blade.wall_offset_m - blade.wall_slope * np.asarray(y)
 
 
-def centre_z_expr(blade: Blade, y, t):
-    """Symbolic (CasADi) z of the centre line, for the ground-effect model inside the plant [m]."""
-    _, dz = oscillation(blade, y, t, sin=ca.sin)
+def _centre_expr(blade: Blade, y, t, axis: int):
+    """Symbolic (CasADi) x (axis 0) or z (axis 1) of the centre line [m]."""
+    d = oscillation(blade, y, t, sin=ca.sin)[axis]
     if blade.geometry == "spar":
         yc = ca.fmin(ca.fmax(y, SPAR_LENGTH_M[0]), SPAR_LENGTH_M[-1])
-        dz = dz + ca.pw_lin(yc, SPAR_LENGTH_M, SECTION_Z_M) - SECTION_Z_M[0]
-    return dz
+        table = (SECTION_X_M, SECTION_Z_M)[axis]
+        d = d + ca.pw_lin(yc, SPAR_LENGTH_M, table) - table[0]
+    return d
+
+
+def centre_z_expr(blade: Blade, y, t):
+    """Symbolic (CasADi) z of the centre line, for the ground-effect model inside the plant [m]."""
+    return _centre_expr(blade, y, t, 1)
 
 
 def centre_x_expr(blade: Blade, y, t):
     """Symbolic (CasADi) x of the centre line [m]."""
-    dx, _ = oscillation(blade, y, t, sin=ca.sin)
-    if blade.geometry == "spar":
-        yc = ca.fmin(ca.fmax(y, SPAR_LENGTH_M[0]), SPAR_LENGTH_M[-1])
-        dx = dx + ca.pw_lin(yc, SPAR_LENGTH_M, SECTION_X_M) - SECTION_X_M[0]
-    return dx
+    return _centre_expr(blade, y, t, 0)
 
 
 def clearance_expr(blade: Blade, x, y, z, t):
