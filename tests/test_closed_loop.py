@@ -137,7 +137,8 @@ def test_fly_json(cli_json, tmp_path):
                 "mpc_pos", "sim_time_s", "wall_time_s", "realtime_factor", "events"):  # fmt: skip
         assert key in out
     for k in ("p50_ms", "p99_ms", "max_ms", "calls", "failures"):
-        assert k in out["mpc_att"] and k in out["mpc_pos"]
+        assert k in out["mpc_pose"]  # the default preset flies the pose NMPC
+    assert out["mpc_att"] == {} and out["mpc_pos"] == {}
     assert out["distance_m"] > 0.5  # the ramp started after 1 s
     assert (tmp_path / "run" / "metrics.json").exists()
     assert (tmp_path / "run" / "worst-case_x10_positions.png").exists()
@@ -176,7 +177,9 @@ def test_thesis_as_flown_holds_stabilization_x30():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("scenario", "mult", "reach"), [("normal", 10.0, 39.5), ("worst-case", 30.0, 31.0)])
+@pytest.mark.parametrize(
+    ("scenario", "mult", "reach"), [("normal", 10.0, 39.5), ("worst-case", 10.0, 33.0), ("worst-case", 30.0, 31.0)]
+)
 def test_octospar_flies_the_spar(scenario, mult, reach):
     m = fly(preset("octospar"), scenario, disturbance=mult, geometry="spar", duration_s=60.0, seed=5).metrics
     assert m["distance_m"] >= reach and m["rotor_sign_changes"] == 0
@@ -185,7 +188,9 @@ def test_octospar_flies_the_spar(scenario, mult, reach):
 
 
 def test_failed_solves_and_unattainable_wrenches_are_events_and_the_flight_goes_on():
-    cfg = scenario_config(preset("octospar"), "worst-case", disturbance=10.0, geometry="spar")
+    cascade = preset("octospar")
+    cascade = dataclasses.replace(cascade, loop=dataclasses.replace(cascade.loop, controller="cascade"))
+    cfg = scenario_config(cascade, "worst-case", disturbance=10.0, geometry="spar")
     vehicle = vehicle_of(cfg)
     loop = ClosedLoop(cfg, vehicle, Reference(cfg.blade, 1.0, 1.0, "centre_line", "trajectory"))
 
@@ -216,8 +221,8 @@ def test_failed_solves_and_unattainable_wrenches_are_events_and_the_flight_goes_
 
 @pytest.mark.slow
 def test_pose_nmpc_flies_on_rotor_forces_without_reversal():
-    cfg = preset("octospar")
-    cfg = dataclasses.replace(cfg, loop=dataclasses.replace(cfg.loop, controller="pose"))
+    cfg = preset("octospar")  # the pose NMPC
+    assert cfg.loop.controller == "pose"
     f = fly(cfg, "worst-case", disturbance=10.0, geometry="spar", duration_s=8.0, seed=6)
     m = f.metrics
     assert not m["collided"] and m["rotor_sign_changes"] == 0 and m["peak_pos_error_m"] < 0.05

@@ -89,8 +89,13 @@ def _report(flight, cfg, model, out, duration, json_out) -> None:
     )
     console.print(f"peak / rms quaternion error {m['peak_q_error']:.3f} / {m['rms_q_error']:.3f}; "
                   f"position error {m['peak_pos_error_m']:.3f} / {m['rms_pos_error_m']:.3f} m")  # fmt: skip
-    a, p = m["mpc_att"], m["mpc_pos"]
-    console.print(f"attitude MPC p50 {a['p50_ms']:.3f} ms, p99 {a['p99_ms']:.3f} ms, {a['failures']} failures; "
-                  f"position MPC p50 {p['p50_ms']:.3f} ms; {m['realtime_factor']:.1f}x real time")  # fmt: skip
+    if m["mpc_pose"]:
+        pose = m["mpc_pose"]
+        console.print(f"pose MPC p50 {pose['p50_ms']:.3f} ms, p99 {pose['p99_ms']:.3f} ms, {pose['failures']} failures; "
+                      f"{m['realtime_factor']:.1f}x real time")  # fmt: skip
+    else:
+        a, p = m["mpc_att"], m["mpc_pos"]
+        console.print(f"attitude MPC p50 {a['p50_ms']:.3f} ms, p99 {a['p99_ms']:.3f} ms, {a['failures']} failures; "
+                      f"position MPC p50 {p['p50_ms']:.3f} ms; {m['realtime_factor']:.1f}x real time")  # fmt: skip
     for e in m["events"]:
         console.print(f"event: {e}")

@@ -20,6 +20,7 @@ from typing import Any, Literal
 import casadi as ca
 import numpy as np
 
+from octospar.control.allocation import derive_bounds
 from octospar.control.constrained import rotor_bounds
 from octospar.control.mpc import RecedingHorizon, held_inputs, input_change
 from octospar.model import rhs
@@ -100,6 +101,7 @@ class PoseController:
         self.layout = parameter_layout(s, n, self.delay)
         weight = config.vehicle.hover_force_N
         self.hover_wrench = np.array([0.0, 0.0, weight, 0.0, 0.0, 0.0])
+        derive_bounds(vehicle.cam, vehicle.K_F_N, weight, 0.5)  # the rotors can hover at all (names K_F if not)
         lb, ub = rotor_bounds(vehicle, self.hover_wrench, config.allocator)
         self.horizon = RecedingHorizon(pose_residual(s, config, vehicle, self.delay), n, s.Nc, lb, ub,
                                        max_iter=s.max_iter, compiled=config.simulation.compiled,

@@ -73,8 +73,11 @@ def _tenth(v: tuple[float, float, float]) -> tuple[float, float, float]:
 
 
 def _octospar() -> Config:
-    """The best configuration we have: ``matched``, flying the geometry's own centre line with the
-    trajectory's velocity, inputs penalised against their feed-forward and predicted exactly for held
+    """The best configuration we have: the full-pose NMPC on the rotor forces (``pose_mpc``) with the
+    constrained allocator's sign-keeping bounds and the full-axis wrench observer, flying the
+    geometry's own centre line. Set ``loop.controller: cascade`` for the best cascade: ``matched``,
+    flying that centre line with the trajectory's velocity, inputs penalised against their
+    feed-forward and predicted exactly for held
     inputs, the planned force held in the inertial frame, the constrained allocator (no rotor reversal)
     and MPC bounds from its attainable set, the full-axis wrench observer (its force estimate feeds the
     position MPC; the torque estimate of the 100 Hz random torques only adds noise to the attitude MPC,
@@ -98,7 +101,9 @@ def _octospar() -> Config:
             R=_tenth(base.position_mpc.R),
             R_d=_tenth(base.position_mpc.R_d),
         ),
-        loop=LoopSettings(allocator="constrained", bounds="attainable", disturbance_estimator="wrench"),
+        loop=LoopSettings(
+            controller="pose", allocator="constrained", bounds="attainable", disturbance_estimator="wrench"
+        ),
         akf=dataclasses.replace(base.akf, variant="full") if base.akf.variant != "full" else base.akf,
     )
 

@@ -60,7 +60,7 @@ def reproduction_table(rows: list[dict]) -> str:
     """
     head = ("| scenario | torques | distance [m] (thesis) | collision [s] (thesis) | peak q error (thesis) | "
             "est. pos. dev., axis peak [m] (thesis) | true pos. error peak / rms [m] | sign changes | "
-            "att. MPC p50/p99 [ms] | RTF |")  # fmt: skip
+            "MPC p50/p99 [ms] (pose or attitude) | RTF |")  # fmt: skip
     lines = [head, "|" + "---|" * 10]
     for m in rows:
         th = m.get("thesis") or {}
@@ -70,7 +70,7 @@ def reproduction_table(rows: list[dict]) -> str:
         q = f"{m['peak_q_error']:.3f} ({th.get('peak_q_error', '-')})"
         dev = f"{m['peak_est_axis_error_m']:.3f}" + (f" ({th['pos_dev_m']})" if "pos_dev_m" in th else "")
         err = f"{m['peak_pos_error_m']:.3f} / {m['rms_pos_error_m']:.3f}"
-        att = m["mpc_att"]
+        att = m.get("mpc_pose") or m["mpc_att"]  # the pose NMPC's, or the cascade's attitude MPC
         lines.append(
             f"| {m['scenario']} | x{m['disturbance']:g} | {dist} | {col} | {q} | {dev} | {err} | "
             f"{m['rotor_sign_changes']} | {att['p50_ms']:.3f}/{att['p99_ms']:.3f} | {m['realtime_factor']:.1f} |"
