@@ -84,7 +84,7 @@ def attainable_bounds(vehicle: VehicleModel, weight_N: float, settings: Allocato
     tau = np.asarray(settings.torque_reserve_Nm, dtype=float)
     shown = ", ".join(f"{x:g}" for x in tau)
     corners = np.array([np.r_[0.0, 0.0, 0.0, tau * np.array(c)] for c in itertools.product((-1.0, 1.0), repeat=3)])
-    if _largest_step(P, N, lb, ub, hover, np.zeros(6), corners) <= 0 and not _hover_ok(P, N, lb, ub, hover, corners):
+    if not _hover_ok(P, N, lb, ub, hover, corners):
         raise InputError(f"the rotors cannot hold a torque reserve of ({shown}) N m in hover", "allocator")
     dev = np.zeros((2, 3))
     for axis in range(3):
@@ -101,14 +101,14 @@ def attainable_bounds(vehicle: VehicleModel, weight_N: float, settings: Allocato
 
 def _hover_ok(P, N, lb, ub, hover, corners) -> bool:
     """Whether hover plus every torque corner is realisable at all."""
-    k, d = len(corners), N.shape[1]
+    d = N.shape[1]
     for c in corners:
         f0 = P @ (hover + c)
         res = linprog(np.zeros(d), A_ub=np.vstack([N, -N]), b_ub=np.r_[ub - f0, f0 - lb],
                       bounds=[(None, None)] * d, method="highs")  # fmt: skip
         if res.status != 0:
             return False
-    return k > 0
+    return True
 
 
 class ConstrainedAllocator:
