@@ -3,10 +3,10 @@ import dataclasses
 import numpy as np
 import pytest
 
-from octospar.control.cascade import loop_tick
 from octospar.control.solver import SolveInfo
 from octospar.design import vehicle_of
 from octospar.loop import ClosedLoop, Reference
+from octospar.loop.closed_loop import loop_tick
 from octospar.params import preset
 from octospar.sim.simulator import InitialState, Simulator
 from octospar.studies.flights import fly, scenario_config

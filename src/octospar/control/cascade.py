@@ -6,7 +6,6 @@ the body wrench [F_b, tau_b], which the loop allocates to the rotors.
 
 from __future__ import annotations
 
-import math
 from typing import Any, Literal
 
 import numpy as np
@@ -19,14 +18,6 @@ from octospar.model.blocks import Estimate, Trajectory
 from octospar.model.quaternion import rotation_np
 from octospar.model.vehicle import VehicleModel
 from octospar.params import Config
-
-
-def loop_tick(config: Config) -> float:
-    """The tick that all rates divide: gcd of the sensor period and the controller's MPC periods [s]."""
-    periods = ([config.pose_mpc.sample_time_s] if config.loop.controller == "pose" else
-               [config.attitude_mpc.sample_time_s, config.position_mpc.sample_time_s])  # fmt: skip
-    ms = [round(1000 / config.sensors.rate_hz), *(round(p * 1000) for p in periods)]
-    return math.gcd(*ms) / 1000.0
 
 
 class CascadeController:
@@ -67,7 +58,7 @@ class CascadeController:
         self._q_used: np.ndarray | None = None
         self.lead_s = 2 * r.damping / r.natural_frequency_rad_s + r.dead_time_s  # rotor lag + dead time
 
-        self.wrench = np.concatenate([self.force, self.torque])
+        self.command = np.concatenate([self.force, self.torque])
         self.tick_s = tick_s
 
     def due(self, tick: int) -> bool:
@@ -108,8 +99,8 @@ class CascadeController:
             ran = True
         self._q_used = estimate.q
         if ran:
-            self.wrench = np.concatenate([self.force, self.torque])
-        return self.wrench
+            self.command = np.concatenate([self.force, self.torque])
+        return self.command
 
     def summary(self) -> dict[str, Any]:
         """Solve statistics of both MPCs and the bounds they planned in."""

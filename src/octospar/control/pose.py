@@ -109,9 +109,9 @@ class PoseController:
         self.P = vehicle.pinv()
         hover = least_norm(self.P, vehicle.cam, self.hover_wrench)
         self.horizon.plan = np.tile(np.clip(hover, lb, ub), s.Nc)
-        self.rotors = np.clip(hover, lb, ub)
-        self.f_model = self.rotors.copy()  # the rotor forces the model believes
-        self.pending = [self.rotors.copy() for _ in range(max(self.delay, 1))]
+        self.command = np.clip(hover, lb, ub)
+        self.f_model = self.command.copy()  # the rotor forces the model believes
+        self.pending = [self.command.copy() for _ in range(max(self.delay, 1))]
         self.every, self.tick_s = round(s.sample_time_s / tick_s), tick_s
         sq = np.sqrt(np.r_[np.full(3, s.Q_v), s.Q_p, np.full(3, s.Q_w), np.full(3, s.Q_q)])
         self._p = self.layout.pack(sqrt_Q=sq, sqrt_R=math.sqrt(s.R), sqrt_R_d=math.sqrt(s.R_d))
@@ -133,14 +133,14 @@ class PoseController:
     def step(self, t: float, estimate: Estimate, trajectory: Trajectory) -> np.ndarray:
         """Rotor force commands for this tick (the same array between solves)."""
         if round(t / self.tick_s) % self.every:
-            return self.rotors
+            return self.command
         s = self.settings
         x = np.r_[estimate.v, estimate.p, estimate.w, estimate.q if estimate.q[0] >= 0 else -estimate.q]
         ref = trajectory.preview(t, s.Np, s.sample_time_s)
         ts = t + s.sample_time_s * np.arange(s.Np)
         u_ff = self._feedforward(ts, x[9:13], estimate.wrench_ext, trajectory)
         par = self.layout.pack(self._p.copy(), x=x, f=self.f_model, pending=np.ravel(self.pending[: max(self.delay, 1)]),
-                               u_last=self.rotors, wrench_ext=estimate.wrench_ext, ref=np.ravel(ref),
+                               u_last=self.command, wrench_ext=estimate.wrench_ext, ref=np.ravel(ref),
                                u_ff=np.ravel(u_ff))  # fmt: skip
         u, info = self.horizon.solve(par)
         if not info.success:
@@ -149,7 +149,7 @@ class PoseController:
         self.f_model = self.a * self.f_model + (1 - self.a) * acting
         if self.delay:
             self.pending = self.pending[1:] + [u]
-        self.rotors = u
+        self.command = u
         return u
 
     def summary(self) -> dict[str, Any]:

@@ -14,13 +14,20 @@ import math
 
 import numpy as np
 
-from octospar.control.cascade import loop_tick
 from octospar.loop.blocks import blocks_for
 from octospar.loop.recorder import Recorder
 from octospar.model.blocks import Estimate, Measurement, Trajectory
 from octospar.model.vehicle import VehicleModel
 from octospar.params import Config
 from octospar.sim.events import Event, EventKind
+
+
+def loop_tick(config: Config) -> float:
+    """The tick that all rates divide: gcd of the sensor period and the controller's MPC periods [s]."""
+    periods = ([config.pose_mpc.sample_time_s] if config.loop.controller == "pose" else
+               [config.attitude_mpc.sample_time_s, config.position_mpc.sample_time_s])  # fmt: skip
+    ms = [round(1000 / config.sensors.rate_hz), *(round(p * 1000) for p in periods)]
+    return math.gcd(*ms) / 1000.0
 
 
 class ClosedLoop:
@@ -42,23 +49,20 @@ class ClosedLoop:
         self.estimator, self.observer, self.controller, self.allocator = blocks_for(config, vehicle, self.tick_s)
         self.cam = vehicle.cam
         self.estimate = Estimate(0.0, np.zeros(3), np.zeros(3), np.array([1.0, 0, 0, 0]), np.zeros(3))
-        command = getattr(self.controller, "wrench", None)
-        self.command: np.ndarray = np.zeros(vehicle.n_rotors) if command is None else command
+        self.command: np.ndarray = self.controller.command
         self.rotors = self._to_rotors(self.command)
         delay = math.ceil(round(config.loop.computation_delay_s / self.tick_s, 9))
         self._pending: collections.deque = collections.deque([self.command] * delay)
         self.events: list[Event] = []
         self.recorder = Recorder()
         self._short = False
-        self._incidents: list = getattr(self.controller, "incidents", [])  # filled by the controller
 
     def _unattainable(self) -> int:
         return int(getattr(self.allocator, "unattainable", 0))
 
     def due(self, tick: int) -> bool:
         """Whether :meth:`step` can change the command at loop tick ``tick`` without a new measurement."""
-        due = getattr(self.controller, "due", None)
-        return bool(self._pending) or due is None or due(tick)
+        return bool(self._pending) or self.controller.due(tick)
 
     def _to_rotors(self, command: np.ndarray) -> np.ndarray:
         return self.allocator(command) if self.controller.output == "wrench" else np.asarray(command, dtype=float)
@@ -86,7 +90,7 @@ class ClosedLoop:
         if self._pending:
             self._pending.append(command)
             command = self._pending.popleft()
-        incidents = self._incidents
+        incidents = self.controller.incidents
         if incidents:
             self.events.extend(Event(EventKind(kind), when, details) for when, kind, details in incidents)
             incidents.clear()

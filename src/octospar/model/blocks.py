@@ -121,9 +121,17 @@ class Controller(Protocol):
 
     #: what :meth:`step` returns: a body wrench (6) or rotor forces (N)
     output: Literal["wrench", "rotors"]
+    #: the command in force (before the first step: what the controller starts from, e.g. hover)
+    command: np.ndarray
+    #: (t, kind, details) of every failed solve since the loop last emptied the list (kind: an event kind)
+    incidents: list[tuple[float, str, dict]]
 
     def step(self, t: float, estimate: Estimate, trajectory: Trajectory) -> np.ndarray:
         """The command for this tick; the same array object as before when nothing changed."""
+        ...
+
+    def due(self, tick: int) -> bool:
+        """Whether :meth:`step` may change the command at loop tick ``tick`` without a new estimate."""
         ...
 
     def summary(self) -> dict[str, Any]:
