@@ -132,7 +132,7 @@ class Simulator:
         history_steps, history_cmds = [0, 0], [xa[lay.rotor].copy(), first]
         issued_steps, issued_cmds = list(history_steps), list(history_cmds)  # all of them, for the result
 
-        states, auxes, applied = [xa[None, :]], [], []  # applied: open loop only (closed: from the history)
+        states, auxes = [xa[None, :]], []
         meas: list[Measurement] = []
         events: list[Event] = []
         end = EndReason.COMPLETED
@@ -178,8 +178,6 @@ class Simulator:
             states.append(xs[:, :n_keep].T)
             auxes.append(aux[:, :n_keep].T)
             if controller is None:
-                applied.append(np.broadcast_to(cmd, (cmd.shape[0], nt * K))[:, :n_keep].T)
-            if controller is None:
                 # sensors at each tick of this chunk, from the stored states (same draws as tick by tick)
                 chunk_states = np.vstack([xa[None, :], xs[:, : nt * K - 1].T])
                 chunk_acc = np.vstack([accel0[None, :], aux[3:6, : nt * K - 1].T])
@@ -205,9 +203,7 @@ class Simulator:
             t=np.arange(len(X)) * dt,  # exact multiples of dt (the plant's own clock accumulates rounding)
             x=X[:, lay.rigid],
             rotor_forces=X[:, lay.rotor],
-            commands=pad(
-                np.vstack(applied) if controller is None else self._applied(issued_steps, issued_cmds, len(X) - 1)
-            ),  # fmt: skip
+            commands=pad(self._applied(issued_steps, issued_cmds, len(X) - 1)),
             f_ext_z=pad(A[:, :1])[:, 0],
             thrust_z=pad(A[:, 1:2])[:, 0],
             torque_disturbance=pad(tau_kept) if len(tau_kept) else np.zeros((1, 3)),
