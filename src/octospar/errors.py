@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 
 class InputError(ValueError):
     """Bad user input: a config value, a data file or an argument.
@@ -15,3 +17,17 @@ class InputError(ValueError):
         super().__init__(f"{field}: {message}" if field else message)
         self.field = field
         self.detail = message
+
+
+def read_input(path: str | Path, what: str) -> str:
+    """The text of a user's file; a missing or unreadable one is an :class:`InputError` naming it.
+
+    Parameters
+    ----------
+    what
+        What the file is, for the message ("config", "vehicle file").
+    """
+    try:
+        return Path(path).read_text(encoding="utf-8")
+    except OSError as exc:
+        raise InputError(f"{path}: cannot read {what} ({exc.strerror})") from None

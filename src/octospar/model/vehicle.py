@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from octospar.errors import InputError
+from octospar.errors import InputError, read_input
 
 FORMAT = "octospar-vehicle/1"
 
@@ -179,11 +179,7 @@ class VehicleModel:
         InputError
             File missing, not JSON (with its line) or malformed.
         """
-        path = Path(path)
-        try:
-            text = path.read_text(encoding="utf-8")
-        except OSError as exc:
-            raise InputError(f"{path}: cannot read vehicle file ({exc.strerror})") from None
+        text = read_input(path, "vehicle file")
         try:
             data = json.loads(text)
         except json.JSONDecodeError as exc:

@@ -16,7 +16,7 @@ import yaml
 from pydantic import TypeAdapter, ValidationError
 from pydantic_core import ErrorDetails
 
-from octospar.errors import InputError
+from octospar.errors import InputError, read_input
 from octospar.params.design import SizingSettings
 from octospar.params.settings import Config, Vehicle
 
@@ -215,11 +215,7 @@ def load_config(path: str | Path | None, *, preset_name: str = "thesis") -> Conf
     """
     if path is None:
         return preset(preset_name)
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise InputError(f"{path}: cannot read config ({exc.strerror})") from None
+    text = read_input(path, "config")
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
