@@ -42,6 +42,23 @@ class InputBounds:
         return np.full(3, self.torque_Nm) if self.torque_box_Nm is None else self.torque_box_Nm
 
 
+def check_hover(P: np.ndarray, K_F: float, weight_N: float, margin_N: float = 0.0) -> np.ndarray:
+    """The least-norm hover forces P [0, 0, m g, 0, 0, 0] [N], if every rotor can give its share.
+
+    Raises
+    ------
+    InputError
+        When some rotor needs more than K_F - margin in hover (K_F too small for the mass).
+    """
+    f = P[:, 2] * weight_N
+    spare = K_F - margin_N - np.abs(f)
+    if np.any(spare <= 0):
+        worst = int(np.argmin(spare))
+        raise InputError(f"rotor.K_F_N: {K_F:g} N cannot hold the vehicle's weight of {weight_N:.3g} N "
+                         f"(rotor {worst + 1} needs {abs(f[worst]):.3g} N in hover)")  # fmt: skip
+    return f
+
+
 def derive_bounds(cam_real: np.ndarray, K_F: float, weight_N: float, torque_share: float) -> InputBounds:
     """Largest uniform torque and force-deviation boxes that the rotors can always realise (E15).
 
@@ -52,11 +69,7 @@ def derive_bounds(cam_real: np.ndarray, K_F: float, weight_N: float, torque_shar
     """
     P = np.linalg.pinv(cam_real)
     hover = np.array([0.0, 0.0, weight_N])
-    spare = K_F - np.abs(P[:, :3] @ hover)  # per rotor
-    if np.any(spare <= 0):
-        worst = int(np.argmin(spare))
-        raise InputError(f"rotor.K_F_N: {K_F:g} N cannot hold the vehicle's weight of {weight_N:.3g} N "
-                         f"(rotor {worst + 1} needs {K_F - spare[worst]:.3g} N in hover)")  # fmt: skip
+    spare = K_F - np.abs(check_hover(P, K_F, weight_N))  # per rotor
     torque_gain = np.abs(P[:, 3:]).sum(axis=1)  # rotor force per N m of a full torque box corner
     force_gain = np.abs(P[:, :3]).sum(axis=1)
     b_tau = float(np.min(torque_share * spare / torque_gain))

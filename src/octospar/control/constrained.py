@@ -29,25 +29,32 @@ import numpy as np
 from scipy.linalg import null_space
 from scipy.optimize import linprog
 
-from octospar.control.allocation import InputBounds, derive_bounds
+from octospar.control.allocation import InputBounds, check_hover
 from octospar.errors import InputError
 from octospar.model.codegen import FastFunction
 from octospar.model.vehicle import VehicleModel, least_norm
 from octospar.params import AllocatorSettings
 
 
-def rotor_bounds(vehicle: VehicleModel, hover: np.ndarray, settings: AllocatorSettings):
-    """Per-rotor (lb, ub) [N]: the hover sign kept with a margin, or +-K_F when reversals are allowed."""
+def rotor_bounds(vehicle: VehicleModel, weight_N: float, settings: AllocatorSettings):
+    """Per-rotor (lb, ub) [N]: the hover sign kept with a margin, or +-K_F when reversals are allowed.
+
+    Raises
+    ------
+    InputError
+        When the rotors cannot hold the weight (:func:`~octospar.control.allocation.check_hover`).
+    """
     kf = vehicle.K_F_N
+    s = np.sign(check_hover(vehicle.pinv(), kf, weight_N))
     if settings.allow_reversal:
         return np.full(vehicle.n_rotors, -kf), np.full(vehicle.n_rotors, kf)
-    s = np.sign(least_norm(vehicle.pinv(), vehicle.cam, hover))
     m = settings.min_force_N
     return np.where(s > 0, m, -kf), np.where(s > 0, kf, -m)
 
 
-def _largest_step(P, N, lb, ub, base, direction, corners) -> float:
-    """max t such that base + t direction + c is realised within [lb, ub] for every corner c."""
+def _largest_step(P, N, lb, ub, base, direction, corners) -> float | None:
+    """max t >= 0 such that base + t direction + c is realised within [lb, ub] for every corner c;
+    None if not even t = 0 is."""
     k, n, d = len(corners), P.shape[0], N.shape[1]
     rows, rhs = [], []
     for j, c in enumerate(corners):  # f_j = P (base + t direction + c) + N alpha_j
@@ -59,7 +66,7 @@ def _largest_step(P, N, lb, ub, base, direction, corners) -> float:
         rhs += [ub - f0, f0 - lb]
     res = linprog(np.r_[-1.0, np.zeros(k * d)], A_ub=np.vstack(rows), b_ub=np.concatenate(rhs),
                   bounds=[(0, None)] + [(None, None)] * (k * d), method="highs")  # fmt: skip
-    return float(res.x[0]) if res.status == 0 else 0.0
+    return float(res.x[0]) if res.status == 0 else None
 
 
 def attainable_bounds(vehicle: VehicleModel, weight_N: float, settings: AllocatorSettings) -> InputBounds:
@@ -78,37 +85,25 @@ def attainable_bounds(vehicle: VehicleModel, weight_N: float, settings: Allocato
         When the torque reserve cannot be held even in hover.
     """
     hover = np.array([0.0, 0.0, weight_N, 0.0, 0.0, 0.0])
-    derive_bounds(vehicle.cam, vehicle.K_F_N, weight_N, 0.5)  # the rotors can hover at all (names K_F if not)
-    lb, ub = rotor_bounds(vehicle, hover, settings)
+    lb, ub = rotor_bounds(vehicle, weight_N, settings)
     P, N = vehicle.pinv(), null_space(vehicle.cam)
     tau = np.asarray(settings.torque_reserve_Nm, dtype=float)
     shown = ", ".join(f"{x:g}" for x in tau)
     corners = np.array([np.r_[0.0, 0.0, 0.0, tau * np.array(c)] for c in itertools.product((-1.0, 1.0), repeat=3)])
-    if not _hover_ok(P, N, lb, ub, hover, corners):
-        raise InputError(f"the rotors cannot hold a torque reserve of ({shown}) N m in hover", "allocator")
     dev = np.zeros((2, 3))
     for axis in range(3):
         for side, sign in enumerate((-1.0, 1.0)):
             e = np.zeros(6)
             e[axis] = sign
-            dev[side, axis] = _largest_step(P, N, lb, ub, hover, e, corners)
+            step = _largest_step(P, N, lb, ub, hover, e, corners)
+            if step is None:
+                raise InputError(f"the rotors cannot hold a torque reserve of ({shown}) N m in hover", "allocator")
+            dev[side, axis] = step
     dev *= settings.box_margin  # rows: below hover, above hover
     if np.any(dev <= 0):
         raise InputError(f"no force deviation is attainable with a torque reserve of ({shown}) N m", "allocator")
     att = np.asarray(settings.attitude_torque_Nm, dtype=float)
     return InputBounds(float(att.min()), dev, hover[:3].copy(), torque_box_Nm=att.copy())
-
-
-def _hover_ok(P, N, lb, ub, hover, corners) -> bool:
-    """Whether hover plus every torque corner is realisable at all."""
-    d = N.shape[1]
-    for c in corners:
-        f0 = P @ (hover + c)
-        res = linprog(np.zeros(d), A_ub=np.vstack([N, -N]), b_ub=np.r_[ub - f0, f0 - lb],
-                      bounds=[(None, None)] * d, method="highs")  # fmt: skip
-        if res.status != 0:
-            return False
-    return True
 
 
 class ConstrainedAllocator:
@@ -126,8 +121,7 @@ class ConstrainedAllocator:
 
     def __init__(self, vehicle: VehicleModel, weight_N: float, settings: AllocatorSettings):
         self.V, self.P = vehicle.cam, vehicle.pinv()
-        hover = np.array([0.0, 0.0, weight_N, 0.0, 0.0, 0.0])
-        self.lb, self.ub = rotor_bounds(vehicle, hover, settings)
+        self.lb, self.ub = rotor_bounds(vehicle, weight_N, settings)
         W = np.asarray(settings.priority_weights, dtype=float)
         rho = settings.rho
         self._VtW = rho * self.V.T * W  # rho V^T W

@@ -20,14 +20,13 @@ from typing import Any, Literal
 import casadi as ca
 import numpy as np
 
-from octospar.control.allocation import derive_bounds
 from octospar.control.constrained import rotor_bounds
 from octospar.control.mpc import RecedingHorizon, held_inputs, input_change
-from octospar.model import rhs
+from octospar.model import force_to_fly, rhs
 from octospar.model.blocks import Estimate, Trajectory
 from octospar.model.layout import VectorLayout
 from octospar.model.quaternion import rotation_np
-from octospar.model.vehicle import VehicleModel, least_norm
+from octospar.model.vehicle import VehicleModel
 from octospar.params import Config, PoseMPCSettings
 
 
@@ -100,14 +99,12 @@ class PoseController:
         self.delay = round(config.rotor.dead_time_s / s.sample_time_s)
         self.layout = parameter_layout(s, n, self.delay)
         weight = config.vehicle.hover_force_N
-        self.hover_wrench = np.array([0.0, 0.0, weight, 0.0, 0.0, 0.0])
-        derive_bounds(vehicle.cam, vehicle.K_F_N, weight, 0.5)  # the rotors can hover at all (names K_F if not)
-        lb, ub = rotor_bounds(vehicle, self.hover_wrench, config.allocator)
+        lb, ub = rotor_bounds(vehicle, weight, config.allocator)
         self.horizon = RecedingHorizon(pose_residual(s, config, vehicle, self.delay), n, s.Nc, lb, ub,
                                        max_iter=s.max_iter, compiled=config.simulation.compiled,
                                        expand=False)  # fmt: skip
         self.P = vehicle.pinv()
-        hover = least_norm(self.P, vehicle.cam, self.hover_wrench)
+        hover = vehicle.allocate(np.array([0.0, 0.0, weight, 0.0, 0.0, 0.0]))
         self.horizon.plan = np.tile(np.clip(hover, lb, ub), s.Nc)
         self.command = np.clip(hover, lb, ub)
         self.f_model = self.command.copy()  # the rotor forces the model believes
@@ -123,9 +120,10 @@ class PoseController:
         return tick % self.every == 0
 
     def _feedforward(self, ts: np.ndarray, q: np.ndarray, ext: np.ndarray, trajectory: Trajectory) -> np.ndarray:
+        """Least-norm rotor forces (len(ts), N) of the wrench that flies the reference at ts [N]."""
         v = self.config.vehicle
-        world = (v.mass_kg * (trajectory.acceleration(ts) + np.array([0.0, 0.0, v.gravity_m_s2]))
-                 + v.drag_N_s_m * trajectory.velocity(ts) - ext[:3])  # fmt: skip
+        world = force_to_fly(trajectory.acceleration(ts), trajectory.velocity(ts), ext[:3], mass=v.mass_kg,
+                             drag=v.drag_N_s_m, gravity=v.gravity_m_s2)  # fmt: skip
         body = world @ rotation_np(q)
         wrench = np.hstack([body, np.tile(-ext[3:], (len(ts), 1))])
         return wrench @ self.P.T  # least-norm rotor forces per row
@@ -139,7 +137,7 @@ class PoseController:
         ref = trajectory.preview(t, s.Np, s.sample_time_s)
         ts = t + s.sample_time_s * np.arange(s.Np)
         u_ff = self._feedforward(ts, x[9:13], estimate.wrench_ext, trajectory)
-        par = self.layout.pack(self._p.copy(), x=x, f=self.f_model, pending=np.ravel(self.pending[: max(self.delay, 1)]),
+        par = self.layout.pack(self._p.copy(), x=x, f=self.f_model, pending=np.ravel(self.pending),
                                u_last=self.command, wrench_ext=estimate.wrench_ext, ref=np.ravel(ref),
                                u_ff=np.ravel(u_ff))  # fmt: skip
         u, info = self.horizon.solve(par)

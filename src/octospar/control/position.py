@@ -15,7 +15,7 @@ import casadi as ca
 import numpy as np
 
 from octospar.control.mpc import RecedingHorizon, held_inputs, input_change
-from octospar.model import translational_acceleration
+from octospar.model import force_to_fly, translational_acceleration
 from octospar.model.layout import VectorLayout
 from octospar.model.quaternion import rotation_np
 from octospar.model.rotors import second_order_coefficients
@@ -90,8 +90,8 @@ class PositionMPC:
 
     def feedforward(self, q: np.ndarray, f_ext: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray):
         """Body forces (N_p, 3) that fly the reference exactly: Q(q)^T (m a + m g e_z + C_d v - F_ext) [N]."""
-        m, g, cd = self.vehicle.mass_kg, self.vehicle.gravity_m_s2, self.vehicle.drag_N_s_m
-        world = m * (np.asarray(acceleration) + np.array([0.0, 0.0, g])) + cd * np.asarray(velocity) - f_ext
+        v = self.vehicle
+        world = force_to_fly(acceleration, velocity, f_ext, mass=v.mass_kg, drag=v.drag_N_s_m, gravity=v.gravity_m_s2)
         return world @ rotation_np(q)  # rows: Q^T F_world
 
     def step(self, v, p, q, f_ext: np.ndarray, reference: np.ndarray, u_ff: np.ndarray | None = None):

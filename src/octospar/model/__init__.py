@@ -4,6 +4,7 @@ from octospar.model.rigid_body import (
     N_STATES,
     STATE_NAMES,
     angular_acceleration,
+    force_to_fly,
     rhs,
     translational_acceleration,
 )
@@ -11,6 +12,7 @@ from octospar.model.rotors import fopdt_step, second_order_coefficients, second_
 
 __all__ = [
     "angular_acceleration",
+    "force_to_fly",
     "translational_acceleration",
     "N_STATES",
     "STATE_NAMES",

@@ -9,6 +9,7 @@ analysis) and, wrapped in CasADi functions, on numbers (the plant step in :mod:`
 from __future__ import annotations
 
 import casadi as ca
+import numpy as np
 
 from octospar.model import quaternion
 
@@ -21,6 +22,15 @@ def translational_acceleration(q, v, force_body, *, mass, drag, gravity, force_w
     """p'' = (Q(q) F_b + F_ext) / m - g e - C_d p' / m (Eq. 3.55, 6.14) [m/s^2]."""
     force_world = ca.mtimes(quaternion.rotation(q), force_body) + force_world_extra
     return force_world / mass - ca.vertcat(0, 0, gravity) - drag * v / mass
+
+
+def force_to_fly(acceleration, velocity, force_ext, *, mass, drag, gravity) -> np.ndarray:
+    """Inertial rotor force that gives ``acceleration`` at ``velocity`` (Eq. 3.55 solved for it) [N].
+
+    m (a + g e_z) + C_d v - F_ext, row by row for arrays of shape (..., 3) (numbers, not symbols).
+    """
+    return (mass * (np.asarray(acceleration) + np.array([0.0, 0.0, gravity])) + drag * np.asarray(velocity)
+            - np.asarray(force_ext))  # fmt: skip
 
 
 def angular_acceleration(w, torque_body, *, inertia):
