@@ -35,10 +35,6 @@ class Event:
     time_s: float
     data: dict[str, Any] = field(default_factory=dict)
 
-    def __getitem__(self, key: str) -> Any:
-        """Dict-style access, ``event["type"]``, ``event["time_s"]`` or a ``data`` entry."""
-        return self.to_dict()[key]
-
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready form: ``{"type": kind, "time_s": t, **data}``."""
         return {"type": self.kind.value, "time_s": self.time_s, **self.data}
