@@ -99,6 +99,30 @@ class Collision:
     index: int
 
 
+def clearances(blade: Blade, t: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.ndarray) -> dict[str, np.ndarray]:
+    """Distance from the vehicle's hull to each wall [m] (<= 0: touching), by wall name.
+
+    Parameters
+    ----------
+    t, x, y, z
+        Time [s] and inertial position [m] samples, equal length.
+
+    Returns
+    -------
+    dict
+        ``ceiling`` and ``floor`` (both geometries), ``wall +x`` and ``wall -x`` (spar only).
+    """
+    cx, cz = centre_line(blade, y, t)
+    h = half_width(blade, y)
+    radius = blade.vehicle_radius_m if blade.geometry == "spar" else 0.0
+    ez = z - cz
+    gaps = {"ceiling": h - ez - radius, "floor": h + ez - radius}
+    if blade.geometry == "spar":
+        ex = x - cx
+        gaps.update({"wall +x": h - ex - radius, "wall -x": h + ex - radius})
+    return gaps
+
+
 def find_collision(blade: Blade, t: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.ndarray) -> Collision | None:
     """First sample at which the vehicle touches a wall, or None.
 
@@ -107,17 +131,9 @@ def find_collision(blade: Blade, t: np.ndarray, x: np.ndarray, y: np.ndarray, z:
     t, x, y, z
         Time [s] and inertial position [m] samples, equal length.
     """
-    cx, cz = centre_line(blade, y, t)
-    h = half_width(blade, y)
-    radius = blade.vehicle_radius_m if blade.geometry == "spar" else 0.0
-    ez = z - cz
-    hits = {"ceiling": ez + radius >= h, "floor": ez - radius <= -h}
-    if blade.geometry == "spar":
-        ex = x - cx
-        hits.update({"wall +x": ex + radius >= h, "wall -x": ex - radius <= -h})
     first, which = None, None
-    for name, mask in hits.items():
-        idx = np.flatnonzero(mask)
+    for name, gap in clearances(blade, t, x, y, z).items():
+        idx = np.flatnonzero(gap <= 0)
         if idx.size and (first is None or idx[0] < first):
             first, which = int(idx[0]), name
     if first is None:
