@@ -1,4 +1,4 @@
-"""Commands of the closed loop: fly."""
+"""Commands of the closed loop: fly, refly, replay."""
 
 from __future__ import annotations
 
@@ -62,6 +62,25 @@ def refly(
                   f"{'identical' if all(same.values()) else 'DIFFERENT'} metrics to the saved ones ({len(same)} compared)")  # fmt: skip
 
 
+@app.command()
+def replay(
+    run_dir: Annotated[Path, typer.Argument(help="A flight folder written by `fly --out` or by the mission.")],
+    out: Annotated[Path | None, typer.Option("--out", help="HTML file to write (default RUN_DIR/replay.html).")] = None,
+    fps: Annotated[
+        float, typer.Option("--fps", help="Animation frames per second of flight time.", min=0.5, max=50)
+    ] = 10.0,
+    json_out: JsonOpt = False,
+) -> None:
+    """Write a 3D replay of a saved flight inside the blade: one HTML file that opens offline."""
+    from octospar.report.replay import write_replay
+
+    path = write_replay(run_dir, out, fps=fps)
+    if json_out:
+        emit({"html": str(path), "bytes": path.stat().st_size})
+    else:
+        console.print(f"replay written to {path} ({path.stat().st_size / 1e6:.1f} MB)")
+
+
 def _with_progress(run, label: str, quiet: bool):
     if quiet:
         return run(None)
@@ -76,10 +95,12 @@ def _report(flight, cfg, model, out, duration, json_out) -> None:
     m = flight.metrics
     if out is not None:
         from octospar.report.flight_figures import flight_figures
+        from octospar.report.replay import write_replay
         from octospar.studies.flights import save_flight
 
         save_flight(flight, out, cfg, model, duration_s=duration)
         flight_figures(flight, out)
+        write_replay(out)
     if json_out:
         emit(m)
         return
