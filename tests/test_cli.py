@@ -1,4 +1,5 @@
 import json
+import re
 import subprocess
 import sys
 
@@ -79,6 +80,14 @@ def test_mission_writes_a_new_run_folder_each_time(tmp_path, cli):
     assert "Preset `octospar`, geometry `spar`" in table and "depth y from the blade root" in table
     assert "flights" not in json.loads((tmp_path / second.split("/")[-1] / "results.json").read_text())
     assert len(list((tmp_path / first.split("/")[-1] / "figures").glob("*.png"))) == 5
+    for folder in (first, second):  # report.html in every run folder, every link in it resolves inside the folder
+        run = tmp_path / folder.split("/")[-1]
+        page = (run / "report.html").read_text()
+        links = re.findall(r'(?:href|src)="([^"#]+)"', page)
+        assert links and all((run / link).is_file() for link in links), [k for k in links if not (run / k).is_file()]
+        assert "http://" not in page and "https://" not in page
+    replays = sorted((tmp_path / first.split("/")[-1]).glob("flights/*/replay.html"))
+    assert len(replays) == 12 and all('src="../../plotly.min.js"' in p.read_text() for p in replays)
 
 
 def test_unknown_command_and_option(cli):

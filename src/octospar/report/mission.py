@@ -1,19 +1,26 @@
 """``octospar mission``: run the whole pipeline and write a run folder.
 
 A run folder is new every time (a suffix is added rather than overwriting), and holds
-``results.json``, ``summary.md``, the ``config.yaml`` that produced it and the figures.
+``results.json``, ``summary.md`` and ``report.html``, the ``config.yaml`` and ``vehicle.json``
+that produced it, the figures, and one folder per flight with its replay (the replays share one
+copy of plotly.js, ``plotly.min.js``, in the run folder).
 """
 
 from __future__ import annotations
 
 import datetime as _dt
 import json
+import os
 from pathlib import Path
 from typing import Any
 
+from plotly.offline import get_plotlyjs
+
 from octospar import __version__
+from octospar.design import vehicle_of
 from octospar.params import Config, to_dict, to_yaml
 from octospar.report import figures
+from octospar.report.html import write_report
 from octospar.report.serialize import design_dict, feasibility_list, rotors_dict, sizing_dict
 from octospar.report.summary import mission_markdown
 from octospar.studies.design_pipeline import run_design, run_feasibility, run_rotors, run_sizing
@@ -48,14 +55,17 @@ def design_results(config: Config, data: list[str] | None = None) -> tuple[dict[
     return results, {"run": run, "rows": rows, "candidates": candidates, "ranking": ranking}
 
 
+#: the one copy of plotly.js that a mission's replays load (they open offline from the folder)
+PLOTLY_JS = "plotly.min.js"
+
 FLIGHTS = [(s, d) for s in ("stabilization", "normal", "worst-case") for d in (10.0, 30.0)]
 
 
 def run_flights(config: Config, folder: Path, duration_s: float, progress=None, label: str = "",
                 geometry: str | None = None) -> list[dict]:  # fmt: skip
     """The six thesis flights; each gets a subfolder with its metrics, time series and figures."""
-    from octospar.design import vehicle_of
     from octospar.report.flight_figures import flight_figures
+    from octospar.report.replay import write_replay
     from octospar.studies.flights import fly, save_flight
 
     rows = []
@@ -67,6 +77,7 @@ def run_flights(config: Config, folder: Path, duration_s: float, progress=None, 
         # 100 Hz, compressed: the mission keeps a minute per flight small; `octospar fly --out` writes it all
         save_flight(flight, sub, config, vehicle, duration_s=duration_s, formats=("npz",), every=10)
         flight_figures(flight, sub)
+        write_replay(sub, plotlyjs=os.path.relpath(folder / PLOTLY_JS, sub))
         rows.append(flight.metrics)
         if progress is not None:
             progress((k + 1) / len(FLIGHTS))
@@ -92,12 +103,14 @@ def run_mission(config: Config, out_root: Path, *, preset_name: str = "thesis", 
     paths.append(figures.coefficient_fits(chosen, fig_dir))
     results = {"version": __version__, "preset": preset_name, "config": to_dict(config), **results}
     (folder / "config.yaml").write_text(to_yaml(config), encoding="utf-8")
+    vehicle_of(config).save(folder / "vehicle.json")
     rel = [str(p.relative_to(folder)) for p in paths]
     table = None
     if flights:
         from octospar.report.flight_figures import reproduction_table
 
         sets = [(preset_name, config, "thesis"), *(compare or [])]
+        (folder / PLOTLY_JS).write_text(get_plotlyjs(), encoding="utf-8")
         parts = []
         for k, (label, cfg, geometry) in enumerate(sets):
             share = (lambda f, k=k: progress((k + f) / len(sets))) if progress else None
@@ -111,5 +124,8 @@ def run_mission(config: Config, out_root: Path, *, preset_name: str = "thesis", 
         table = "\n\n".join(parts)
         (folder / "reproduction.md").write_text(f"# Six thesis flights per preset and geometry\n\n{table}\n")
     (folder / "results.json").write_text(json.dumps(results, indent=2, default=float), encoding="utf-8")
-    (folder / "summary.md").write_text(mission_markdown(results, rel, table), encoding="utf-8")
+    summary = mission_markdown(results, rel, table)
+    (folder / "summary.md").write_text(summary, encoding="utf-8")
+    flight_dirs = sorted(p.parent for p in folder.glob("flights/*/flight.json"))
+    write_report(folder, f"octospar mission {folder.name}", summary, flight_dirs=flight_dirs)
     return folder

@@ -100,6 +100,6 @@ def mission_markdown(results: dict[str, Any], figures: list[str], flights_table:
     lines += [f"- {n}" for n in siz["notes"]]
     if flights_table:
         lines += ["", "## The six thesis flights (§7.4): octospar (thesis)", "", flights_table, "",
-                  "Time series, metrics and figures of each flight are in `flights/`.", ""]  # fmt: skip
+                  "Time series, metrics, figures and a 3D replay of each flight are in `flights/` (`report.html` links them).", ""]  # fmt: skip
     lines += ["", "## Figures", ""] + [f"![{f}]({f})" for f in figures] + [""]
     return "\n".join(lines)
