@@ -84,6 +84,8 @@ class GaussNewtonSQP:
                                 [trial, residual(trial, p), ca.mmax(ca.fabs(step * d))]))  # fmt: skip
         self._line = FastFunction(line, compiled=compiled, kind="mpc", shared={1: self._qp.outputs[0]})
         self._r = FastFunction(flat(ca.Function(f"{name}_r", [u, p], [r])), compiled=compiled, kind="mpc")
+        #: the CasADi functions behind the solve (before compilation), e.g. to generate standalone C from them
+        self.functions = {"rj": rj, "qp": qp, "line": line}
         self.lb, self.ub = np.asarray(lb, dtype=float), np.asarray(ub, dtype=float)
         self.max_iter, self.tol = max_iter, tol
 
