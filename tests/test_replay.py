@@ -131,8 +131,8 @@ def test_replay_in_chromium_moves_with_the_slider(spar_folder, tmp_path, browser
     assert not errors, errors
 
     def footprint(traces: list[int]) -> int:
-        """Pixels of the 3D view (right of its legend) that change when these traces are hidden."""
-        image = lambda png: matplotlib.image.imread(io.BytesIO(png))[:, 250:812, :3]  # noqa: E731
+        """Pixels of the 3D view (right of its legend, left of the colour bar) that change when these are hidden."""
+        image = lambda png: matplotlib.image.imread(io.BytesIO(png))[:, 250:760, :3]  # noqa: E731
         page.evaluate(f"Plotly.restyle('replay', {{visible: false}}, {traces})")
         hidden = page.screenshot()
         page.evaluate(f"Plotly.restyle('replay', {{visible: true}}, {traces})")

@@ -131,7 +131,7 @@ def replay_figure(rec: FlightRecord, fps: float = 10.0, span_m: float = 2.0, max
         {"mode": "lines", "line": {"color": "#222", "width": 6}, "name": "arms"},
         {"mode": "markers", "marker": {"size": 4, "color": "#222"}, "name": "rotors", "showlegend": False},
         {"mode": "lines", "name": "thrust", "line": {"width": 8, "colorscale": "RdBu", "cmin": -K_F, "cmax": K_F,
-         "colorbar": {"title": {"text": "rotor force [N]"}, "len": 0.5, "x": -0.05}}},
+         "colorbar": {"title": {"text": "rotor force [N]", "side": "right"}, "len": 0.45, "x": 0.56, "xanchor": "left", "thickness": 14}}},
         {"mode": "markers", "marker": {"size": 5, "color": "#2ca02c", "symbol": "diamond"}, "name": "reference"},
         *({**cursor, "xaxis": f"x{i}", "yaxis": f"y{i}", "y": list(lim)} for i, lim in zip(("", "2", "3"), lims)),
     ]  # fmt: skip
@@ -208,7 +208,7 @@ def _layout(rec: FlightRecord, times: np.ndarray, ranges0: dict, lims) -> dict:
         "height": 760,
         "margin": {"l": 10, "r": 10, "t": 50, "b": 10},
         "scene": {
-            "domain": {"x": [0.0, 0.58], "y": [0.08, 1.0]},
+            "domain": {"x": [0.0, 0.55], "y": [0.08, 1.0]},
             "aspectmode": "manual",
             "aspectratio": {
                 "x": 1,
@@ -221,11 +221,11 @@ def _layout(rec: FlightRecord, times: np.ndarray, ranges0: dict, lims) -> dict:
             "camera": {"eye": {"x": 1.6, "y": -1.9, "z": 0.9}},
             **_scene_ranges(ranges0),
         },  # fmt: skip
-        "xaxis": {**axis, "domain": [0.66, 1.0], "anchor": "y", "matches": "x3", "showticklabels": False},
+        "xaxis": {**axis, "domain": [0.69, 1.0], "anchor": "y", "matches": "x3", "showticklabels": False},
         "yaxis": {**axis, "domain": [0.72, 1.0], "title": {"text": "|p - p_ref| [m]"}, "range": list(lims[0])},
-        "xaxis2": {**axis, "domain": [0.66, 1.0], "anchor": "y2", "matches": "x3", "showticklabels": False},
+        "xaxis2": {**axis, "domain": [0.69, 1.0], "anchor": "y2", "matches": "x3", "showticklabels": False},
         "yaxis2": {**axis, "domain": [0.4, 0.68], "title": {"text": "clearance [m]"}, "range": list(lims[1])},
-        "xaxis3": {**axis, "domain": [0.66, 1.0], "anchor": "y3", "title": {"text": "t [s]"}},
+        "xaxis3": {**axis, "domain": [0.69, 1.0], "anchor": "y3", "title": {"text": "t [s]"}},
         "yaxis3": {**axis, "domain": [0.08, 0.36], "title": {"text": "rotor forces [N]"}, "range": list(lims[2])},
         "legend": {"x": 0.0, "y": 1.0, "bgcolor": "rgba(255,255,255,0.6)", "font": {"size": 10}},
         "updatemenus": [
