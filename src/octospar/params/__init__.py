@@ -19,10 +19,13 @@ from octospar.params.design import (
 )
 from octospar.params.environment import Blade, Disturbance, GroundEffect, Sensors, Simulation, Truth
 from octospar.params.estimation import AKFSettings, UKFSettings, UKFTuning, WrenchObserverSettings
+from octospar.params.faults import FaultDetection, Faults
 from octospar.params.settings import Config, Rotor, Vehicle
 
 __all__ = [
     "AllocatorSettings",
+    "FaultDetection",
+    "Faults",
     "AttitudeMPCSettings",
     "LoopSettings",
     "PoseMPCSettings",

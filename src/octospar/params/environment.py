@@ -72,6 +72,21 @@ class Sensors:
     dropout: Annotated[
         tuple[NonNeg, Pos] | None, Field(description="(start, duration) [s] with no measurement delivered")
     ] = None
+    dropout_period_s: Annotated[
+        float | None,
+        Field(gt=0, le=3600, description="repeated drop-outs: one every this long, the first at t = period [s]"),
+    ] = None
+    dropout_length_s: Annotated[float, Field(gt=0, le=3600, description="length of each repeated drop-out [s]")] = 0.5
+    outlier_probability: Annotated[
+        float, Field(ge=0, le=1, description="chance that a sample carries a spike (outlier) [-]")
+    ] = 0.0
+    outlier_sigma: Annotated[
+        float, Field(ge=0, le=1e4, description="size of a spike, in standard deviations of each entry's noise [-]")
+    ] = 20.0
+    position_bias_m: Annotated[tuple[float, float, float], Field(description="constant position bias [m]")] = (0, 0, 0)
+    position_drift_m_s: Annotated[
+        tuple[float, float, float], Field(description="position bias growing from t = 0 at this rate [m/s]")
+    ] = (0, 0, 0)
 
 
 @dataclass(frozen=True, config=STRICT)
@@ -99,6 +114,13 @@ class Truth:
     drag_N_s_m: Annotated[float | None, Field(ge=0, le=100, description="true translational drag [N s/m]")] = None
     time_constant_s: Annotated[float | None, Field(gt=0, le=10, description="true rotor time constant [s]")] = None
     dead_time_s: Annotated[float | None, Field(ge=0, le=1, description="true rotor dead time [s]")] = None
+    mass_scale: Annotated[
+        float | None, Field(gt=0, le=10, description="true mass over believed mass (when mass_kg is null) [-]")
+    ] = None
+    inertia_scale: Annotated[
+        tuple[Pos, Pos, Pos] | None,
+        Field(description="true principal inertia over believed, per axis (when inertia_kg_m2 is null) [-]"),
+    ] = None
     rotor_gain: Annotated[
         tuple[NonNeg, ...] | None,
         Field(description="per rotor: true K_F over believed K_F (force realised per N commanded) [-]"),

@@ -27,6 +27,7 @@ from octospar.params.control import (
 from octospar.params.design import DesignSettings, FeasibilitySettings, RotorSelection, SizingSettings
 from octospar.params.environment import Blade, Disturbance, GroundEffect, Sensors, Simulation, Truth
 from octospar.params.estimation import AKFSettings, UKFSettings, UKFTuning, WrenchObserverSettings
+from octospar.params.faults import FaultDetection, Faults
 
 #: Rotor position sign pattern S of the thesis (SPEC.md §2); P_hat = S / sqrt(3).
 THESIS_SIGNS: tuple[tuple[int, ...], ...] = (
@@ -139,6 +140,8 @@ class Config:
     pose_mpc: PoseMPCSettings = PoseMPCSettings()
     loop: LoopSettings = LoopSettings()
     allocator: AllocatorSettings = AllocatorSettings()
+    faults: Faults = Faults()
+    fault_detection: FaultDetection = FaultDetection()
 
     @model_validator(mode="after")
     def _check_pairs_match_rotors(self) -> Config:
@@ -152,4 +155,6 @@ class Config:
             raise ValueError(
                 f"truth.rotor_gain has {len(gain)} entries but the vehicle has {self.vehicle.n_rotors} rotors"
             )
+        if self.faults.rotor is not None and self.faults.rotor > self.vehicle.n_rotors:
+            raise ValueError(f"faults.rotor is {self.faults.rotor} but the vehicle has {self.vehicle.n_rotors} rotors")
         return self

@@ -1,8 +1,11 @@
-"""White-noise sensors sampled at a fixed rate, with an optional drop-out window (§3.6, Table 3.5).
+"""White-noise sensors sampled at a fixed rate, with faults: drop-outs, spikes, a position bias (§3.6, Table 3.5).
 
 Every measurement is the truth plus zero-mean normal noise of the configured variance: inertial
 position p [m], velocity p' [m/s], acceleration p'' [m/s^2], body rates w [rad/s] and the
-(unnormalised) quaternion q. Inside the drop-out window nothing is delivered.
+(unnormalised) quaternion q. Inside a drop-out window (the one ``dropout`` and the repeated ones
+of ``dropout_period_s``) nothing is delivered. A spike adds ``outlier_sigma`` standard deviations,
+with a random sign, to every entry of a sample; the position carries a bias that may drift.
+Spikes draw from their own stream, so turning them on leaves the noise draws as they were.
 """
 
 from __future__ import annotations
@@ -39,17 +42,27 @@ class SensorSuite:
                                     "w": s.var_rate_rad2_s2, "q": s.var_quaternion}  # fmt: skip
         self._std = np.sqrt(MEASUREMENT.pack(**variance))
         self._draws, self._next = np.zeros((0, MEASUREMENT.size)), 0
+        self._spikes = rng.spawn(1)[0] if s.outlier_probability > 0 else None
+        self._bias = np.zeros(MEASUREMENT.size)
+        self._bias[MEASUREMENT.slice("p")] = s.position_bias_m
+        self._drift = np.zeros(MEASUREMENT.size)
+        self._drift[MEASUREMENT.slice("p")] = s.position_drift_m_s
 
     def in_dropout(self, t: float) -> bool:
-        """True if no measurement is delivered at time t."""
-        d = self.settings.dropout
-        return d is not None and d[0] <= t < d[0] + d[1]
+        """True if no measurement is delivered at time t [s]."""
+        s, d = self.settings, self.settings.dropout
+        if d is not None and d[0] <= t < d[0] + d[1]:
+            return True
+        period = s.dropout_period_s
+        return period is not None and t >= period and (t % period) < s.dropout_length_s
 
     def measure(self, t: float, state: np.ndarray, accel: np.ndarray) -> Measurement:
         """Measurement of the 13-entry true ``state`` and acceleration ``accel`` at time t."""
         truth = np.concatenate((state[_BEFORE_A], accel, state[_AFTER_A]))
         if self._next == len(self._draws):  # draws come in blocks: the same numbers as one at a time
             self._draws, self._next = self._rng.standard_normal((256, MEASUREMENT.size)), 0
-        y = truth + self._std * self._draws[self._next]
+        y = truth + self._std * self._draws[self._next] + self._bias + t * self._drift
         self._next += 1
+        if self._spikes is not None and self._spikes.random() < self.settings.outlier_probability:
+            y = y + self.settings.outlier_sigma * self._std * self._spikes.choice([-1.0, 1.0], MEASUREMENT.size)
         return Measurement.from_vector(t, y, valid=not self.in_dropout(t))

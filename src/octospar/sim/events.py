@@ -17,6 +17,8 @@ class EventKind(StrEnum):
     ESTIMATOR_NONFINITE = "estimator_nonfinite"
     SOLVER_FAILURE = "solver_failure"
     UNATTAINABLE_WRENCH = "unattainable_wrench"
+    ROTOR_FAULT = "rotor_fault"
+    FAULT_DETECTED = "fault_detected"
 
 
 class EndReason(StrEnum):

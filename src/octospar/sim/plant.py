@@ -10,6 +10,7 @@ cached on disk; otherwise CasADi's virtual machine runs it (same numbers, a few 
 from __future__ import annotations
 
 import dataclasses
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -46,9 +47,14 @@ class AugmentedLayout:
 
 def true_parameters(config: Config) -> tuple[Vehicle, Rotor, np.ndarray | None]:
     """What the plant flies with: ``vehicle`` and ``rotor`` with ``config.truth``'s overrides, and rotor gains."""
-    t = config.truth
-    v = dataclasses.replace(config.vehicle, **{k: getattr(t, k) for k in ("mass_kg", "inertia_kg_m2", "drag_N_s_m")
-                                                if getattr(t, k) is not None})  # fmt: skip
+    t, v = config.truth, config.vehicle
+    mass = t.mass_kg if t.mass_kg is not None else None if t.mass_scale is None else v.mass_kg * t.mass_scale
+    inertia = t.inertia_kg_m2
+    if inertia is None and t.inertia_scale is not None:
+        inertia = (v.inertia_kg_m2[0] * t.inertia_scale[0], v.inertia_kg_m2[1] * t.inertia_scale[1],
+                   v.inertia_kg_m2[2] * t.inertia_scale[2])  # fmt: skip
+    given: dict[str, Any] = {"mass_kg": mass, "inertia_kg_m2": inertia, "drag_N_s_m": t.drag_N_s_m}
+    v = dataclasses.replace(v, **{k: val for k, val in given.items() if val is not None})
     r = dataclasses.replace(config.rotor, **{k: getattr(t, k) for k in ("time_constant_s", "dead_time_s")
                                               if getattr(t, k) is not None})  # fmt: skip
     return v, r, None if t.rotor_gain is None else np.asarray(t.rotor_gain, dtype=float)

@@ -24,6 +24,7 @@ from octospar.model.vehicle import VehicleModel
 from octospar.params import Config
 from octospar.sensors import Measurement, SensorSuite
 from octospar.sim.events import EndReason, Event, EventKind
+from octospar.sim.faults import RotorFault
 from octospar.sim.plant import AUX_NAMES, QUAT_NORM_LIMIT, PlantStepper
 from octospar.sim.result import SimResult
 
@@ -76,6 +77,7 @@ class Simulator:
         self.steps_per_tick = max(1, int(round(1.0 / (config.sensors.rate_hz * dt))))
         # "ideal" inputs act at once: no rotor lag and no dead time
         self.dead_steps = 0 if config.simulation.ideal_rotors else int(round(config.rotor.dead_time_s / dt))
+        self._fault_settings = config.faults if config.faults.rotor is not None else None
 
     def run(self, duration_s: float, *, initial: InitialState, commands: np.ndarray | None = None,
             controller: Controller | None = None, seed: int = 0, progress=None,
@@ -140,6 +142,7 @@ class Simulator:
         accel0 = np.zeros(3)
         wall0 = time.perf_counter()
         tick = 0
+        fault = None if self._fault_settings is None else RotorFault(self._fault_settings, dt)
         while tick < n_ticks:
             if controller is None:
                 nt = min(ticks_per_chunk, n_ticks - tick)
@@ -172,6 +175,11 @@ class Simulator:
                 while len(history_steps) > 2 and history_steps[1] <= start - self.dead_steps:
                     del history_steps[0], history_cmds[0]
             cmd = self._held(history_steps, history_cmds, start, nt * K)
+            if fault is not None:
+                cmd = fault.apply(cmd, start, nt * K)
+                if start <= fault.step < start + nt * K:
+                    data = {"rotor": fault.rotor + 1, "kind": fault.kind}
+                    events.append(Event(EventKind.ROTOR_FAULT, round(fault.step * dt, 9), data))
             tau = tau_all[:, start : start + nt * K]
             xs, aux = self.plant.run(xa, cmd, tau)  # cmd (N, n) or one column (N, 1) held over the chunk
             n_keep, stop = self._check(xs, aux, start, dt, events)
@@ -203,7 +211,7 @@ class Simulator:
             t=np.arange(len(X)) * dt,  # exact multiples of dt (the plant's own clock accumulates rounding)
             x=X[:, lay.rigid],
             rotor_forces=X[:, lay.rotor],
-            commands=pad(self._applied(issued_steps, issued_cmds, len(X) - 1)),
+            commands=pad(self._applied(issued_steps, issued_cmds, len(X) - 1, fault)),
             f_ext_z=pad(A[:, :1])[:, 0],
             thrust_z=pad(A[:, 1:2])[:, 0],
             torque_disturbance=pad(tau_kept) if len(tau_kept) else np.zeros((1, 3)),
@@ -222,10 +230,11 @@ class Simulator:
             },  # fmt: skip
         )
 
-    def _applied(self, steps: list[int], cmds: list[np.ndarray], n: int) -> np.ndarray:
-        """Commands (n, N) that acted at plant steps 0..n-1, from every command issued."""
+    def _applied(self, steps: list[int], cmds: list[np.ndarray], n: int, fault: RotorFault | None) -> np.ndarray:
+        """Commands (n, N) that acted at plant steps 0..n-1, from every command issued (and the fault)."""
         idx = np.searchsorted(np.array(steps), np.arange(n) - self.dead_steps, side="right") - 1
-        return np.array(cmds)[np.maximum(idx, 0)]
+        acted = np.array(cmds)[np.maximum(idx, 0)]
+        return acted if fault is None or n == 0 else fault.apply(acted.T, 0, n).T
 
     def _held(self, steps: list[int], cmds: list[np.ndarray], start: int, n: int) -> np.ndarray:
         """Rotor commands (N, n) acting at plant steps start..start+n-1, after the dead time ((N, 1) if one)."""

@@ -1,0 +1,48 @@
+"""Injected faults (what the plant suffers) and the fault detector's settings (what the loop believes)."""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import Field
+from pydantic.dataclasses import dataclass
+
+from octospar.params._types import STRICT
+
+
+@dataclass(frozen=True, config=STRICT)
+class Faults:
+    """One rotor fault injected into the plant; the estimators and controllers are not told.
+
+    ``failure``: the rotor's command drops to zero (its force decays with the rotor's lag);
+    ``loss``: it realises only ``effectiveness`` of every command (loss of effectiveness, K_F eta);
+    ``stuck``: it keeps the command it had at ``time_s``.
+    """
+
+    rotor: Annotated[int | None, Field(ge=1, le=64, description="the faulty rotor, 1-based (null: no fault)")] = None
+    kind: Annotated[Literal["failure", "loss", "stuck"], Field(description="what happens to it")] = "failure"
+    time_s: Annotated[float, Field(ge=0, le=3600, description="when it happens [s]")] = 5.0
+    effectiveness: Annotated[
+        float, Field(ge=0, le=1, description="kind loss: share of the command the rotor realises [-]")
+    ] = 0.5
+
+
+@dataclass(frozen=True, config=STRICT)
+class FaultDetection:
+    """Detection of a failed or degraded rotor from the wrench observer's residual, and re-allocation.
+
+    The external wrench that the observer sees, in body axes, is compared with each rotor's
+    signature -V_i f_i (the wrench rotor i would take away if it stopped giving its force f_i).
+    A rotor is declared faulty when the residual exceeds ``threshold`` and that rotor's signature
+    explains it best, by at least ``min_explained``, for ``persistence_s``; the controller then
+    plans without it. Needs ``loop.disturbance_estimator: wrench``.
+    """
+
+    enabled: Annotated[bool, Field(description="detect rotor faults and fly on without the faulty rotor")] = True
+    threshold: Annotated[
+        float, Field(gt=0, le=100, description="residual that starts a detection, |[F/1 N, tau/0.1 N m]| [-]")
+    ] = 1.5
+    min_explained: Annotated[
+        float, Field(gt=0, le=1, description="share of the residual the rotor's signature must explain [-]")
+    ] = 0.8
+    persistence_s: Annotated[float, Field(ge=0, le=5, description="how long the match must hold [s]")] = 0.03
