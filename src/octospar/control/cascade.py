@@ -36,11 +36,9 @@ class CascadeController:
     output: Literal["wrench", "rotors"] = "wrench"
 
     def __init__(self, config: Config, vehicle: VehicleModel, tick_s: float):
-        v, r, loop = config.vehicle, config.rotor, config.loop
-        if loop.bounds == "attainable":
-            self.bounds: InputBounds = attainable_bounds(vehicle, v.hover_force_N, config.allocator)
-        else:
-            self.bounds = derive_bounds(vehicle.cam, vehicle.K_F_N, v.hover_force_N, loop.torque_share)
+        v, r = config.vehicle, config.rotor
+        self.config, self.vehicle = config, vehicle
+        self.bounds = self._bounds(vehicle)
         tb = config.attitude_mpc.torque_bound_Nm or self.bounds.torque_per_axis_Nm
         self.att = AttitudeMPC(config.attitude_mpc, v, r, tb, compiled=config.simulation.compiled)
         self.pos = PositionMPC(config.position_mpc, v, r, self.bounds.hover_force_N, self.bounds.force_dev_N,
@@ -60,6 +58,21 @@ class CascadeController:
 
         self.command = np.concatenate([self.force, self.torque])
         self.tick_s = tick_s
+
+    def _bounds(self, vehicle: VehicleModel) -> InputBounds:
+        cfg = self.config
+        if cfg.loop.bounds == "attainable":
+            return attainable_bounds(vehicle, cfg.vehicle.hover_force_N, cfg.allocator)
+        return derive_bounds(vehicle.cam, vehicle.K_F_N, cfg.vehicle.hover_force_N, cfg.loop.torque_share)
+
+    def disable_rotor(self, index: int) -> None:
+        """Plan in the boxes of the CAM without rotor ``index`` (0-based) from now on."""
+        self.bounds = self._bounds(self.vehicle.without_rotor(index))
+        if not self.config.attitude_mpc.torque_bound_Nm:
+            tb = self.bounds.torque_per_axis_Nm
+            self.att.horizon.set_bounds(-tb, tb)
+        lo, hi = self.bounds.force_box_N()
+        self.pos.horizon.set_bounds(lo, hi)
 
     def due(self, tick: int) -> bool:
         """Whether the command can change at loop tick ``tick`` (t = tick * tick_s)."""

@@ -36,20 +36,31 @@ from octospar.model.vehicle import VehicleModel, least_norm
 from octospar.params import AllocatorSettings
 
 
-def rotor_bounds(vehicle: VehicleModel, weight_N: float, settings: AllocatorSettings):
+def rotor_bounds(vehicle: VehicleModel, weight_N: float, settings: AllocatorSettings,
+                 prefer_signs: np.ndarray | None = None):  # fmt: skip
     """Per-rotor (lb, ub) [N]: the hover sign kept with a margin, or +-K_F when reversals are allowed.
+
+    A rotor taken out (:meth:`~octospar.model.vehicle.VehicleModel.without_rotor`) is held at zero.
+    Where hover needs a rotor at less than ``settings.min_force_N`` (as the remaining rotors may after
+    a fault), its sign is taken from ``prefer_signs`` (e.g. the sign it flies with now), so that it
+    need not reverse.
 
     Raises
     ------
     InputError
         When the rotors cannot hold the weight (:func:`~octospar.control.allocation.check_hover`).
     """
-    kf = vehicle.K_F_N
-    s = np.sign(check_hover(vehicle.pinv(), kf, weight_N))
+    kf, m = vehicle.K_F_N, settings.min_force_N
+    hover = check_hover(vehicle.pinv(), kf, weight_N)
+    s = np.sign(hover)
+    if prefer_signs is not None:
+        s = np.where(np.abs(hover) < m, np.sign(prefer_signs), s)
+    dead = ~vehicle.cam.any(axis=0)
     if settings.allow_reversal:
-        return np.full(vehicle.n_rotors, -kf), np.full(vehicle.n_rotors, kf)
-    m = settings.min_force_N
-    return np.where(s > 0, m, -kf), np.where(s > 0, kf, -m)
+        lb, ub = np.full(vehicle.n_rotors, -kf), np.full(vehicle.n_rotors, kf)
+    else:
+        lb, ub = np.where(s > 0, m, -kf), np.where(s > 0, kf, -m)
+    return np.where(dead, 0.0, lb), np.where(dead, 0.0, ub)
 
 
 def _largest_step(P, N, lb, ub, base, direction, corners) -> float | None:

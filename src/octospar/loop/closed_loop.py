@@ -14,7 +14,8 @@ import math
 
 import numpy as np
 
-from octospar.loop.blocks import blocks_for
+from octospar.estimation.fault import FaultDetector
+from octospar.loop.blocks import ALLOCATORS, blocks_for, build
 from octospar.loop.recorder import Recorder
 from octospar.model.blocks import Estimate, Measurement, Trajectory
 from octospar.model.vehicle import VehicleModel
@@ -47,7 +48,11 @@ class ClosedLoop:
         self.config, self.trajectory = config, trajectory
         self.tick_s = loop_tick(config)
         self.estimator, self.observer, self.controller, self.allocator = blocks_for(config, vehicle, self.tick_s)
-        self.cam = vehicle.cam
+        self.vehicle, self.cam = vehicle, vehicle.cam
+        fd = config.fault_detection
+        self.detector = (
+            FaultDetector(fd, vehicle.cam) if fd.enabled and config.loop.disturbance_estimator == "wrench" else None
+        )
         self.estimate = Estimate(0.0, np.zeros(3), np.zeros(3), np.array([1.0, 0, 0, 0]), np.zeros(3))
         self.command: np.ndarray = self.controller.command
         self.rotors = self._to_rotors(self.command)
@@ -81,6 +86,20 @@ class ClosedLoop:
         if not math.isfinite(wrench.sum()):
             wrench = np.zeros(6)
         self.estimate = est.with_wrench(wrench)
+        if self.detector is not None:
+            rotor = self.detector.step(m.t, est.q, wrench, self.rotors)
+            if rotor is not None:
+                self._reconfigure(m.t, rotor)
+
+    def _reconfigure(self, t: float, rotor: int) -> None:
+        """Fly on without a faulty rotor (0-based): the controller's bounds and the allocation follow
+        the remaining CAM."""
+        self.events.append(Event(EventKind.FAULT_DETECTED, t, {"rotor": rotor + 1}))
+        self.controller.disable_rotor(rotor)
+        # what the observer took for an external wrench was the rotor's missing force: with the rotor's
+        # command now zero its model sees the loss itself, so the estimate starts again from zero
+        self.observer.reset()
+        self.allocator = build(ALLOCATORS, self.config.loop.allocator, self.config, self.vehicle.without_rotor(rotor))
 
     def step(self, t: float, m: Measurement | None) -> np.ndarray:
         """Rotor force commands [N] for this tick (the same array as before when nothing changed)."""

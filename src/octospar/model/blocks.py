@@ -134,6 +134,10 @@ class Controller(Protocol):
         """Whether :meth:`step` may change the command at loop tick ``tick`` without a new estimate."""
         ...
 
+    def disable_rotor(self, index: int) -> None:
+        """Plan without rotor ``index`` (0-based) from now on (a fault was detected)."""
+        ...
+
     def summary(self) -> dict[str, Any]:
         """Solve statistics and the bounds in force."""
         ...

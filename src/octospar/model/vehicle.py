@@ -107,6 +107,19 @@ class VehicleModel:
         X, P = np.asarray(directions, dtype=float), np.asarray(positions_m, dtype=float)
         return cls(X, P, cam(X, P, kappa_m), float(K_F_N), float(kappa_m), name)
 
+    def without_rotor(self, index: int) -> VehicleModel:
+        """The vehicle with rotor ``index`` (0-based) giving nothing: its CAM column zero, indices kept.
+
+        Raises
+        ------
+        InputError
+            When the others alone cannot give every wrench (the CAM loses rank 6).
+        """
+        cam = self.cam.copy()
+        cam[:, index] = 0.0
+        return VehicleModel(self.directions, self.positions_m, cam, self.K_F_N, self.kappa_m,
+                            f"{self.name} without rotor {index + 1}")  # fmt: skip
+
     def pinv(self) -> np.ndarray:
         """Moore-Penrose pseudo-inverse of the CAM (N, 6)."""
         return np.linalg.pinv(self.cam)

@@ -1,0 +1,116 @@
+"""Injected faults (rotors, sensors, model mismatch) and the detection of a failed rotor."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from octospar.design import vehicle_of
+from octospar.params import Faults, Sensors, from_dict, preset, to_dict
+from octospar.sensors import SensorSuite
+from octospar.sim.events import EventKind
+from octospar.sim.faults import RotorFault
+from octospar.sim.openloop import run_openloop
+from octospar.sim.plant import true_parameters
+from octospar.studies.flights import fly
+
+
+def with_fault(cfg, **kw):
+    return dataclasses.replace(cfg, faults=dataclasses.replace(cfg.faults, **kw))
+
+
+@pytest.mark.parametrize(("kind", "expect"), [("failure", 0.0), ("loss", 1.5), ("stuck", 3.0)])
+def test_rotor_fault_changes_one_rotor_from_its_step(kind, expect):
+    fault = RotorFault(Faults(rotor=2, kind=kind, time_s=0.005, effectiveness=0.5), dt_s=0.001)
+    held = np.full((4, 1), 3.0)  # one command held over a chunk of 10 steps, the fault at step 5
+    out = fault.apply(held, 0, 10)
+    assert out.shape == (4, 10) and np.all(out[[0, 2, 3]] == 3.0)
+    assert np.all(out[1, :5] == 3.0) and np.all(out[1, 5:] == expect)
+    later = fault.apply(np.full((4, 1), 6.0), 10, 10)  # after the fault: the stuck rotor keeps 3, loss halves
+    assert later[1, 0] == {"failure": 0.0, "loss": 3.0, "stuck": 3.0}[kind] and later[0, 0] == 6.0
+    assert fault.apply(held, 0, 5) is held  # before the fault nothing changes
+
+
+def test_failed_rotor_force_decays_in_the_plant_and_is_an_event(thesis):
+    cfg = with_fault(thesis, rotor=3, time_s=0.5)
+    v = vehicle_of(cfg)
+    r = run_openloop(cfg, v, (0, 0, 0, 0, 0, 0), duration_s=1.5)
+    tau, dead = cfg.rotor.time_constant_s, cfg.rotor.dead_time_s
+    k = np.searchsorted(r.t, [0.49, 0.5 + dead + 3 * tau])
+    f0 = abs(r.rotor_forces[k[0], 2])
+    assert f0 > 1.0  # it gave its hover share before
+    assert abs(r.rotor_forces[k[1], 2]) < 0.1 * f0 and abs(r.rotor_forces[-1, 2]) < 0.01 * f0  # then decays
+    assert np.all(r.commands[r.t >= 0.5 + dead + 1e-9, 2] == 0.0)
+    fault = r.first(EventKind.ROTOR_FAULT)
+    assert fault is not None and fault.time_s == 0.5 and fault.data == {"rotor": 3, "kind": "failure"}
+
+
+def test_no_fault_before_its_time_changes_nothing(thesis):
+    v = vehicle_of(thesis)
+    a = run_openloop(thesis, v, (0, 0.1, 0, 0, 0, 0), duration_s=0.5)
+    b = run_openloop(with_fault(thesis, rotor=1, time_s=2.0), v, (0, 0.1, 0, 0, 0, 0), duration_s=0.5)
+    np.testing.assert_array_equal(a.x, b.x)
+
+
+def test_fault_rotor_must_exist():
+    d = to_dict(preset())
+    d["faults"]["rotor"] = 9
+    with pytest.raises(Exception, match="faults.rotor is 9 but the vehicle has 8 rotors"):
+        from_dict(d)
+
+
+def test_periodic_dropouts_spikes_and_bias():
+    s = Sensors(dropout_period_s=5.0, dropout_length_s=0.5)
+    suite = SensorSuite(s, np.random.default_rng(0))
+    assert [suite.in_dropout(t) for t in (4.99, 5.0, 5.49, 5.5, 10.2, 2.0)] == [False, True, True, False, True, False]
+    state = np.r_[np.zeros(9), 1.0, 0, 0, 0]
+    plain = SensorSuite(Sensors(), np.random.default_rng(1))
+    spiky = SensorSuite(Sensors(outlier_probability=0.2, outlier_sigma=50.0, position_bias_m=(0.1, 0, 0),
+                                position_drift_m_s=(0, 0.01, 0)), np.random.default_rng(1))  # fmt: skip
+    ys = np.array([plain.measure(k * 0.01, state, np.zeros(3)).vector for k in range(500)])
+    yb = np.array([spiky.measure(k * 0.01, state, np.zeros(3)).vector for k in range(500)])
+    diff = yb - ys
+    spikes = np.abs(diff[:, 6]) > 1.0  # acceleration entries: no bias, only spikes (50 sigma = 5 m/s^2)
+    assert 0.12 < spikes.mean() < 0.28
+    quiet = ~spikes  # where no spike hit, the same noise draws as without faults, plus the bias and its drift
+    t = np.arange(500) * 0.01
+    np.testing.assert_allclose(diff[quiet, 0], 0.1, atol=1e-12)
+    np.testing.assert_allclose(diff[quiet, 1], 0.01 * t[quiet], atol=1e-12)
+
+
+def test_mismatch_scales_the_believed_mass_and_inertia(thesis):
+    cfg = dataclasses.replace(
+        thesis, truth=dataclasses.replace(thesis.truth, mass_scale=1.1, inertia_scale=(0.8, 1, 1.2))
+    )
+    v, _, _ = true_parameters(cfg)
+    assert v.mass_kg == pytest.approx(1.1 * thesis.vehicle.mass_kg)
+    np.testing.assert_allclose(v.inertia_kg_m2, np.multiply(thesis.vehicle.inertia_kg_m2, (0.8, 1, 1.2)))
+
+
+def test_without_rotor_keeps_indices_and_rank():
+    v = vehicle_of(preset())
+    r = v.without_rotor(4)
+    assert np.all(r.cam[:, 4] == 0) and np.all(np.delete(r.cam, 4, 1) == np.delete(v.cam, 4, 1))
+    assert abs(r.allocate(np.array([0, 0, 8.0, 0, 0, 0]))[4]) < 1e-12 and np.linalg.matrix_rank(r.cam) == 6
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("rotor", [2, 7])
+def test_failed_rotor_is_detected_and_flown_without(rotor):
+    cfg = with_fault(preset("octospar"), rotor=rotor, time_s=3.0)
+    f = fly(cfg, "stabilization", disturbance=10, duration_s=5.0, seed=3)
+    found = [e for e in f.metrics["events"] if e["type"] == "fault_detected"]
+    assert len(found) == 1 and found[0]["rotor"] == rotor and 3.0 < found[0]["time_s"] <= 3.3
+    k = np.searchsorted(f.result.t, found[0]["time_s"] + 0.05)
+    assert np.all(f.result.commands[k:, rotor - 1] == 0.0)  # the loop flies on without it
+
+
+def test_no_false_detection_without_a_fault():
+    f = fly(preset("octospar"), "stabilization", disturbance=30, duration_s=6.0, seed=5)
+    assert not [e for e in f.metrics["events"] if e["type"] == "fault_detected"]
+
+
+def test_detection_needs_the_wrench_observer():
+    cfg = with_fault(preset("matched"), rotor=2, time_s=1.0)
+    f = fly(cfg, "stabilization", disturbance=10, duration_s=2.0)
+    assert f.loop.detector is None and not [e for e in f.metrics["events"] if e["type"] == "fault_detected"]
