@@ -103,6 +103,10 @@ def test_failed_rotor_is_detected_and_flown_without(rotor):
     assert len(found) == 1 and found[0]["rotor"] == rotor and 3.0 < found[0]["time_s"] <= 3.3
     k = np.searchsorted(f.result.t, found[0]["time_s"] + 0.05)
     assert np.all(f.result.commands[k:, rotor - 1] == 0.0)  # the loop flies on without it
+    m = f.metrics
+    assert m["fault_time_s"] == 3.0 and m["fault_detected_rotor"] == rotor
+    assert m["fault_detection_time_s"] == pytest.approx(found[0]["time_s"] - 3.0)
+    assert m["peak_pos_error_after_fault_m"] >= np.linalg.norm(f.result.x[-1, 3:6] - f.result.extra["ref_p"][-1]) - 1e-9
 
 
 def test_no_false_detection_without_a_fault():

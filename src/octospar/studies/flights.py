@@ -151,6 +151,10 @@ class FlightMetrics:
     sim_time_s: float
     geometry: str
     events: list
+    fault_time_s: float | None = None
+    fault_detection_time_s: float | None = None
+    fault_detected_rotor: int | None = None
+    peak_pos_error_after_fault_m: float | None = None
     scenario: str = ""
     disturbance: float = 0.0
     seed: int = 0
@@ -189,6 +193,10 @@ def flight_metrics(cfg: Config, r: SimResult, reference: Reference, loop: Closed
     slow = r.since_reversal < cfg.rotor.reversal_duration_s
     dt = cfg.simulation.dt_s
     ctrl = loop.controller.summary()
+    fault, found = r.first(EventKind.ROTOR_FAULT), r.first(EventKind.FAULT_DETECTED)
+    err_after = (
+        np.linalg.norm(p - _reference_at(cfg, reference, t, p[:, 1]), axis=1)[t >= fault.time_s] if fault else None
+    )
     return FlightMetrics(
         end_reason=r.end_reason.value,
         collided=hit is not None,
@@ -211,6 +219,10 @@ def flight_metrics(cfg: Config, r: SimResult, reference: Reference, loop: Closed
         sim_time_s=float(t[-1]),
         geometry=cfg.blade.geometry,
         events=[e.to_dict() for e in r.events],
+        fault_time_s=fault.time_s if fault else None,
+        fault_detection_time_s=found.time_s - fault.time_s if fault and found else None,
+        fault_detected_rotor=int(found.data["rotor"]) if found else None,
+        peak_pos_error_after_fault_m=float(err_after.max()) if err_after is not None and err_after.size else None,
     )
 
 
