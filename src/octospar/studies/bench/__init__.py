@@ -15,7 +15,7 @@ import sys
 from collections.abc import Callable
 from typing import Any
 
-from octospar.studies.bench import closed_loop, design, estimation, export_c, plant
+from octospar.studies.bench import campaign, closed_loop, design, estimation, export_c, plant
 
 CASES: dict[str, Callable[..., dict[str, Any]]] = {
     "design": design.search_case,
@@ -24,6 +24,7 @@ CASES: dict[str, Callable[..., dict[str, Any]]] = {
     "flight": closed_loop.flight_case,
     "new_weights": closed_loop.new_weights_case,
     "export_c": export_c.export_c_case,
+    "campaign": campaign.campaign_case,
 }
 
 
@@ -51,6 +52,7 @@ def run(quick: bool = False) -> dict[str, Any]:
         "closed_loop_pose_spar": in_subprocess("flight", "octospar", 3.0 if quick else 60.0, 0, "pose", "spar"),
         "new_weights": in_subprocess("new_weights", 2.0 if quick else 10.0),
         "attitude_c_step": in_subprocess("export_c", "octospar", 200 if quick else 5000),
+        "campaign_speedup_2_workers": in_subprocess("campaign", *((4, 1.0) if quick else (16, 10.0))),
     }
     results["mpc_pose"] = results["closed_loop_pose_spar"]["mpc_pose"]
     if not quick:

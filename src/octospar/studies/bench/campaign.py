@@ -1,0 +1,37 @@
+"""Benchmark of the campaign runner: the same campaign of short flights on 1 and on 2 Dask workers."""
+
+from __future__ import annotations
+
+import tempfile
+from pathlib import Path
+from typing import Any
+
+from octospar.params import preset
+from octospar.studies.campaign import expand, parse_spec, run_campaign
+from octospar.studies.flights import fly
+
+
+def campaign_case(runs: int = 8, duration_s: float = 3.0) -> dict[str, Any]:
+    """Wall time of ``runs`` stabilisation flights of ``duration_s`` [s] (preset ``matched``) on 1 and 2
+    workers, each in a fresh campaign folder, the compile cache warmed first by one flight.
+
+    Returns
+    -------
+    dict
+        ``runs``, ``wall_1_worker_s`` and ``wall_2_workers_s`` [s] (local cluster start included; its
+        share in ``startup_*_s``), ``speedup`` [-], ``runs_per_minute_1`` and ``runs_per_minute_2`` [1/min].
+    """
+    spec = parse_spec({"name": "bench", "base": {"preset": "matched"}, "axes": {"seed": list(range(runs))},
+                       "flight": {"scenario": "stabilization", "duration_s": duration_s}})  # fmt: skip
+    plan = expand(spec)
+    fly(preset("matched"), "stabilization", duration_s=0.5)  # build and compile once
+    out: dict[str, Any] = {"runs": runs, "duration_s": duration_s}
+    for n, suffix in ((1, "1_worker"), (2, "2_workers")):
+        with tempfile.TemporaryDirectory() as tmp:
+            result = run_campaign(plan, Path(tmp), workers=n)
+        assert len(result.results) == runs and result.executed == runs
+        out[f"wall_{suffix}_s"] = result.wall_time_s
+        out[f"startup_{n}_s"] = result.startup_s
+        out[f"runs_per_minute_{n}"] = result.runs_per_minute
+    out["speedup"] = out["wall_1_worker_s"] / out["wall_2_workers_s"]
+    return out

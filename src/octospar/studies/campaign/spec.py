@@ -1,0 +1,153 @@
+"""The campaign spec: a YAML file validated strictly (unknown keys are errors, each naming its field).
+
+::
+
+    name: rotor-failure
+    base: {preset: octospar, set: {faults.rotor: 1}}     # or {config: file.yaml} (relative to the spec)
+    flight: {scenario: stabilization, disturbance: 10, geometry: thesis, duration_s: 20}
+    axes:
+      faults.rotor: [1, 2, 3]                            # a grid
+      seed: [0, 1]                                       # replicates
+      truth.rotor_gain: {uniform: [0.95, 1.05], size: 8} # a random draw per run
+    samples: 50
+    seed: 7
+    metrics: [peak_pos_error_m]
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+from octospar.errors import InputError, read_input
+from octospar.params.config import describe_validation_error
+from octospar.studies.flights import SCENARIOS
+
+_STRICT = ConfigDict(extra="forbid", allow_inf_nan=False, populate_by_name=True)
+
+
+class BaseSpec(BaseModel):
+    """The config every run starts from: a preset or a config file, and dotted-path overrides."""
+
+    model_config = _STRICT
+    preset: str | None = None
+    config: str | None = None
+    overrides: Annotated[dict[str, Any], Field(alias="set")] = {}
+
+
+class FlightSpec(BaseModel):
+    """The flight every run flies (the special axes ``scenario``, ``disturbance``, ``geometry`` vary it)."""
+
+    model_config = _STRICT
+    scenario: str = "stabilization"
+    disturbance: Annotated[float, Field(ge=0, le=1e4, description="torque variance multiplier [-]")] = 10.0
+    geometry: Literal["thesis", "spar"] | None = None
+    duration_s: Annotated[float, Field(gt=0, le=3600, description="flight time [s]")] = 20.0
+
+    @field_validator("scenario")
+    @classmethod
+    def _known_scenario(cls, value: str) -> str:
+        if value not in SCENARIOS:
+            raise ValueError(f"unknown scenario {value!r}; choose one of: {', '.join(SCENARIOS)}")
+        return value
+
+
+class Draw(BaseModel):
+    """A random axis: exactly one of ``uniform: [lo, hi]``, ``normal: [mean, std]``, ``choice: [...]``."""
+
+    model_config = _STRICT
+    uniform: tuple[float, float] | None = None
+    normal: tuple[float, float] | None = None
+    choice: Annotated[list[Any] | None, Field(min_length=1)] = None
+    size: Annotated[int | None, Field(ge=1, le=1000, description="a vector of this many independent draws")] = None
+
+    @model_validator(mode="after")
+    def _one_distribution(self) -> Draw:
+        given = [k for k in ("uniform", "normal", "choice") if getattr(self, k) is not None]
+        if len(given) != 1:
+            raise ValueError("give exactly one of uniform: [lo, hi], normal: [mean, std], choice: [values]")
+        if self.uniform is not None and self.uniform[0] > self.uniform[1]:
+            raise ValueError(f"uniform: lo must not exceed hi (got {list(self.uniform)})")
+        if self.normal is not None and self.normal[1] < 0:
+            raise ValueError(f"normal: std must be >= 0 (got {self.normal[1]:g})")
+        return self
+
+    @property
+    def kind(self) -> str:
+        """``uniform``, ``normal`` or ``choice``."""
+        return next(k for k in ("uniform", "normal", "choice") if getattr(self, k) is not None)
+
+
+class CampaignSpec(BaseModel):
+    """A Monte Carlo campaign: base config, flight, grid and random axes, draws, kept metrics."""
+
+    model_config = _STRICT
+    name: Annotated[str, Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9._-]*$", max_length=80)]
+    base: BaseSpec = BaseSpec()
+    flight: FlightSpec = FlightSpec()
+    axes: dict[str, Any] = {}
+    samples: Annotated[int, Field(ge=1, le=100_000, description="random draws per cell")] = 1
+    seed: Annotated[int, Field(ge=0, description="seed of the draws' numpy Generator")] = 0
+    metrics: list[str] = []
+
+
+def parse_spec(data: Any, source: str = "spec") -> CampaignSpec:
+    """Validate a spec mapping.
+
+    Parameters
+    ----------
+    data
+        The mapping read from the YAML file.
+    source
+        Name used in error messages (usually the file path).
+
+    Raises
+    ------
+    InputError
+        One line naming the first invalid field.
+    """
+    if not isinstance(data, dict):
+        raise InputError(f"{source}: expected a mapping (name, base, flight, axes, ...), got {type(data).__name__}")
+    try:
+        return CampaignSpec.model_validate(data)
+    except ValidationError as exc:
+        raise InputError(describe_validation_error(exc, source)) from None
+
+
+def read_yaml(path: Path, what: str) -> Any:
+    """The YAML document of a file; unreadable or malformed files are an :class:`InputError` (with the line)."""
+    text = read_input(path, what)
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" line {mark.line + 1}:" if mark is not None else ""
+        raise InputError(f"{path}:{where} {getattr(exc, 'problem', None) or 'invalid YAML'}") from None
+
+
+def load_spec(path: Path) -> CampaignSpec:
+    """Read and validate a campaign spec file.
+
+    Raises
+    ------
+    InputError
+        Missing file, malformed YAML (with its line) or an invalid field (named).
+    """
+    data = read_yaml(path, "campaign spec")
+    _reject_nan(data, str(path))
+    return parse_spec(data, str(path))
+
+
+def _reject_nan(node: Any, source: str, where: str = "") -> None:
+    if isinstance(node, dict):
+        for k, v in node.items():
+            _reject_nan(v, source, f"{where}.{k}" if where else str(k))
+    elif isinstance(node, list):
+        for i, v in enumerate(node):
+            _reject_nan(v, source, f"{where}[{i}]")
+    elif isinstance(node, float) and not math.isfinite(node):
+        raise InputError(f"{source}: {where}: must be a finite number (got {node})")
