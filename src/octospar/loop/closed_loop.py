@@ -89,12 +89,13 @@ class ClosedLoop:
         if self.detector is not None:
             rotor = self.detector.step(m.t, est.q, wrench, self.rotors)
             if rotor is not None:
-                self._reconfigure(m.t, rotor)
+                self.events.append(Event(EventKind.FAULT_DETECTED, m.t, {"rotor": rotor + 1}))
+                if self.config.fault_detection.reconfigure:
+                    self._reconfigure(rotor)
 
-    def _reconfigure(self, t: float, rotor: int) -> None:
+    def _reconfigure(self, rotor: int) -> None:
         """Fly on without a faulty rotor (0-based): the controller's bounds and the allocation follow
         the remaining CAM."""
-        self.events.append(Event(EventKind.FAULT_DETECTED, t, {"rotor": rotor + 1}))
         self.controller.disable_rotor(rotor)
         # what the observer took for an external wrench was the rotor's missing force: with the rotor's
         # command now zero its model sees the loss itself, so the estimate starts again from zero

@@ -34,11 +34,18 @@ class FaultDetection:
     The external wrench that the observer sees, in body axes, is compared with each rotor's
     signature -V_i f_i (the wrench rotor i would take away if it stopped giving its force f_i).
     A rotor is declared faulty when the residual exceeds ``threshold`` and that rotor's signature
-    explains it best, by at least ``min_explained``, for ``persistence_s``; the controller then
-    plans without it. Needs ``loop.disturbance_estimator: wrench``.
+    explains it best, by at least ``min_explained``, for ``persistence_s``. With ``reconfigure`` the
+    controller then plans without it; off (the default), the observer goes on compensating the lost
+    force as an external wrench, which kept every vehicle of the rotor-failure campaign flying where
+    the re-allocation, with the rotors' slow reversal unmodelled, lost half of them (docs/faults.md).
+    Needs ``loop.disturbance_estimator: wrench``.
     """
 
-    enabled: Annotated[bool, Field(description="detect rotor faults and fly on without the faulty rotor")] = True
+    enabled: Annotated[bool, Field(description="detect rotor faults (a fault_detected event and metrics)")] = True
+    reconfigure: Annotated[
+        bool,
+        Field(description="fly on without the detected rotor (off: the observer keeps compensating its loss)"),
+    ] = False
     threshold: Annotated[
         float, Field(gt=0, le=100, description="residual that starts a detection, |[F/1 N, tau/0.1 N m]| [-]")
     ] = 1.5
