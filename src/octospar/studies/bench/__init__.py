@@ -52,7 +52,7 @@ def run(quick: bool = False) -> dict[str, Any]:
         "closed_loop_pose_spar": in_subprocess("flight", "octospar", 3.0 if quick else 60.0, 0, "pose", "spar"),
         "new_weights": in_subprocess("new_weights", 2.0 if quick else 10.0),
         "attitude_c_step": in_subprocess("export_c", "octospar", 200 if quick else 5000),
-        "campaign_speedup_2_workers": in_subprocess("campaign", *((4, 1.0) if quick else (16, 10.0))),
+        "campaign_speedup_2_workers": in_subprocess("campaign", *((4, 1.0) if quick else (32, 10.0))),
     }
     results["mpc_pose"] = results["closed_loop_pose_spar"]["mpc_pose"]
     if not quick:

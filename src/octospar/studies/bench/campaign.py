@@ -19,7 +19,9 @@ def campaign_case(runs: int = 8, duration_s: float = 3.0) -> dict[str, Any]:
     -------
     dict
         ``runs``, ``wall_1_worker_s`` and ``wall_2_workers_s`` [s] (local cluster start included; its
-        share in ``startup_*_s``), ``speedup`` [-], ``runs_per_minute_1`` and ``runs_per_minute_2`` [1/min].
+        share in ``startup_*_s``), ``speedup`` [-], ``runs_per_minute_1`` and ``runs_per_minute_2`` [1/min];
+        ``steady_runs_per_minute_*`` and ``steady_speedup``: the same once every worker has finished its
+        first run (a new worker process first imports octospar and builds its functions, once).
     """
     spec = parse_spec({"name": "bench", "base": {"preset": "matched"}, "axes": {"seed": list(range(runs))},
                        "flight": {"scenario": "stabilization", "duration_s": duration_s}})  # fmt: skip
@@ -33,5 +35,9 @@ def campaign_case(runs: int = 8, duration_s: float = 3.0) -> dict[str, Any]:
         out[f"wall_{suffix}_s"] = result.wall_time_s
         out[f"startup_{n}_s"] = result.startup_s
         out[f"runs_per_minute_{n}"] = result.runs_per_minute
+        done = sorted(row["finished_at"] for row in result.results.values())
+        out[f"steady_runs_per_minute_{n}"] = 60.0 * (runs - n) / (done[-1] - done[n - 1]) if runs > n else None
     out["speedup"] = out["wall_1_worker_s"] / out["wall_2_workers_s"]
+    if out["steady_runs_per_minute_1"] and out["steady_runs_per_minute_2"]:
+        out["steady_speedup"] = out["steady_runs_per_minute_2"] / out["steady_runs_per_minute_1"]
     return out
