@@ -171,10 +171,10 @@ def test_report_in_chromium_has_no_errors(spar_folder, tmp_path, browser):
 def test_replay_marks_faults_and_every_dropout(tmp_path):
     cfg = preset("thesis")
     cfg = dataclasses.replace(cfg, sensors=dataclasses.replace(cfg.sensors, dropout_period_s=1.0, dropout_length_s=0.2),
-                              faults=dataclasses.replace(cfg.faults, rotor=2, time_s=0.5))  # fmt: skip
+                              faults=dataclasses.replace(cfg.faults, rotor=2, time_s=2.3))  # fmt: skip
     from octospar.design import vehicle_of
 
     save_flight(fly(cfg, "stabilization", duration_s=2.5), tmp_path, cfg, vehicle_of(cfg), duration_s=2.5)
     marks = next(d for d in replay_figure(load_flight(tmp_path))["data"] if d.get("name") == "events")
-    assert {"rotor_fault at 0.50 s", "drop-out starts at 1.00 s", "drop-out ends at 1.20 s", "drop-out starts at 2.00 s",
+    assert {"rotor_fault at 2.30 s", "drop-out starts at 1.00 s", "drop-out ends at 1.20 s", "drop-out starts at 2.00 s",
             "drop-out ends at 2.20 s"} <= set(marks["text"])  # fmt: skip
