@@ -98,7 +98,6 @@ def test_without_rotor_keeps_indices_and_rank():
 @pytest.mark.parametrize("rotor", [2, 7])
 def test_failed_rotor_is_detected_and_flown_without(rotor):
     cfg = with_fault(preset("octospar"), rotor=rotor, time_s=3.0)
-    cfg = dataclasses.replace(cfg, fault_detection=dataclasses.replace(cfg.fault_detection, reconfigure=True))
     f = fly(cfg, "stabilization", disturbance=10, duration_s=5.0, seed=3)
     found = [e for e in f.metrics["events"] if e["type"] == "fault_detected"]
     assert len(found) == 1 and found[0]["rotor"] == rotor and 3.0 < found[0]["time_s"] <= 3.3
@@ -112,6 +111,7 @@ def test_failed_rotor_is_detected_and_flown_without(rotor):
 
 def test_detection_alone_changes_nothing_in_the_flight():
     cfg = with_fault(preset("octospar"), rotor=4, time_s=1.0)
+    cfg = dataclasses.replace(cfg, fault_detection=dataclasses.replace(cfg.fault_detection, reconfigure=False))
     off = dataclasses.replace(cfg, fault_detection=dataclasses.replace(cfg.fault_detection, enabled=False))
     a, b = (fly(c, "stabilization", disturbance=10, duration_s=2.0, seed=2) for c in (cfg, off))
     np.testing.assert_array_equal(a.result.x, b.result.x)

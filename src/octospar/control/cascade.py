@@ -14,6 +14,7 @@ from octospar.control.allocation import InputBounds, derive_bounds
 from octospar.control.attitude import AttitudeMPC
 from octospar.control.constrained import attainable_bounds
 from octospar.control.position import PositionMPC
+from octospar.errors import InputError
 from octospar.model.blocks import Estimate, Trajectory
 from octospar.model.quaternion import rotation_np
 from octospar.model.vehicle import VehicleModel
@@ -65,9 +66,14 @@ class CascadeController:
             return attainable_bounds(vehicle, cfg.vehicle.hover_force_N, cfg.allocator)
         return derive_bounds(vehicle.cam, vehicle.K_F_N, cfg.vehicle.hover_force_N, cfg.loop.torque_share)
 
-    def disable_rotor(self, index: int) -> None:
-        """Plan in the boxes of the CAM without rotor ``index`` (0-based) from now on."""
-        self.bounds = self._bounds(self.vehicle.without_rotor(index))
+    def disable_rotor(self, index: int, attitude_weight_scale: float = 1.0) -> None:
+        """Plan in the boxes of the CAM without rotor ``index`` (0-based) from now on, where the
+        remaining rotors have boxes of that kind (else the boxes stay as they were); the attitude
+        weights are the cascade's own (``attitude_weight_scale`` is not used)."""
+        try:
+            self.bounds = self._bounds(self.vehicle.without_rotor(index))
+        except InputError:  # e.g. no torque reserve left around hover: keep planning in the old boxes
+            return
         if not self.config.attitude_mpc.torque_bound_Nm:
             tb = self.bounds.torque_per_axis_Nm
             self.att.horizon.set_bounds(-tb, tb)

@@ -36,14 +36,10 @@ from octospar.model.vehicle import VehicleModel, least_norm
 from octospar.params import AllocatorSettings
 
 
-def rotor_bounds(vehicle: VehicleModel, weight_N: float, settings: AllocatorSettings,
-                 prefer_signs: np.ndarray | None = None):  # fmt: skip
+def rotor_bounds(vehicle: VehicleModel, weight_N: float, settings: AllocatorSettings):
     """Per-rotor (lb, ub) [N]: the hover sign kept with a margin, or +-K_F when reversals are allowed.
 
     A rotor taken out (:meth:`~octospar.model.vehicle.VehicleModel.without_rotor`) is held at zero.
-    Where hover needs a rotor at less than ``settings.min_force_N`` (as the remaining rotors may after
-    a fault), its sign is taken from ``prefer_signs`` (e.g. the sign it flies with now), so that it
-    need not reverse.
 
     Raises
     ------
@@ -51,10 +47,7 @@ def rotor_bounds(vehicle: VehicleModel, weight_N: float, settings: AllocatorSett
         When the rotors cannot hold the weight (:func:`~octospar.control.allocation.check_hover`).
     """
     kf, m = vehicle.K_F_N, settings.min_force_N
-    hover = check_hover(vehicle.pinv(), kf, weight_N)
-    s = np.sign(hover)
-    if prefer_signs is not None:
-        s = np.where(np.abs(hover) < m, np.sign(prefer_signs), s)
+    s = np.sign(check_hover(vehicle.pinv(), kf, weight_N))
     dead = ~vehicle.cam.any(axis=0)
     if settings.allow_reversal:
         lb, ub = np.full(vehicle.n_rotors, -kf), np.full(vehicle.n_rotors, kf)

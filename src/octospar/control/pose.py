@@ -150,24 +150,23 @@ class PoseController:
         self.command = u
         return u
 
-    def disable_rotor(self, index: int) -> None:
+    def disable_rotor(self, index: int, attitude_weight_scale: float = 1.0) -> None:
         """Plan without rotor ``index`` (0-based) from now on.
 
-        Its command is held at zero; the feed-forward is the least-norm allocation of the remaining CAM;
-        the other rotors keep their signs, except those that this allocation hardly needs (|f| < 1 N),
-        which may reverse: without one rotor no level hover keeps every other rotor's sign (SPEC §6).
-        The model keeps the full CAM, so the rotor's zero command predicts its missing force.
+        Its command is held at zero and the feed-forward is the least-norm allocation of the remaining
+        CAM; the other rotors keep their bounds. Without one rotor no level hover keeps every other
+        rotor's sign (SPEC §6), so the attitude weight is scaled by ``attitude_weight_scale`` to let the
+        vehicle tilt to hold its position. The model keeps the full CAM, so the rotor's zero command
+        predicts its missing force.
         """
-        n, weight = self.vehicle.n_rotors, self.config.vehicle.hover_force_N
-        reduced = self.vehicle.without_rotor(index)
-        now = self.horizon.solver.ub[:n]  # > 0: the rotor pushes its positive way now
-        lb, ub = rotor_bounds(reduced, weight, self.config.allocator, prefer_signs=now)
-        idle = np.abs(reduced.allocate(np.array([0.0, 0.0, weight, 0.0, 0.0, 0.0]))) < 1.0
-        idle[index] = False
-        kf = self.vehicle.K_F_N
-        self.horizon.set_bounds(np.where(idle, -kf, lb), np.where(idle, kf, ub))
-        self.P = reduced.pinv()
+        n = self.vehicle.n_rotors
         gone = np.arange(n) == index
+        solver = self.horizon.solver
+        self.horizon.set_bounds(np.where(gone, 0.0, solver.lb[:n]), np.where(gone, 0.0, solver.ub[:n]))
+        self.P = self.vehicle.without_rotor(index).pinv()
+        sq = self.layout.split(self._p)["sqrt_Q"].copy()
+        sq[9:12] *= math.sqrt(attitude_weight_scale)
+        self._p = self.layout.pack(self._p.copy(), sqrt_Q=sq)
         self.f_model = np.where(gone, 0.0, self.f_model)
         self.pending = [np.where(gone, 0.0, u) for u in self.pending]
         self.command = np.where(gone, 0.0, self.command)  # its last command, for the rate penalty

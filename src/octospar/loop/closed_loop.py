@@ -14,6 +14,7 @@ import math
 
 import numpy as np
 
+from octospar.errors import InputError
 from octospar.estimation.fault import FaultDetector
 from octospar.loop.blocks import ALLOCATORS, blocks_for, build
 from octospar.loop.recorder import Recorder
@@ -96,11 +97,15 @@ class ClosedLoop:
     def _reconfigure(self, rotor: int) -> None:
         """Fly on without a faulty rotor (0-based): the controller's bounds and the allocation follow
         the remaining CAM."""
-        self.controller.disable_rotor(rotor)
+        self.controller.disable_rotor(rotor, self.config.fault_detection.attitude_weight_scale)
         # what the observer took for an external wrench was the rotor's missing force: with the rotor's
         # command now zero its model sees the loss itself, so the estimate starts again from zero
         self.observer.reset()
-        self.allocator = build(ALLOCATORS, self.config.loop.allocator, self.config, self.vehicle.without_rotor(rotor))
+        reduced = self.vehicle.without_rotor(rotor)
+        try:
+            self.allocator = build(ALLOCATORS, self.config.loop.allocator, self.config, reduced)
+        except InputError:  # the remaining rotors cannot keep the allocator's own margins: least norm
+            self.allocator = build(ALLOCATORS, "pinv", self.config, reduced)
 
     def step(self, t: float, m: Measurement | None) -> np.ndarray:
         """Rotor force commands [N] for this tick (the same array as before when nothing changed)."""
