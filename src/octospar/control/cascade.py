@@ -66,10 +66,9 @@ class CascadeController:
             return attainable_bounds(vehicle, cfg.vehicle.hover_force_N, cfg.allocator)
         return derive_bounds(vehicle.cam, vehicle.K_F_N, cfg.vehicle.hover_force_N, cfg.loop.torque_share)
 
-    def disable_rotor(self, index: int, attitude_weight_scale: float = 1.0) -> None:
+    def disable_rotor(self, index: int) -> None:
         """Plan in the boxes of the CAM without rotor ``index`` (0-based) from now on, where the
-        remaining rotors have boxes of that kind (else the boxes stay as they were); the attitude
-        weights are the cascade's own (``attitude_weight_scale`` is not used)."""
+        remaining rotors have boxes of that kind (else the boxes stay as they were)."""
         try:
             self.bounds = self._bounds(self.vehicle.without_rotor(index))
         except InputError:  # e.g. no torque reserve left around hover: keep planning in the old boxes

@@ -150,23 +150,20 @@ class PoseController:
         self.command = u
         return u
 
-    def disable_rotor(self, index: int, attitude_weight_scale: float = 1.0) -> None:
+    def disable_rotor(self, index: int) -> None:
         """Plan without rotor ``index`` (0-based) from now on.
 
         Its command is held at zero and the feed-forward is the least-norm allocation of the remaining
         CAM; the other rotors keep their bounds. Without one rotor no level hover keeps every other
-        rotor's sign (SPEC §6), so the attitude weight is scaled by ``attitude_weight_scale`` to let the
-        vehicle tilt to hold its position. The model keeps the full CAM, so the rotor's zero command
-        predicts its missing force.
+        rotor's sign (SPEC §6): the vehicle holds its position tilted, which the attitude weight
+        (``pose_mpc.Q_q``) allows. The model keeps the full CAM, so the rotor's zero command predicts
+        its missing force.
         """
         n = self.vehicle.n_rotors
         gone = np.arange(n) == index
         solver = self.horizon.solver
         self.horizon.set_bounds(np.where(gone, 0.0, solver.lb[:n]), np.where(gone, 0.0, solver.ub[:n]))
         self.P = self.vehicle.without_rotor(index).pinv()
-        sq = self.layout.split(self._p)["sqrt_Q"].copy()
-        sq[9:12] *= math.sqrt(attitude_weight_scale)
-        self._p = self.layout.pack(self._p.copy(), sqrt_Q=sq)
         self.f_model = np.where(gone, 0.0, self.f_model)
         self.pending = [np.where(gone, 0.0, u) for u in self.pending]
         self.command = np.where(gone, 0.0, self.command)  # its last command, for the rate penalty

@@ -97,7 +97,7 @@ class ClosedLoop:
     def _reconfigure(self, rotor: int) -> None:
         """Fly on without a faulty rotor (0-based): the controller's bounds and the allocation follow
         the remaining CAM."""
-        self.controller.disable_rotor(rotor, self.config.fault_detection.attitude_weight_scale)
+        self.controller.disable_rotor(rotor)
         # what the observer took for an external wrench was the rotor's missing force: with the rotor's
         # command now zero its model sees the loss itself, so the estimate starts again from zero
         self.observer.reset()

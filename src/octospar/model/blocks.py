@@ -134,9 +134,8 @@ class Controller(Protocol):
         """Whether :meth:`step` may change the command at loop tick ``tick`` without a new estimate."""
         ...
 
-    def disable_rotor(self, index: int, attitude_weight_scale: float = 1.0) -> None:
-        """Plan without rotor ``index`` (0-based) from now on (a fault was detected); scale the attitude
-        weight so that the vehicle may tilt to hold its position."""
+    def disable_rotor(self, index: int) -> None:
+        """Plan without rotor ``index`` (0-based) from now on (a fault was detected)."""
         ...
 
     def summary(self) -> dict[str, Any]:

@@ -168,7 +168,12 @@ class PoseMPCSettings:
     Q_p: Annotated[tuple[NonNeg, NonNeg, NonNeg], Field(description="weights on the x, y, z position errors")] = (
         1e4, 1e4, 1e4)  # fmt: skip
     Q_v: Annotated[float, Field(ge=0, description="weight on each velocity error")] = 1e2
-    Q_q: Annotated[float, Field(ge=0, description="weight on each vector-part quaternion error")] = 1e5
+    Q_q: Annotated[
+        float,
+        Field(
+            ge=0, description="weight on each vector-part quaternion error (1e5 lost ~30 % of inertia-mismatch draws)"
+        ),
+    ] = 1e4
     Q_w: Annotated[float, Field(ge=0, description="weight on each body rate")] = 10.0
     R: Annotated[float, Field(ge=0, description="weight on each rotor force's deviation from feed-forward")] = 1.0
     R_d: Annotated[float, Field(ge=0, description="weight on each rotor force change")] = 10.0

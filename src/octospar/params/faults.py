@@ -35,9 +35,8 @@ class FaultDetection:
     signature -V_i f_i (the wrench rotor i would take away if it stopped giving its force f_i).
     A rotor is declared faulty when the residual exceeds ``threshold`` and that rotor's signature
     explains it best, by at least ``min_explained``, for ``persistence_s``. With ``reconfigure`` the
-    controller then plans without it (the pose NMPC with its attitude weight scaled by
-    ``attitude_weight_scale``, so that the vehicle may tilt); off, the observer goes on compensating
-    the lost force as an external wrench and the vehicle drifts (docs/faults.md has both measured).
+    controller then plans without it; off, the observer goes on compensating the lost force as an
+    external wrench and the vehicle drifts (docs/faults.md has both measured).
     Needs ``loop.disturbance_estimator: wrench``.
     """
 
@@ -53,6 +52,3 @@ class FaultDetection:
         float, Field(gt=0, le=1, description="share of the residual the rotor's signature must explain [-]")
     ] = 0.8
     persistence_s: Annotated[float, Field(ge=0, le=5, description="how long the match must hold [s]")] = 0.03
-    attitude_weight_scale: Annotated[
-        float, Field(gt=0, le=1, description="after a detection, the pose NMPC's attitude weight times this [-]")
-    ] = 0.1
