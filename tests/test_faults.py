@@ -118,9 +118,10 @@ def test_detection_alone_changes_nothing_in_the_flight():
     assert a.metrics["fault_detected_rotor"] == 4 and b.metrics["fault_detected_rotor"] is None
 
 
-def test_no_false_detection_without_a_fault():
-    f = fly(preset("octospar"), "stabilization", disturbance=30, duration_s=6.0, seed=5)
-    assert not [e for e in f.metrics["events"] if e["type"] == "fault_detected"]
+@pytest.mark.parametrize("seed", [4, 5])
+def test_no_false_detection_without_a_fault(seed):
+    f = fly(preset("octospar"), "stabilization", disturbance=30, duration_s=6.0, seed=seed)
+    assert not [e for e in f.metrics["events"] if e["type"] == "fault_detected"]  # seed 4: a start-up transient
 
 
 def test_detection_needs_the_wrench_observer():

@@ -5,7 +5,8 @@ V_i f_i, and a full-axis wrench observer sees that shortfall as an external wren
 scaled so that 1 N and 0.1 N m weigh alike, the residual r is compared with every rotor's
 signature s_i = -V_i f_i: the share of r that s_i explains is cos^2 of their angle. A rotor is
 declared faulty when |r| exceeds the threshold and one signature explains at least
-``min_explained`` of it, the same rotor, for ``persistence_s``.
+``min_explained`` of it, the same rotor, for ``persistence_s``. The watch starts at
+``arm_after_s``: the observer's own start-up transient (up to 1.5 N in 0.1 s) is not a fault.
 """
 
 from __future__ import annotations
@@ -52,7 +53,7 @@ class FaultDetector:
         rotor_forces
             Rotor forces commanded [N].
         """
-        if self.rotor is not None:
+        if self.rotor is not None or t < self.settings.arm_after_s:
             return None
         r = np.r_[rotation_np(q).T @ wrench_ext[:3], wrench_ext[3:]] * _SCALE
         norm2 = float(r @ r)
