@@ -4,7 +4,9 @@ Every loop tick (5 ms for the thesis's 10/15/120 ms rates) the simulator hands o
 newest measurement, if one arrived. The state estimator and the disturbance observer run on
 it; the controller runs every tick and re-solves on its own schedule; a wrench command is
 allocated to the rotors. ``loop.computation_delay_s`` models the solve time: a command acts
-that long (rounded up to whole ticks) after the estimate it was computed from.
+that long (rounded up to whole ticks) after the estimate it was computed from. With the
+full-axis wrench observer a fault detector watches its residual; when it names a failed rotor,
+the controller and the allocator fly on without it (``fault_detection``, docs/faults.md).
 """
 
 from __future__ import annotations
