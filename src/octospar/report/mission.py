@@ -77,7 +77,8 @@ def run_flights(config: Config, folder: Path, duration_s: float, progress=None, 
         # 100 Hz, compressed: the mission keeps a minute per flight small; `octospar fly --out` writes it all
         save_flight(flight, sub, config, vehicle, duration_s=duration_s, formats=("npz",), every=10)
         flight_figures(flight, sub)
-        write_replay(sub, plotlyjs=os.path.relpath(folder / PLOTLY_JS, sub))
+        # 5 frames per flight-second: 30 replays of a minute add about 27 MB to the folder, not 54
+        write_replay(sub, plotlyjs=os.path.relpath(folder / PLOTLY_JS, sub), fps=5.0)
         rows.append(flight.metrics)
         if progress is not None:
             progress((k + 1) / len(FLIGHTS))
