@@ -12,6 +12,7 @@ from octospar.sim.events import EventKind
 from octospar.sim.faults import RotorFault
 from octospar.sim.openloop import run_openloop
 from octospar.sim.plant import true_parameters
+from octospar.sim.simulator import Simulator
 from octospar.studies.flights import fly
 
 
@@ -97,16 +98,24 @@ def test_without_rotor_keeps_indices_and_rank():
 @pytest.mark.slow
 @pytest.mark.parametrize("rotor", [2, 7])
 def test_failed_rotor_is_detected_and_flown_without(rotor):
-    cfg = with_fault(preset("octospar"), rotor=rotor, time_s=3.0)
+    # a rotor giving a fifth of its commands: it realises zero only once the loop stops commanding it
+    cfg = with_fault(preset("octospar"), rotor=rotor, time_s=3.0, kind="loss", effectiveness=0.2)
     f = fly(cfg, "stabilization", disturbance=10, duration_s=5.0, seed=3)
     found = [e for e in f.metrics["events"] if e["type"] == "fault_detected"]
     assert len(found) == 1 and found[0]["rotor"] == rotor and 3.0 < found[0]["time_s"] <= 3.3
-    k = np.searchsorted(f.result.t, found[0]["time_s"] + 0.05)
-    assert np.all(f.result.commands[k:, rotor - 1] == 0.0)  # the loop flies on without it
+    t = f.result.t
+    acting = f.result.commands[:, rotor - 1]
+    assert np.all(np.abs(acting[(t > 3.0 + 0.05) & (t < found[0]["time_s"])]) > 0.1)  # degraded, still commanded
+    assert np.all(acting[t >= found[0]["time_s"] + 0.05] == 0.0)  # then the loop flies on without it
+    assert f.metrics["end_reason"] == "completed"
     m = f.metrics
     assert m["fault_time_s"] == 3.0 and m["fault_detected_rotor"] == rotor
     assert m["fault_detection_time_s"] == pytest.approx(found[0]["time_s"] - 3.0)
-    assert m["peak_pos_error_after_fault_m"] >= np.linalg.norm(f.result.x[-1, 3:6] - f.result.extra["ref_p"][-1]) - 1e-9
+
+
+def test_plant_dead_time_is_the_truth_s():
+    cfg = dataclasses.replace(preset(), truth=dataclasses.replace(preset().truth, dead_time_s=0.05))
+    assert Simulator(cfg, vehicle_of(cfg)).dead_steps == 50 and Simulator(preset(), vehicle_of(cfg)).dead_steps == 20
 
 
 def test_detection_alone_changes_nothing_in_the_flight():

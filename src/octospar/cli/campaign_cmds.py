@@ -8,6 +8,7 @@ from typing import Annotated, Any
 import typer
 
 from octospar.cli.app import JsonOpt, app, console, emit
+from octospar.errors import InputError
 
 
 @app.command()
@@ -33,8 +34,11 @@ def campaign(
     s = load_spec(spec)
     runs = expand(s, spec.parent, str(spec))
     folder = out if out is not None else Path("runs") / f"campaign-{s.name}"
-    folder.mkdir(parents=True, exist_ok=True)
-    (folder / "spec.yaml").write_text(spec.read_text(encoding="utf-8"), encoding="utf-8")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        (folder / "spec.yaml").write_text(spec.read_text(encoding="utf-8"), encoding="utf-8")
+    except OSError as exc:
+        raise InputError(f"{folder}: cannot write the campaign folder ({exc.strerror or exc})", "out") from None
     if json_out:
         result = run_campaign(runs, folder, metrics=s.metrics, workers=workers, scheduler=scheduler, max_runs=max_runs)
     else:

@@ -31,7 +31,12 @@ def export_c(
     if controller not in CONTROLLERS:  # before designing the vehicle
         raise InputError(f"must be one of {', '.join(CONTROLLERS)} (got {controller!r})", "controller")
     cfg = load_config(config, preset_name=preset)
-    result = write(controller, cfg, out, vehicle=vehicle_for(vehicle, cfg), build=build)
+    try:
+        result = write(controller, cfg, out, vehicle=vehicle_for(vehicle, cfg), build=build)
+    except RuntimeError as exc:  # the system compiler failed: its log is in the message
+        raise InputError(
+            f"{out}: `make` failed ({str(exc).splitlines()[-1][:200]}); run `make -C {out}` to see why"
+        ) from None
     if json_out:
         emit(result.to_dict())
         return

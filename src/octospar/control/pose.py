@@ -163,6 +163,7 @@ class PoseController:
         gone = np.arange(n) == index
         solver = self.horizon.solver
         self.horizon.set_bounds(np.where(gone, 0.0, solver.lb[:n]), np.where(gone, 0.0, solver.ub[:n]))
+        self.horizon.plan = np.where(np.tile(gone, self.settings.Nc), 0.0, self.horizon.plan)  # also the fallback
         self.P = self.vehicle.without_rotor(index).pinv()
         self.f_model = np.where(gone, 0.0, self.f_model)
         self.pending = [np.where(gone, 0.0, u) for u in self.pending]

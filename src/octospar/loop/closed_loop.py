@@ -98,12 +98,15 @@ class ClosedLoop:
 
     def _reconfigure(self, rotor: int) -> None:
         """Fly on without a faulty rotor (0-based): the controller's bounds and the allocation follow
-        the remaining CAM."""
+        the remaining CAM (unless the others alone cannot give every wrench: then detection only)."""
+        try:
+            reduced = self.vehicle.without_rotor(rotor)
+        except InputError:
+            return
         self.controller.disable_rotor(rotor)
         # what the observer took for an external wrench was the rotor's missing force: with the rotor's
         # command now zero its model sees the loss itself, so the estimate starts again from zero
         self.observer.reset()
-        reduced = self.vehicle.without_rotor(rotor)
         try:
             self.allocator = build(ALLOCATORS, self.config.loop.allocator, self.config, reduced)
         except InputError:  # the remaining rotors cannot keep the allocator's own margins: least norm

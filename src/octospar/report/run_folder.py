@@ -42,7 +42,7 @@ class FlightRecord:
     ref_p : numpy.ndarray
         Reference position (n, 3) [m].
     events : list of dict
-        The flight's events (``kind``, ``time_s``, ``details``).
+        The flight's events (``type``, ``time_s`` and the event's own keys).
     spec : dict
         Scenario, disturbance, geometry, seed, duration.
     metrics : dict

@@ -54,7 +54,7 @@ class SensorSuite:
         if d is not None and d[0] <= t < d[0] + d[1]:
             return True
         period = s.dropout_period_s
-        return period is not None and t >= period and (t % period) < s.dropout_length_s
+        return period is not None and t >= period and round(t % period, 9) % period < s.dropout_length_s
 
     def measure(self, t: float, state: np.ndarray, accel: np.ndarray) -> Measurement:
         """Measurement of the 13-entry true ``state`` and acceleration ``accel`` at time t."""

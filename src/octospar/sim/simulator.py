@@ -25,7 +25,7 @@ from octospar.params import Config
 from octospar.sensors import Measurement, SensorSuite
 from octospar.sim.events import EndReason, Event, EventKind
 from octospar.sim.faults import RotorFault
-from octospar.sim.plant import AUX_NAMES, QUAT_NORM_LIMIT, PlantStepper
+from octospar.sim.plant import AUX_NAMES, QUAT_NORM_LIMIT, PlantStepper, true_parameters
 from octospar.sim.result import SimResult
 
 
@@ -76,7 +76,8 @@ class Simulator:
         dt = config.simulation.dt_s
         self.steps_per_tick = max(1, int(round(1.0 / (config.sensors.rate_hz * dt))))
         # "ideal" inputs act at once: no rotor lag and no dead time
-        self.dead_steps = 0 if config.simulation.ideal_rotors else int(round(config.rotor.dead_time_s / dt))
+        dead_time = true_parameters(config)[1].dead_time_s  # the plant's own (truth.dead_time_s if given)
+        self.dead_steps = 0 if config.simulation.ideal_rotors else int(round(dead_time / dt))
         self._fault_settings = config.faults if config.faults.rotor is not None else None
 
     def run(self, duration_s: float, *, initial: InitialState, commands: np.ndarray | None = None,
@@ -177,12 +178,13 @@ class Simulator:
             cmd = self._held(history_steps, history_cmds, start, nt * K)
             if fault is not None:
                 cmd = fault.apply(cmd, start, nt * K)
-                if start <= fault.step < start + nt * K:
-                    data = {"rotor": fault.rotor + 1, "kind": fault.kind}
-                    events.append(Event(EventKind.ROTOR_FAULT, round(fault.step * dt, 9), data))
             tau = tau_all[:, start : start + nt * K]
             xs, aux = self.plant.run(xa, cmd, tau)  # cmd (N, n) or one column (N, 1) held over the chunk
             n_keep, stop = self._check(xs, aux, start, dt, events)
+            if fault is not None and start <= fault.step < start + n_keep:  # the fault struck before any stop
+                data = {"rotor": fault.rotor + 1, "kind": fault.kind}
+                events.append(Event(EventKind.ROTOR_FAULT, round(fault.step * dt, 9), data))
+                events.sort(key=lambda e: e.time_s)
             states.append(xs[:, :n_keep].T)
             auxes.append(aux[:, :n_keep].T)
             if controller is None:

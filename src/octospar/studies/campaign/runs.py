@@ -3,7 +3,8 @@
 A *cell* is one combination of the grid axes other than ``seed`` (seeds are replicates). Each
 random axis draws from its own numpy Generator, seeded by the spec's ``seed`` and the axis name,
 in sample order; draw ``s`` is shared by every cell (common random numbers), so adding a grid
-value, an axis or samples leaves the existing runs, and their keys, as they were. Without a
+value or samples leaves the existing runs, and their keys, as they were (a new axis changes every
+run's config, and so every key). Without a
 ``seed`` axis a run's flight seed comes from the spec's seed and its sample index.
 """
 
