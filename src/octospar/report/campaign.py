@@ -6,18 +6,13 @@ import statistics
 from pathlib import Path
 from typing import Any
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-
-from octospar.report.html import write_report  # noqa: E402
+from octospar.report import figures
+from octospar.report.figures import plt
+from octospar.report.html import write_report
 
 
 def _save(fig: Any, path: Path) -> str:
-    fig.savefig(path, dpi=110, bbox_inches="tight")
-    plt.close(fig)
-    return path.name
+    return figures._save(fig, path.parent, path.name).name
 
 
 def _cell_height(cells: list[dict[str, Any]]) -> float:
