@@ -18,8 +18,8 @@ import numpy as np
 from octospar.errors import InputError
 from octospar.model import STATE_NAMES
 from octospar.model.vehicle import VehicleModel
-from octospar.params import Config, load_config
-from octospar.studies.flights import scenario_config
+from octospar.params import Config
+from octospar.studies.flights import read_flight_folder, scenario_config
 
 #: the files a replay reads
 FLIGHT_FILES = ("flight.json", "config.yaml", "vehicle.json", "timeseries.npz", "events.json")
@@ -107,15 +107,10 @@ def load_flight(folder: Path) -> FlightRecord:
     if missing:
         hint = " (a mission folder: give one of its flights/*)" if (folder / "flights").is_dir() else ""
         raise InputError(f"{folder}: not a flight folder ({missing[0]} missing){hint}")
-    spec = _json(folder / "flight.json")
+    saved, vehicle, scenario, args = read_flight_folder(folder)
+    config = scenario_config(saved, scenario, disturbance=args["disturbance"], geometry=args["geometry"])
     events = _json(folder / "events.json").get("events", [])
     metrics = _json(folder / "metrics.json") if (folder / "metrics.json").is_file() else {}
-    try:
-        config = scenario_config(load_config(folder / "config.yaml"), str(spec["scenario"]),
-                                 disturbance=float(spec["disturbance"]), geometry=str(spec["geometry"]))  # fmt: skip
-    except (KeyError, TypeError, ValueError) as exc:
-        raise InputError(f"{folder / 'flight.json'}: malformed ({type(exc).__name__}: {exc})") from None
-    vehicle = VehicleModel.load(folder / "vehicle.json")
     s = _series(folder / "timeseries.npz", vehicle.cam.shape[1])
     idx = {n: i for i, n in enumerate(STATE_NAMES)}
     col = lambda *names: np.column_stack([s[n] for n in names])  # noqa: E731
@@ -127,7 +122,7 @@ def load_flight(folder: Path) -> FlightRecord:
         forces=col(*(f"f{i + 1}" for i in range(vehicle.cam.shape[1]))),
         ref_p=s["ref_p"].reshape(-1, 3),
         events=[e for e in events if isinstance(e, dict)],
-        spec=spec,
+        spec={"scenario": scenario, **args},
         metrics=metrics,
         config=config,
         vehicle=vehicle,

@@ -246,8 +246,9 @@ def save_flight(flight: Flight, folder: Path, config: Config, vehicle: VehicleMo
     return paths
 
 
-def refly(folder: Path, progress=None) -> Flight:
-    """Fly a saved flight again from its folder alone (config, vehicle, scenario, seed).
+def read_flight_folder(folder: Path) -> tuple[Config, VehicleModel, str, dict[str, Any]]:
+    """What a saved flight was flown with: the config, the vehicle, the scenario and :func:`fly`'s
+    keyword arguments (disturbance, geometry, seed, duration_s).
 
     Raises
     ------
@@ -265,6 +266,16 @@ def refly(folder: Path, progress=None) -> Flight:
         scenario = str(spec["scenario"])
     except (ValueError, KeyError, TypeError) as exc:
         raise InputError(f"{folder / 'flight.json'}: malformed ({exc})") from None
-    cfg = load_config(folder / "config.yaml")
-    vehicle = VehicleModel.load(folder / "vehicle.json")
+    return load_config(folder / "config.yaml"), VehicleModel.load(folder / "vehicle.json"), scenario, args
+
+
+def refly(folder: Path, progress=None) -> Flight:
+    """Fly a saved flight again from its folder alone (config, vehicle, scenario, seed).
+
+    Raises
+    ------
+    InputError
+        A file is missing or malformed.
+    """
+    cfg, vehicle, scenario, args = read_flight_folder(folder)
     return fly(cfg, scenario, vehicle=vehicle, progress=progress, **args)
