@@ -20,6 +20,7 @@ from plotly.utils import PlotlyJSONEncoder
 from octospar.environment import centre_line, clearances, half_width
 from octospar.model.quaternion import rotation_np
 from octospar.report.run_folder import FlightRecord, load_flight
+from octospar.sensors.noise import dropout_windows
 
 #: stations along y of the walls drawn near the vehicle
 _STATIONS = 9
@@ -171,14 +172,8 @@ def _scene_ranges(r: dict[str, list[float]]) -> dict:
 def _event_traces(rec: FlightRecord, lims) -> list[dict]:
     """Markers of the flight's events (3D at the vehicle, and a line in each time series), and drop-outs."""
     marks = [(float(e["time_s"]), str(e.get("type", "event"))) for e in rec.events if "time_s" in e]
-    sensors, end = rec.config.sensors, float(rec.t[-1])
-    windows = [tuple(sensors.dropout)] if sensors.dropout is not None else []
-    if sensors.dropout_period_s is not None:
-        period = sensors.dropout_period_s
-        windows += [(k * period, sensors.dropout_length_s) for k in range(1, int(end // period) + 1)]
-    for start, length in windows:
-        if start <= end:
-            marks += [(start, "drop-out starts"), (start + length, "drop-out ends")]
+    for start, length in dropout_windows(rec.config.sensors, float(rec.t[-1])):
+        marks += [(start, "drop-out starts"), (start + length, "drop-out ends")]
     if not marks:
         return []
     k = np.minimum(np.searchsorted(rec.t, [m[0] for m in marks]), len(rec.t) - 1)

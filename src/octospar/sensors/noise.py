@@ -23,6 +23,16 @@ _BEFORE_A = np.r_[STATE.slice("p"), STATE.slice("v")]
 _AFTER_A = np.r_[STATE.slice("w"), STATE.slice("q")]
 
 
+def dropout_windows(settings: Sensors, until_s: float) -> list[tuple[float, float]]:
+    """The drop-out windows (start [s], length [s]) that begin by ``until_s`` [s], in time order;
+    :meth:`SensorSuite.in_dropout` is the per-sample test of the same windows."""
+    windows = [] if settings.dropout is None else [(float(settings.dropout[0]), float(settings.dropout[1]))]
+    period = settings.dropout_period_s
+    if period is not None:
+        windows += [(k * period, settings.dropout_length_s) for k in range(1, int(until_s // period) + 1)]
+    return sorted(w for w in windows if w[0] <= until_s)
+
+
 class SensorSuite:
     """Samples noisy measurements from the true state.
 
