@@ -24,6 +24,11 @@ PARAMETERS = VectorLayout({"w": 3, "q": 4, "m1": 3, "m2": 3, "u_last": 3, "q_ref
                            "sqrt_Q_w": 1, "sqrt_Q_q": 1, "sqrt_R": 1, "sqrt_R_d": 1})  # fmt: skip
 
 
+def prediction_step(w, q, tau, T: float, inertia):
+    """One forward-Euler step of Eq. 6.7: (w, q) after T [s] under body torque tau [N m] (symbolic or numeric)."""
+    return w + T * angular_acceleration(w, tau, inertia=inertia), q + T * quaternion_rate(q, w)
+
+
 def attitude_residual(s: AttitudeMPCSettings, vehicle: Vehicle, rotor: Rotor) -> ca.Function:
     """The OCP residual (U[3 N_c], p) -> r, ``p`` laid out as :data:`PARAMETERS`."""
     U = ca.SX.sym("U", 3 * s.Nc)
@@ -35,8 +40,7 @@ def attitude_residual(s: AttitudeMPCSettings, vehicle: Vehicle, rotor: Rotor) ->
         u = held_inputs(U, k, 3, s.Nc)
         tau = c.b0 * u + c.a1 * m1 + c.a2 * m2
         m2, m1 = m1, tau
-        w, q = (w + s.sample_time_s * angular_acceleration(w, tau + P["tau_ext"], inertia=vehicle.inertia_kg_m2),
-                q + s.sample_time_s * quaternion_rate(q, w))  # fmt: skip
+        w, q = prediction_step(w, q, tau + P["tau_ext"], s.sample_time_s, vehicle.inertia_kg_m2)
         res += [P["sqrt_Q_w"] * w, P["sqrt_Q_q"] * (q - P["q_ref"]), P["sqrt_R"] * u,
                 P["sqrt_R_d"] * input_change(U, k, 3, s.Nc, P["u_last"], s.du)]  # fmt: skip
     return ca.Function("attitude_ocp", [U, p], [ca.vertcat(*res)])

@@ -23,16 +23,14 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from octospar.control.attitude import PARAMETERS, AttitudeMPC
+from octospar.control.attitude import PARAMETERS, AttitudeMPC, prediction_step
 from octospar.control.cascade import CascadeController
 from octospar.control.mpc import RecedingHorizon
 from octospar.control.pose import PoseController
 from octospar.design import vehicle_of
 from octospar.errors import InputError
 from octospar.export import attitude_templates, programs, templates
-from octospar.model import angular_acceleration
 from octospar.model.layout import VectorLayout
-from octospar.model.quaternion import rate as quaternion_rate
 from octospar.model.vehicle import VehicleModel
 from octospar.params import Config
 
@@ -81,9 +79,7 @@ def attitude_plant(config: Config) -> ca.Function:
     """The demo's plant ``(w [rad/s], q, tau [N m]) -> (w, q)``: one forward-Euler step of T_s,att of the
     attitude MPC's own prediction model (Eq. 6.7), the quaternion normalised."""
     w, q, tau = ca.SX.sym("w", 3), ca.SX.sym("q", 4), ca.SX.sym("tau", 3)
-    T = config.attitude_mpc.sample_time_s
-    w1 = w + T * angular_acceleration(w, tau, inertia=config.vehicle.inertia_kg_m2)
-    q1 = q + T * quaternion_rate(q, w)
+    w1, q1 = prediction_step(w, q, tau, config.attitude_mpc.sample_time_s, config.vehicle.inertia_kg_m2)
     return ca.Function("octo_attitude_plant", [w, q, tau], [w1, q1 / ca.norm_2(q1)], ["w", "q", "tau"], ["w1", "q1"])
 
 
