@@ -150,11 +150,17 @@ def test_same_seed_same_numbers_and_chunking_does_not_matter():
         def step(self, t, m):
             return self.u
 
+        def due(self, tick):
+            return True
+
     sim = Simulator(cfg, vehicle_of(preset()))
     u = a.info["rotor_commands_N"]
     d = sim.run(1.0, initial=InitialState.hover_at(), controller=Hold(np.array(u)), seed=7)
     np.testing.assert_allclose(d.x, a.x, atol=1e-12)
     np.testing.assert_allclose(d.y_meas, a.y_meas, atol=1e-12)
+    # a 1 ms controller (e.g. T_s = 11 ms beside 120 ms) advances the plant one step at a time
+    e = sim.run(0.05, initial=InitialState.hover_at(), controller=Hold(np.array(u)), seed=7, control_period_s=0.001)
+    np.testing.assert_allclose(e.x, a.x[: len(e.x)], atol=1e-12)
 
 
 def test_compiled_and_virtual_machine_agree():

@@ -134,5 +134,9 @@ class PlantStepper:
     def run(self, x_aug: np.ndarray, commands: np.ndarray, torques: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Advance ``torques.shape[1]`` steps (``commands`` (N, n), or (N, 1) held); returns the states after
         each step (size, n) and aux (7, n)."""
-        xs, aux = self.chunk_function(torques.shape[1])(x_aug, commands, torques)
-        return xs.copy(), aux.copy()
+        n = torques.shape[1]
+        fn = self.chunk_function(n)
+        if n == 1:  # CasADi's (k, 1) buffers are vectors: a chunk of one step has no column axis
+            commands, torques = commands[:, 0], torques[:, 0]
+        xs, aux = fn(x_aug, commands, torques)
+        return xs.reshape(-1, n, order="F").copy(), aux.reshape(-1, n, order="F").copy()
