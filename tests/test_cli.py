@@ -114,6 +114,7 @@ def test_bench_quick_prints_json(cli):
     assert data["design_5_levels"]["candidates"] == 390_625
     assert data["design_7_levels"]["candidates"] == 7**8
     assert data["design_7_levels"]["peak_rss_MB"] > 0
+    assert data["tune_speedup_2_workers"]["trials"] == 4 and data["tune_speedup_2_workers"]["speedup"] > 0
 
 
 def test_every_command_takes_json():

@@ -8,7 +8,15 @@ import sys
 import typer
 from pydantic import ValidationError
 
-from octospar.cli import campaign_cmds, design_cmds, estimation_cmds, export_cmds, flight_cmds, plant_cmds  # noqa: F401  (register the commands)
+from octospar.cli import (  # noqa: F401  (register the commands)
+    campaign_cmds,
+    design_cmds,
+    estimation_cmds,
+    export_cmds,
+    flight_cmds,
+    plant_cmds,
+    tune_cmds,
+)
 from octospar.cli.app import app
 from octospar.errors import InputError
 from octospar.params.config import describe_validation_error
@@ -16,7 +24,7 @@ from octospar.params.config import describe_validation_error
 #: library argument names and the command-line options that set them
 OPTION_OF = {"duration_s": "--duration", "disturbance": "--disturbance", "geometry": "--geometry",
              "wrench": "--wrench", "dropout": "--dropout", "controller": "--controller", "out": "--out",
-             "scheduler": "--scheduler"}  # fmt: skip
+             "scheduler": "--scheduler", "storage": "--storage", "resume": "--resume", "sampler": "--sampler"}  # fmt: skip
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -15,7 +15,7 @@ import sys
 from collections.abc import Callable
 from typing import Any
 
-from octospar.studies.bench import campaign, closed_loop, design, estimation, export_c, plant
+from octospar.studies.bench import campaign, closed_loop, design, estimation, export_c, plant, tuning
 
 CASES: dict[str, Callable[..., dict[str, Any]]] = {
     "design": design.search_case,
@@ -25,6 +25,7 @@ CASES: dict[str, Callable[..., dict[str, Any]]] = {
     "new_weights": closed_loop.new_weights_case,
     "export_c": export_c.export_c_case,
     "campaign": campaign.campaign_case,
+    "tuning": tuning.tuning_case,
 }
 
 
@@ -53,6 +54,7 @@ def run(quick: bool = False) -> dict[str, Any]:
         "new_weights": in_subprocess("new_weights", 2.0 if quick else 10.0),
         "attitude_c_step": in_subprocess("export_c", "octospar", 200 if quick else 5000),
         "campaign_speedup_2_workers": in_subprocess("campaign", *((4, 1.0) if quick else (32, 10.0))),
+        "tune_speedup_2_workers": in_subprocess("tuning", *((4, 1.0) if quick else (24, 10.0))),
     }
     results["mpc_pose"] = results["closed_loop_pose_spar"]["mpc_pose"]
     if not quick:

@@ -128,7 +128,8 @@ def _axes(spec: CampaignSpec, source: str) -> tuple[dict[str, list[Any]], dict[s
     return grid, random
 
 
-def _base(spec: CampaignSpec, base_dir: Path, source: str) -> tuple[str, list[tuple[str, dict[str, Any]]]]:
+def base_layers(spec: Any, base_dir: Path, source: str) -> tuple[str, list[tuple[str, dict[str, Any]]]]:
+    """The preset name and the labelled override layers of a spec's ``base`` (a campaign's or a tuning's)."""
     name, layers = spec.base.preset, []
     if spec.base.config is not None:
         path = base_dir / spec.base.config
@@ -144,7 +145,7 @@ def _base(spec: CampaignSpec, base_dir: Path, source: str) -> tuple[str, list[tu
     return name or "octospar", layers
 
 
-def _config(preset_name: str, layers: list[tuple[str, dict[str, Any]]], source: str) -> dict[str, Any]:
+def layered_config(preset_name: str, layers: list[tuple[str, dict[str, Any]]], source: str) -> dict[str, Any]:
     """The validated full config dict; an invalid one names the first layer (axis) that breaks it."""
     if preset_name not in PRESETS:
         raise InputError(f"{source}: preset: unknown preset {preset_name!r}; choose one of: {', '.join(PRESETS)}")
@@ -181,7 +182,7 @@ def _resolve(spec: CampaignSpec, values: dict[str, Any], preset_name: str, layer
         err = exc.errors()[0]
         msg = err["msg"].removeprefix("Value error, ")
         raise InputError(f"{source}: axes.{err['loc'][0]}: {msg} (got {err['input']!r})") from None
-    return flight, _config(preset_name, layers, f"{source}: axes.preset" if "preset" in values else source)
+    return flight, layered_config(preset_name, layers, f"{source}: axes.preset" if "preset" in values else source)
 
 
 def expand(spec: CampaignSpec, base_dir: Path = Path("."), source: str = "spec") -> list[Run]:
@@ -201,7 +202,7 @@ def expand(spec: CampaignSpec, base_dir: Path = Path("."), source: str = "spec")
         naming its axis; a missing base config file.
     """
     grid, random = _axes(spec, source)
-    base_preset, base_layers = _base(spec, base_dir, source)
+    base_preset, layers = base_layers(spec, base_dir, source)
     cell_axes = [a for a in grid if a != "seed"]
     runs: list[Run] = []
     seen: dict[str, int] = {}
@@ -214,7 +215,7 @@ def expand(spec: CampaignSpec, base_dir: Path = Path("."), source: str = "spec")
                     seed = int(np.random.SeedSequence([spec.seed, s]).generate_state(1)[0] >> 1)
                 else:
                     seed = int(seed_value)
-                flight, config = _resolve(spec, {**cell, **drawn}, base_preset, base_layers, source)
+                flight, config = _resolve(spec, {**cell, **drawn}, base_preset, layers, source)
                 run = Run(len(runs), run_key(config, flight, seed), cell, drawn, seed, flight, config)
                 if run.key in seen:
                     raise InputError(f"{source}: axes: runs {seen[run.key]} and {run.index} are the same flight "

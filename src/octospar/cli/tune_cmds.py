@@ -1,0 +1,165 @@
+"""``octospar tune attitude|position|pose``: Bayesian tuning of an MPC, resumable, here or on Dask."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+
+from octospar.cli.app import JsonOpt, app, console, emit
+from octospar.errors import InputError
+
+
+def _seeds(text: str | None, option: str) -> list[int] | None:
+    if text is None:
+        return None
+    try:
+        seeds = [int(s) for s in text.replace(",", " ").split()]
+    except ValueError:
+        raise InputError(f"{option}: expected seeds such as 0,1,2 (got {text!r})") from None
+    if not seeds or min(seeds) < 0:
+        raise InputError(f"{option}: expected integers >= 0 such as 0,1,2 (got {text!r})")
+    return seeds
+
+
+@app.command()
+def tune(
+    controller: Annotated[str, typer.Argument(help="attitude, position or pose.")],
+    spec: Annotated[
+        Path | None, typer.Option("--spec", help="Tuning spec (YAML): base, objective, parameters.")
+    ] = None,
+    mode: Annotated[str | None, typer.Option("--mode", help="closed-loop (fly every trial) or surrogate.")] = None,
+    sampler: Annotated[str | None, typer.Option("--sampler", help="eiplus, tpe, random or gp (torch).")] = None,
+    trials: Annotated[int | None, typer.Option("--trials", min=1, help="Closed loop: trials to fly.")] = None,
+    training: Annotated[int | None, typer.Option("--training", min=2, help="Surrogate: training flights.")] = None,
+    objective: Annotated[str | None, typer.Option("--objective", help="eq7.6, eq7.12, peak or reach.")] = None,
+    geometry: Annotated[str | None, typer.Option("--geometry", help="thesis or spar.")] = None,
+    seeds: Annotated[str | None, typer.Option("--seeds", help="Flight seeds of every trial, e.g. 0,1,2.")] = None,
+    validate: Annotated[
+        str | None, typer.Option("--validate", help="Fly the best config on these held-out seeds, e.g. 7,8,9.")
+    ] = None,
+    preset: Annotated[str | None, typer.Option("--preset", help="Base preset (default octospar).")] = None,
+    config: Annotated[Path | None, typer.Option("--config", help="Base config file (YAML).")] = None,
+    seed: Annotated[int | None, typer.Option("--seed", min=0, help="Sampler seed.")] = None,
+    out: Annotated[Path | None, typer.Option("--out", help="Tuning folder (default runs/tune-NAME).")] = None,
+    storage: Annotated[
+        str | None, typer.Option("--storage", help="Optuna storage URL (default: SQLite in --out).")
+    ] = None,
+    resume: Annotated[bool, typer.Option("--resume", help="Continue the study after an interrupt or crash.")] = False,
+    workers: Annotated[int, typer.Option("--workers", min=1, help="Trials at once (more than 1: Dask).")] = 1,
+    scheduler: Annotated[str | None, typer.Option("--scheduler", help="Use a running Dask scheduler.")] = None,
+    compare: Annotated[
+        str | None,
+        typer.Option("--compare", help="Samplers to run side by side with the same budget, e.g. eiplus,tpe,random."),
+    ] = None,
+    repeats: Annotated[int, typer.Option("--repeats", min=1, help="With --compare: studies per sampler.")] = 3,
+    json_out: JsonOpt = False,
+) -> None:
+    """Tune an MPC's weights (and horizons) by Bayesian optimisation; writes best.yaml, plots and a report."""
+    from octospar.studies.tuning import load_tuning_spec
+
+    overrides: dict[str, Any] = {"controller": controller}
+    for key, value in (("mode", mode), ("sampler", sampler), ("trials", trials), ("training", training),
+                       ("seed", seed), ("objective.kind", objective), ("objective.geometry", geometry)):  # fmt: skip
+        if value is not None:
+            overrides[key] = value
+    if seeds is not None:
+        overrides["objective.seeds"] = _seeds(seeds, "--seeds")
+    if preset is not None or config is not None:
+        overrides["base"] = {"preset": preset, "config": None if config is None else str(config)}
+    s = load_tuning_spec(spec, overrides)
+    folder = out if out is not None else Path("runs") / f"tune-{s.name}"
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        (folder / "spec.yaml").write_text(_spec_yaml(s), encoding="utf-8")
+    except OSError as exc:
+        raise InputError(f"{folder}: cannot write the tuning folder ({exc.strerror or exc})", "out") from None
+    source = str(spec) if spec is not None else "spec"
+    if compare is not None:
+        _compare(s, folder, compare, repeats, storage, resume, workers, scheduler, source, json_out)
+        return
+    info = _run(s, folder, storage, resume, workers, scheduler, _seeds(validate, "--validate"), source, json_out)
+    if json_out:
+        emit(info)
+        return
+    best = info.get("best")
+    console.print(f"{info['name']}: {info['complete']} complete, {info['failed']} failed, "
+                  f"{info['infeasible']} infeasible; this run flew {info['executed']} in {info['wall_time_s']:.1f} s")  # fmt: skip
+    for note in info["notes"]:
+        console.print(f"note: {note}")
+    if best is not None:
+        console.print(
+            f"best value {best['value']:.6g}: " + ", ".join(f"{k} = {v:.4g}" for k, v in best["params"].items())
+        )
+        console.print(f"config: {info['best_config']}; report: {info['report']}")
+
+
+def _spec_yaml(spec: Any) -> str:
+    import yaml
+
+    return yaml.safe_dump(spec.model_dump(mode="json", by_alias=True), sort_keys=False)
+
+
+def _run(s, folder: Path, storage, resume, workers, scheduler, validate, source: str, quiet: bool) -> dict[str, Any]:
+    import optuna
+
+    from octospar.report.tuning import write_plots, write_tuning_report
+    from octospar.studies.tuning import tune
+    from octospar.studies.tuning.run import default_storage
+
+    if quiet:
+        info = tune(s, folder, storage=storage, resume=resume, workers=workers, scheduler=scheduler,
+                    validate_seeds=validate, source=source)  # fmt: skip
+    else:
+        info = _with_bar(s, folder, storage, resume, workers, scheduler, validate, source)
+    study = optuna.load_study(study_name=info["name"], storage=storage or default_storage(folder))
+    info["plots"], info["skipped_plots"] = write_plots(study, folder)
+    info["report"] = str(write_tuning_report(folder, info))
+    return info
+
+
+def _with_bar(s, folder: Path, storage, resume, workers, scheduler, validate, source: str) -> dict[str, Any]:
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+    from octospar.studies.tuning import tune
+
+    columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn())
+    with Progress(*columns, console=console, transient=True) as bar:
+        task = bar.add_task(f"tune {s.controller}", total=None)
+
+        def on_trial(trial, best) -> None:
+            shown = "-" if best is None else f"{best.value:.5g} (trial {best.number})"
+            bar.update(task, advance=1, description=f"tune {s.controller}: best {shown}")
+
+        return tune(s, folder, storage=storage, resume=resume, workers=workers, scheduler=scheduler,
+                    validate_seeds=validate, source=source, on_start=lambda n: bar.update(task, total=n),
+                    on_trial=on_trial)  # fmt: skip
+
+
+def _compare(s, folder: Path, samplers_text: str, repeats: int, storage, resume, workers, scheduler, source: str,
+             quiet: bool) -> None:  # fmt: skip
+    import json
+
+    from octospar.report.tuning import best_so_far, comparison_figure
+    from octospar.studies.tuning import compare
+
+    samplers = [x for x in samplers_text.replace(",", " ").split() if x]
+    unknown = [x for x in samplers if x not in ("eiplus", "tpe", "random", "gp")]
+    if unknown or not samplers:
+        raise InputError(
+            f"--compare: unknown sampler {unknown[0] if unknown else samplers_text!r}; choose from eiplus, tpe, random, gp"
+        )
+    result = compare(s, folder, samplers, repeats, storage=storage, resume=resume, workers=workers, scheduler=scheduler,
+                     on_study=None if quiet else lambda name: console.print(f"study {name}"), source=source)  # fmt: skip
+    curves = {k: [best_so_far(v) for v in runs] for k, runs in result["curves"].items()}
+    figure = comparison_figure(curves, folder / "compare.png", f"best value so far ({s.objective.kind})")
+    summary = {"samplers": samplers, "repeats": repeats, "trials": s.trials, "final": result["final"],
+               "curves": curves, "figure": str(folder / figure)}  # fmt: skip
+    (folder / "compare.json").write_text(json.dumps(summary, indent=2, default=float), encoding="utf-8")
+    if quiet:
+        emit(summary)
+        return
+    for k, v in result["final"].items():
+        console.print(f"{k}: best of each repeat " + ", ".join("-" if x is None else f"{x:.5g}" for x in v))
+    console.print(f"figure: {folder / figure}")

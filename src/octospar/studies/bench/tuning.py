@@ -1,0 +1,42 @@
+"""Benchmark of closed-loop tuning: a fixed budget of trials with ``--workers 1`` (here) and 2 (Dask)."""
+
+from __future__ import annotations
+
+import statistics
+import tempfile
+from pathlib import Path
+from typing import Any
+
+from octospar.studies.tuning import parse_tuning_spec, tune
+
+
+def tuning_case(trials: int = 12, duration_s: float = 10.0, sampler: str = "eiplus") -> dict[str, Any]:
+    """Wall time of ``trials`` attitude-weight trials (stabilisation x10, ``duration_s`` [s], preset ``matched``)
+    on 1 worker (in this process) and on 2 Dask workers, each in a fresh study; one flight warms the cache.
+
+    Returns
+    -------
+    dict
+        ``wall_1_s``, ``wall_2_s`` [s] (cluster start included, in ``startup_2_s``), ``trials_per_minute_1``,
+        ``trials_per_minute_2`` [1/min], ``speedup`` [-]; ``trial_wall_p50_s`` and ``flight_wall_p50_s``: a
+        trial's own time against its flight's simulation time (nothing is compiled for new weights).
+    """
+    spec = parse_tuning_spec({
+        "name": "bench", "controller": "attitude", "base": {"preset": "matched"}, "trials": trials,
+        "sampler": sampler, "parameters": {"T_s": None, "N_p": None, "N_c": None},
+        "objective": {"kind": "eq7.6", "duration_s": duration_s, "seeds": [0]}})  # fmt: skip
+    warm = spec.model_copy(update={"trials": 1, "name": "warm"})
+    out: dict[str, Any] = {"trials": trials, "duration_s": duration_s, "sampler": sampler}
+    with tempfile.TemporaryDirectory() as tmp:
+        tune(warm, Path(tmp))
+    for n in (1, 2):
+        with tempfile.TemporaryDirectory() as tmp:
+            info = tune(spec, Path(tmp), workers=n)
+        assert info["complete"] == trials, info
+        out[f"wall_{n}_s"], out[f"startup_{n}_s"] = info["wall_time_s"], info["startup_s"]
+        out[f"trials_per_minute_{n}"] = info["trials_per_minute"]
+        if n == 1:
+            out["trial_wall_p50_s"] = statistics.median(info["trial_wall_s"])
+            out["flight_wall_p50_s"] = statistics.median(info["flight_wall_s"])
+    out["speedup"] = out["wall_1_s"] / out["wall_2_s"]
+    return out

@@ -1,0 +1,100 @@
+"""What a trial flies and the number it scores (smaller is better).
+
+Kinds, per flight, summed over the plant's 1 kHz samples where they are sums:
+
+- ``eq7.6``: Eq. 7.6, Σ_i Σ_j (q_j − q_ref,j)² + Σ_k τ_k², with τ the commanded body torque [N·m]
+  held between commands (the cascade's attitude-MPC torque, or the pose NMPC's B_τ f);
+- ``eq7.12``: Eq. 7.12, Σ_i 5 e_x² + e_y² + 5 e_z² of the position against the flown reference [m²];
+- ``peak``: max(peak |p − p_ref| / pos_scale_m, peak |q − q_ref| / q_scale) (our stabilisation target);
+- ``reach``: −distance flown into the blade [m].
+
+A flight that ends early (collision, divergence) has its sums scaled to the full duration and makes
+the trial infeasible under ``constraint: no_collision``. A trial's value is mean + k·std over its
+flights (every disturbance on every seed).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from octospar.model.layout import STATE
+from octospar.params import from_dict
+from octospar.studies.flights import Flight, fly
+from octospar.studies.tuning.spec import ObjectiveSpec
+
+#: metrics each flight of a trial keeps
+KEPT = ("end_reason", "distance_m", "peak_pos_error_m", "peak_q_error", "rms_pos_error_m", "sim_time_s",
+        "wall_time_s")  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Task:
+    """One trial's work, picklable for a Dask worker: the full config dict and the objective."""
+
+    number: int
+    config: dict[str, Any]
+    objective: dict[str, Any]
+
+
+def flight_value(flight: Flight, objective: ObjectiveSpec) -> float:
+    """The objective of one flight (see the module docstring)."""
+    m, r = flight.metrics, flight.result
+    if objective.kind == "reach":
+        return -float(m["distance_m"])
+    if objective.kind == "peak":
+        return max(m["peak_pos_error_m"] / objective.pos_scale_m, m["peak_q_error"] / objective.q_scale)
+    if objective.kind == "eq7.6":
+        q = r.x[:, STATE.slice("q")]
+        total = float(np.sum((q - np.array([1.0, 0, 0, 0])) ** 2)) + float(np.sum(_torques(flight) ** 2))
+    else:
+        e = r.x[:, STATE.slice("p")] - r.extra["ref_p"]
+        total = float(np.sum(5 * e[:, 0] ** 2 + e[:, 1] ** 2 + 5 * e[:, 2] ** 2))
+    flown = float(r.t[-1])
+    return total * objective.duration_s / flown if 0 < flown < objective.duration_s else total
+
+
+def _torques(flight: Flight) -> np.ndarray:
+    """The commanded body torque at each plant sample [N·m], (n, 3)."""
+    t_cmd, cmd = flight.result.extra["est_t"], flight.result.extra["wrench_cmd"]
+    tau = cmd[:, 3:6] if cmd.shape[1] == 6 else cmd @ flight.loop.vehicle.cam[3:6].T
+    idx = np.clip(np.searchsorted(t_cmd, flight.result.t, side="right") - 1, 0, len(t_cmd) - 1)
+    return tau[idx]
+
+
+def evaluate(task: Task) -> dict[str, Any]:
+    """Fly a trial's flights and score them.
+
+    Returns
+    -------
+    dict
+        ``value`` (mean + k std; NaN if a flight raised), ``feasible``, ``flights`` (seed,
+        disturbance, value and :data:`KEPT` metrics of each), ``error`` (the first exception, one
+        line, or None) and ``wall_s`` [s].
+    """
+    from octospar.studies.campaign.runner import describe
+
+    t0 = time.perf_counter()
+    objective = ObjectiveSpec.model_validate(task.objective)
+    flights: list[dict[str, Any]] = []
+    try:
+        config = from_dict(task.config, source=f"trial {task.number}")
+        for seed in objective.seeds:
+            for disturbance in objective.disturbance:
+                f = fly(config, objective.scenario, disturbance=disturbance, geometry=objective.geometry,
+                        seed=seed, duration_s=objective.duration_s)  # fmt: skip
+                flights.append({"seed": seed, "disturbance": disturbance, "value": flight_value(f, objective),
+                                **{k: f.metrics[k] for k in KEPT}})  # fmt: skip
+    except Exception as exc:  # a trial that cannot fly fails with its reason; the study goes on
+        return {"value": math.nan, "feasible": False, "flights": flights, "error": describe(exc),
+                "wall_s": time.perf_counter() - t0}  # fmt: skip
+    values = np.array([f["value"] for f in flights])
+    value = float(values.mean() + objective.k * values.std())
+    completed = all(f["end_reason"] == "completed" for f in flights)
+    feasible = math.isfinite(value) and (completed or objective.constraint == "none")
+    return {"value": value, "feasible": feasible, "flights": flights, "error": None,
+            "wall_s": time.perf_counter() - t0}  # fmt: skip

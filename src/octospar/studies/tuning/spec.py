@@ -1,0 +1,155 @@
+"""The tuning spec: what to tune, against which flights and objective, and how to search (strict YAML).
+
+::
+
+    name: attitude-x10
+    controller: attitude                  # attitude | position | pose
+    base: {preset: octospar}              # or {config: best.yaml}; dotted overrides in set:
+    objective:
+      kind: eq7.6                         # eq7.6 | eq7.12 | peak | reach
+      scenario: stabilization
+      disturbance: [10]                   # torque multipliers; every one is flown on every seed
+      duration_s: 10
+      seeds: [0, 1, 2]
+      k: 0                                # robust objective: mean + k std over the flights
+      constraint: no_collision            # or none
+    parameters: {Q_w: {low: 1, high: 10}, N_c: null}
+    mode: closed-loop                     # or surrogate (the thesis's method)
+    sampler: eiplus                       # eiplus | tpe | random | gp (torch extra)
+    trials: 30
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+
+from octospar.errors import InputError
+from octospar.params.config import describe_validation_error
+from octospar.studies.campaign.spec import BaseSpec, _reject_nan, read_yaml
+from octospar.studies.flights import SCENARIOS
+
+_STRICT = ConfigDict(extra="forbid", allow_inf_nan=False)
+Kind = Literal["eq7.6", "eq7.12", "peak", "reach"]
+
+#: each controller's default objective: Eq. 7.6 as §7.2 flew it, Eq. 7.12 as §7.3 did
+DEFAULT_KIND = {"attitude": "eq7.6", "position": "eq7.12", "pose": "eq7.12"}
+#: the flight each objective flies unless the spec says otherwise
+KIND_DEFAULTS: dict[str, dict[str, Any]] = {
+    "eq7.6": {"scenario": "stabilization", "duration_s": 10.0},
+    "eq7.12": {"scenario": "worst-case", "duration_s": 25.0},
+    "peak": {"scenario": "stabilization", "duration_s": 20.0},
+    "reach": {"scenario": "worst-case", "duration_s": 60.0, "geometry": "spar"},
+}
+
+
+class ObjectiveSpec(BaseModel):
+    """The flights a trial flies and the number they give (smaller is better)."""
+
+    model_config = _STRICT
+    kind: Kind = "eq7.6"
+    scenario: str = "stabilization"
+    disturbance: Annotated[list[Annotated[float, Field(ge=0, le=1e4)]], Field(min_length=1)] = [10.0]
+    geometry: Literal["thesis", "spar"] | None = None
+    duration_s: Annotated[float, Field(gt=0, le=3600, description="flight time [s]")] = 10.0
+    seeds: Annotated[list[Annotated[int, Field(ge=0)]], Field(min_length=1)] = [0]
+    k: Annotated[float, Field(ge=0, le=100, description="robust objective: mean + k std over the flights")] = 0.0
+    constraint: Literal["no_collision", "none"] = "no_collision"
+    pos_scale_m: Annotated[float, Field(gt=0, description="peak: position error that counts as 1 [m]")] = 0.05
+    q_scale: Annotated[float, Field(gt=0, description="peak: quaternion error that counts as 1 [-]")] = 0.10
+
+    @field_validator("disturbance", mode="before")
+    @classmethod
+    def _listed(cls, value: Any) -> Any:
+        return [value] if isinstance(value, (int, float)) and not isinstance(value, bool) else value
+
+    @field_validator("scenario")
+    @classmethod
+    def _known(cls, value: str) -> str:
+        if value not in SCENARIOS:
+            raise ValueError(f"unknown scenario {value!r}; choose one of: {', '.join(SCENARIOS)}")
+        return value
+
+
+class TuningSpec(BaseModel):
+    """A tuning study: controller, base config, objective, parameter span overrides and search settings."""
+
+    model_config = _STRICT
+    name: Annotated[str, Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9._-]*$", max_length=80)] = "tune"
+    controller: Literal["attitude", "position", "pose"] = "attitude"
+    base: BaseSpec = BaseSpec(preset="octospar")
+    objective: ObjectiveSpec = ObjectiveSpec()
+    parameters: dict[str, Any] = {}
+    mode: Literal["closed-loop", "surrogate"] = "closed-loop"
+    sampler: Literal["eiplus", "tpe", "random", "gp"] = "eiplus"
+    trials: Annotated[int, Field(ge=1, le=100_000, description="closed loop: flown trials")] = 30
+    training: Annotated[int, Field(ge=2, le=100_000, description="surrogate: random training flights")] = 100
+    iterations: Annotated[int, Field(ge=1, le=10_000, description="surrogate: BO steps on the GP")] = 30
+    startup_trials: Annotated[int, Field(ge=1, le=1000, description="random trials before the GP proposes")] = 5
+    exploration_ratio: Annotated[float, Field(gt=0, le=10, description="EI-plus t_sigma")] = 0.5
+    outlier_threshold: Annotated[
+        float | None, Field(gt=0, description="surrogate: drop training values above this (null: Tukey fence)")
+    ] = None
+    seed: Annotated[int, Field(ge=0, description="seed of the sampler's Generator")] = 0
+    start_from_base: Annotated[
+        bool, Field(description="closed loop: the first trial flies the base config's own values (if in the spans)")
+    ] = True
+
+
+def parse_tuning_spec(data: Any, source: str = "spec") -> TuningSpec:
+    """Validate a spec mapping; a missing objective takes the controller's default (Eq. 7.6 or 7.12).
+
+    Raises
+    ------
+    InputError
+        One line naming the first invalid field.
+    """
+    if data is None:
+        data = {}
+    if not isinstance(data, dict):
+        raise InputError(f"{source}: expected a mapping (controller, objective, parameters, ...), got "
+                         f"{type(data).__name__}")  # fmt: skip
+    _reject_nan(data, source)
+    data = dict(data)
+    given = data.get("objective") or {}
+    if isinstance(given, dict):
+        kind = given.get("kind", DEFAULT_KIND.get(str(data.get("controller", "attitude")), "eq7.6"))
+        data["objective"] = {**KIND_DEFAULTS.get(str(kind), {}), **given, "kind": kind}
+    try:
+        return TuningSpec.model_validate(data)
+    except ValidationError as exc:
+        raise InputError(describe_validation_error(exc, source)) from None
+
+
+def load_tuning_spec(path: Path | None, overrides: dict[str, Any] | None = None) -> TuningSpec:
+    """Read a spec file (or start from the defaults) and apply the command line's overrides.
+
+    Parameters
+    ----------
+    overrides
+        Top-level keys (``controller``, ``mode``, ...) and ``objective.<field>`` keys that replace the file's.
+
+    Raises
+    ------
+    InputError
+        Missing file, malformed YAML (with its line) or an invalid field (named).
+    """
+    data = {} if path is None else read_yaml(path, "tuning spec")
+    data = {} if data is None else data
+    source = "spec" if path is None else str(path)
+    if not isinstance(data, dict):
+        return parse_tuning_spec(data, source)
+    data = dict(data)
+    for key, value in (overrides or {}).items():
+        if key.startswith("objective."):
+            data["objective"] = {**(data.get("objective") or {}), key.split(".", 1)[1]: value}
+        else:
+            data[key] = value
+    spec = parse_tuning_spec(data, source)
+    if spec.base.config is not None and path is not None and not Path(spec.base.config).is_absolute():
+        spec = spec.model_copy(
+            update={"base": spec.base.model_copy(update={"config": str(path.parent / spec.base.config)})}
+        )
+    return spec
