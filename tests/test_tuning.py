@@ -156,6 +156,12 @@ def test_eq_7_6_and_7_12_from_a_flight():
     e = f.result.x[:, STATE.slice("p")] - f.result.extra["ref_p"]
     assert flight_value(f, pos) == pytest.approx(np.sum(5 * e[:, 0] ** 2 + e[:, 1] ** 2 + 5 * e[:, 2] ** 2))
     assert flight_value(f, parse_tuning_spec({"objective": {"kind": "reach"}}).objective) == -f.metrics["distance_m"]
+    peak = parse_tuning_spec({"objective": {"kind": "peak", "disturbance": [30, 10],
+                                            "targets": [[0.05, 0.1], [0.025, 0.05]]}}).objective  # fmt: skip
+    m = f.metrics  # flown with x10: the second pair applies
+    assert flight_value(f, peak) == max(m["peak_pos_error_m"] / 0.025, m["peak_q_error"] / 0.05)
+    with pytest.raises(ValueError, match="targets: give one .position, quaternion. pair per disturbance"):
+        parse_tuning_spec({"objective": {"kind": "peak", "disturbance": [10, 30], "targets": [[0.05, 0.1]]}})
 
 
 def test_a_trial_that_collides_is_infeasible_and_one_that_cannot_fly_fails():
@@ -194,7 +200,7 @@ def test_study_keeps_its_budget_and_resume_flies_only_what_is_missing(tmp_path):
         open_study(spec, storage, resume=False, sampler=EIPlusSampler(0, 3))
     with pytest.raises(ValueError, match="resume: study 't' was started with another spec"):
         open_study(spec_of(trials=8, seed=1), storage, resume=True, sampler=EIPlusSampler(0, 3))
-    again = open_study(spec, storage, resume=True, sampler=EIPlusSampler(0, 3))
+    again = open_study(spec_of(trials=12), storage, resume=True, sampler=EIPlusSampler(0, 3))  # a larger budget
     run = run_study(spec, again, 8, evaluate_fn=_fake)
     assert run.executed == 3 and len(again.trials) == 8
     assert [(t.number, t.params, t.value) for t in again.trials[:5]] == first
@@ -287,6 +293,9 @@ def test_bad_spec_is_one_line(tmp_path, cli):
     path.write_text("controller: attitude\nparameters: {Q_zz: {low: 1, high: 2}}\n")
     code, _, err = cli("tune", "attitude", "--spec", str(path), "--out", str(tmp_path / "o"))
     assert code == 2 and "parameters.Q_zz: unknown parameter" in err and err.count("\n") == 1
+    path.write_text("controller: attitude\nparameters: {Q_q: {low: 1.0e+5, high: 1.0e+3}}\n")
+    code, _, err = cli("tune", "attitude", "--spec", str(path), "--out", str(tmp_path / "o"))
+    assert code == 2 and "parameters.Q_q: empty span [100000, 1000]" in err and err.count("\n") == 1
     path.write_text("controller: attitude\ntrails: 3\n")
     code, _, err = cli("tune", "attitude", "--spec", str(path), "--out", str(tmp_path / "o"))
     assert code == 2 and f"{path}: trails: unknown key" in err

@@ -4,4 +4,11 @@ name: cascade-position
 controller: position
 base: {preset: octospar, set: {loop.controller: cascade}}
 trials: 30
-objective: {kind: peak, scenario: stabilization, disturbance: [30], duration_s: 20, seeds: [0, 1, 2], k: 1}
+objective:
+  kind: peak
+  scenario: stabilization
+  disturbance: [10, 30]
+  targets: [[0.025, 0.05], [0.05, 0.10]]   # the targets of issue 10: x10 0.025 m / 0.05, x30 0.05 m / 0.10
+  duration_s: 20
+  seeds: [0, 1, 2]
+  k: 1

@@ -24,7 +24,7 @@ from octospar.params.config import describe_validation_error
 #: library argument names and the command-line options that set them
 OPTION_OF = {"duration_s": "--duration", "disturbance": "--disturbance", "geometry": "--geometry",
              "wrench": "--wrench", "dropout": "--dropout", "controller": "--controller", "out": "--out",
-             "scheduler": "--scheduler", "storage": "--storage", "resume": "--resume", "sampler": "--sampler"}  # fmt: skip
+             "scheduler": "--scheduler", "storage": "--storage", "resume": "--resume", "sampler": "--sampler", "training": "--training"}  # fmt: skip
 
 
 def main(argv: list[str] | None = None) -> None:

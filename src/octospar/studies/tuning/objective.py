@@ -5,7 +5,8 @@ Kinds, per flight, summed over the plant's 1 kHz samples where they are sums:
 - ``eq7.6``: Eq. 7.6, Σ_i Σ_j (q_j − q_ref,j)² + Σ_k τ_k², with τ the commanded body torque [N·m]
   held between commands (the cascade's attitude-MPC torque, or the pose NMPC's B_τ f);
 - ``eq7.12``: Eq. 7.12, Σ_i 5 e_x² + e_y² + 5 e_z² of the position against the flown reference [m²];
-- ``peak``: max(peak |p − p_ref| / pos_scale_m, peak |q − q_ref| / q_scale) (our stabilisation target);
+- ``peak``: max(peak |p − p_ref| / pos_scale_m, peak |q − q_ref| / q_scale), or over the
+  disturbance's own pair of ``targets`` (our stabilisation targets);
 - ``reach``: −distance flown into the blade [m].
 
 A flight that ends early (collision, divergence) has its sums scaled to the full duration and makes
@@ -47,7 +48,8 @@ def flight_value(flight: Flight, objective: ObjectiveSpec) -> float:
     if objective.kind == "reach":
         return -float(m["distance_m"])
     if objective.kind == "peak":
-        return max(m["peak_pos_error_m"] / objective.pos_scale_m, m["peak_q_error"] / objective.q_scale)
+        pos_target, q_target = objective.scales(flight.summary.disturbance)
+        return max(m["peak_pos_error_m"] / pos_target, m["peak_q_error"] / q_target)
     if objective.kind == "eq7.6":
         q = r.x[:, STATE.slice("q")]
         total = float(np.sum((q - np.array([1.0, 0, 0, 0])) ** 2)) + float(np.sum(_torques(flight) ** 2))

@@ -24,7 +24,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from octospar.errors import InputError
 from octospar.params.config import describe_validation_error
@@ -33,6 +33,7 @@ from octospar.studies.flights import SCENARIOS
 
 _STRICT = ConfigDict(extra="forbid", allow_inf_nan=False)
 Kind = Literal["eq7.6", "eq7.12", "peak", "reach"]
+PosFloat = Annotated[float, Field(gt=0)]
 
 #: each controller's default objective: Eq. 7.6 as §7.2 flew it, Eq. 7.12 as §7.3 did
 DEFAULT_KIND = {"attitude": "eq7.6", "position": "eq7.12", "pose": "eq7.12"}
@@ -59,6 +60,22 @@ class ObjectiveSpec(BaseModel):
     constraint: Literal["no_collision", "none"] = "no_collision"
     pos_scale_m: Annotated[float, Field(gt=0, description="peak: position error that counts as 1 [m]")] = 0.05
     q_scale: Annotated[float, Field(gt=0, description="peak: quaternion error that counts as 1 [-]")] = 0.10
+    targets: Annotated[
+        list[tuple[PosFloat, PosFloat]] | None,
+        Field(description="peak: [position m, quaternion] that count as 1, one pair per disturbance (else the scales)"),
+    ] = None
+
+    @model_validator(mode="after")
+    def _targets_per_disturbance(self) -> ObjectiveSpec:
+        if self.targets is not None and len(self.targets) != len(self.disturbance):
+            raise ValueError(f"targets: give one [position, quaternion] pair per disturbance ({len(self.disturbance)})")
+        return self
+
+    def scales(self, disturbance: float) -> tuple[float, float]:
+        """The (position [m], quaternion [-]) errors that count as 1 in ``peak`` for a disturbance."""
+        if self.targets is None:
+            return self.pos_scale_m, self.q_scale
+        return self.targets[self.disturbance.index(disturbance)]
 
     @field_validator("disturbance", mode="before")
     @classmethod

@@ -92,16 +92,16 @@ def open_study(spec: TuningSpec, storage: str, *, resume: bool, sampler: optuna.
     """
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     name = study_name or spec.name
-    fingerprint = spec.model_dump_json()
+    fingerprint = spec.model_dump_json(exclude={"trials", "training", "iterations"})  # a budget may grow
     try:
         store = optuna.storages.RDBStorage(storage) if "://" in storage else optuna.storages.get_storage(storage)
         exists = name in {s.study_name for s in store.get_all_studies()}
-        if exists and not resume:
-            n = len(optuna.load_study(study_name=name, storage=store).trials)
+        n = len(optuna.load_study(study_name=name, storage=store).trials) if exists else 0
+        if n and not resume:  # an empty study (one that stopped before its first trial) is simply taken up
             raise InputError(f"study {name!r} already exists in {storage} with {n} trials; pass --resume to "
                              "continue it, or choose another --out or --storage")  # fmt: skip
         study = optuna.create_study(study_name=name, storage=store, sampler=sampler, direction="minimize",
-                                    load_if_exists=resume)  # fmt: skip
+                                    load_if_exists=True)  # fmt: skip
     except InputError:
         raise
     except Exception as exc:  # sqlalchemy and optuna raise their own types for a bad or unwritable URL

@@ -23,6 +23,7 @@ import numpy as np
 import optuna
 from optuna.trial import TrialState
 
+from octospar.errors import InputError
 from octospar.studies.tuning.eiplus import EIPlusSampler, SEProcess, from_unit, to_unit
 from octospar.studies.tuning.space import Param
 from octospar.studies.tuning.spec import TuningSpec
@@ -86,12 +87,13 @@ def fit_and_optimise(spec: TuningSpec, study: optuna.Study, space: list[Param]) 
 
     Raises
     ------
-    ValueError
+    InputError
         Fewer than two usable training flights.
     """
     X, y, kept, dropped, threshold = training_set(study, space, spec.outlier_threshold)
     if len(y) < 2:
-        raise ValueError(f"only {len(y)} usable training flights (of {len(kept) + len(dropped)}); fly more")
+        raise InputError(f"only {len(y)} usable training flights of {len(kept) + len(dropped)}: the GP needs two "
+                         "or more (raise it, or resume with a larger budget)", "training")  # fmt: skip
     gp = SEProcess(X, y, seed=spec.seed, ard=False)
     dists = {p.name: p.distribution() for p in space}
 
