@@ -100,7 +100,12 @@ def test_objective_defaults_follow_the_controller():
     position = parse_tuning_spec({"controller": "position"}).objective
     assert (position.kind, position.scenario, position.duration_s) == ("eq7.12", "worst-case", 25.0)
     reach = parse_tuning_spec({"controller": "pose", "objective": {"kind": "reach"}}).objective
-    assert (reach.scenario, reach.geometry, reach.disturbance) == ("worst-case", "spar", [10.0])
+    assert (reach.scenario, reach.geometry, reach.disturbance, reach.constraint) == (
+        "worst-case",
+        "spar",
+        [10.0],
+        "none",
+    )
 
 
 def test_expected_improvement_is_eq_7_2():

@@ -1,7 +1,8 @@
 # Closed-loop BO of the pose NMPC's weights for reach in the spar: the worst case with the torques x10,
-# 60 s, seeds 0-2, objective -(distance flown) averaged over the seeds.
+# 60 s, seeds 0-2, objective -(distance flown) averaged over the seeds. A flight ends where it meets
+# a wall, so a collision is the measure here, not a constraint.
 name: spar-reach
 controller: pose
 base: {preset: octospar}
 trials: 30
-objective: {kind: reach, scenario: worst-case, disturbance: [10], duration_s: 60, geometry: spar, seeds: [0, 1, 2]}
+objective: {kind: reach, scenario: worst-case, disturbance: [10], duration_s: 60, geometry: spar, seeds: [0, 1, 2], constraint: none}

@@ -86,6 +86,8 @@ def tune(spec: TuningSpec, folder: Path, *, storage: str | None = None, resume: 
         "flight_wall_s": [sum(f["wall_time_s"] for f in t.user_attrs.get("flights") or []) for t in trials
                           if t.user_attrs.get("wall_s") is not None],
     }  # fmt: skip
+    if info["complete"] and info["infeasible"] == info["complete"]:
+        info["notes"].append("every trial was infeasible (see objective.constraint), so the sampler searched at random")
     params: dict[str, Any] | None = None
     if surrogate:
         sur = fit_and_optimise(spec, study, run.space)

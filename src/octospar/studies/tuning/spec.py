@@ -42,7 +42,7 @@ KIND_DEFAULTS: dict[str, dict[str, Any]] = {
     "eq7.6": {"scenario": "stabilization", "duration_s": 10.0},
     "eq7.12": {"scenario": "worst-case", "duration_s": 25.0},
     "peak": {"scenario": "stabilization", "duration_s": 20.0},
-    "reach": {"scenario": "worst-case", "duration_s": 60.0, "geometry": "spar"},
+    "reach": {"scenario": "worst-case", "duration_s": 60.0, "geometry": "spar", "constraint": "none"},
 }
 
 

@@ -169,7 +169,8 @@ def run_study(spec: TuningSpec, study: optuna.Study, budget: int, *, workers: in
     Parameters
     ----------
     workers
-        Trials in flight at once; 1 flies them in this process, more on a Dask LocalCluster.
+        Trials in flight at once; 1 flies them in this process, more on a Dask LocalCluster (with one
+        more queued, so a worker that finishes starts the next trial at once).
     scheduler
         ``tcp://host:port`` of a running Dask scheduler to use instead of a local cluster.
     on_start, on_trial
@@ -228,7 +229,7 @@ def _on_dask(client: Any, todo: int, slots: int, ask: Callable[[], tuple[optuna.
     running: dict[str, optuna.Trial] = {}
     queue = as_completed()
     submitted = done = 0
-    while submitted < min(slots, todo):
+    while submitted < min(slots + 1, todo):  # one queued ahead: a freed worker starts without waiting for the sampler
         trial, task = ask()
         future = client.submit(evaluate_fn, task, pure=False)
         running[future.key] = trial
