@@ -231,6 +231,7 @@ def test_tune_writes_a_best_config_every_command_takes(tmp_path, cli):
     best = info["best"]["params"]
     assert cfg.attitude_mpc.Q_q == pytest.approx(best["Q_q"]) and cfg.attitude_mpc.R == pytest.approx(best["R"])
     assert info["complete"] == 4 and info["validation"]["seeds"] == [5] and info["validation"]["feasible"]
+    assert info["compiled"][1:] == [0, 0, 0]  # new weights compile nothing (the first may fill the cache)
     code, out, err = cli("fly", "stabilization", "--config", str(tmp_path / "best.yaml"), "--duration", "0.5", "--json")
     assert code == 0, err
     assert json.loads(out)["end_reason"] == "completed"

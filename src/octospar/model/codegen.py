@@ -46,6 +46,14 @@ def cache_dir(kind: str) -> Path:
     return path
 
 
+_COMPILED = [0]
+
+
+def compiled_count() -> int:
+    """How many libraries this process has compiled with gcc so far (cache misses)."""
+    return _COMPILED[0]
+
+
 def compile_function(fn: ca.Function, kind: str = "functions") -> ca.Function | None:
     """C-compile ``fn`` with gcc -O3 (cached by the hash of its code); None if no compiler works."""
     cc = shutil.which("gcc") or shutil.which("cc")
@@ -70,6 +78,7 @@ def compile_function(fn: ca.Function, kind: str = "functions") -> ca.Function | 
                                   capture_output=True, text=True)  # fmt: skip
             if proc.returncode != 0:
                 return None
+            _COMPILED[0] += 1
             os.replace(out, lib)  # atomic: parallel workers never load a half-written file
     try:
         return ca.external(fn.name(), str(lib))

@@ -19,7 +19,8 @@ def tuning_case(trials: int = 12, duration_s: float = 10.0, sampler: str = "eipl
     dict
         ``wall_1_s``, ``wall_2_s`` [s] (cluster start included, in ``startup_2_s``), ``trials_per_minute_1``,
         ``trials_per_minute_2`` [1/min], ``speedup`` [-]; ``trial_wall_p50_s`` and ``flight_wall_p50_s``: a
-        trial's own time against its flight's simulation time (nothing is compiled for new weights).
+        trial's own time against its flight's simulation time; ``libraries_compiled`` by those trials (0:
+        nothing is compiled for new weights).
     """
     spec = parse_tuning_spec({
         "name": "bench", "controller": "attitude", "base": {"preset": "matched"}, "trials": trials,
@@ -38,5 +39,6 @@ def tuning_case(trials: int = 12, duration_s: float = 10.0, sampler: str = "eipl
         if n == 1:
             out["trial_wall_p50_s"] = statistics.median(info["trial_wall_s"])
             out["flight_wall_p50_s"] = statistics.median(info["flight_wall_s"])
+            out["libraries_compiled"] = sum(info["compiled"])
     out["speedup"] = out["wall_1_s"] / out["wall_2_s"]
     return out

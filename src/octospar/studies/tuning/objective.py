@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from octospar.model.codegen import compiled_count
 from octospar.model.layout import STATE
 from octospar.params import from_dict
 from octospar.studies.flights import Flight, fly
@@ -76,11 +77,11 @@ def evaluate(task: Task) -> dict[str, Any]:
     dict
         ``value`` (mean + k std; NaN if a flight raised), ``feasible``, ``flights`` (seed,
         disturbance, value and :data:`KEPT` metrics of each), ``error`` (the first exception, one
-        line, or None) and ``wall_s`` [s].
+        line, or None), ``wall_s`` [s] and ``compiled`` (libraries compiled for it: 0 for new weights).
     """
     from octospar.studies.campaign.runner import describe
 
-    t0 = time.perf_counter()
+    t0, compiled = time.perf_counter(), compiled_count()
     objective = ObjectiveSpec.model_validate(task.objective)
     flights: list[dict[str, Any]] = []
     try:
@@ -93,10 +94,10 @@ def evaluate(task: Task) -> dict[str, Any]:
                                 **{k: f.metrics[k] for k in KEPT}})  # fmt: skip
     except Exception as exc:  # a trial that cannot fly fails with its reason; the study goes on
         return {"value": math.nan, "feasible": False, "flights": flights, "error": describe(exc),
-                "wall_s": time.perf_counter() - t0}  # fmt: skip
+                "wall_s": time.perf_counter() - t0, "compiled": compiled_count() - compiled}  # fmt: skip
     values = np.array([f["value"] for f in flights])
     value = float(values.mean() + objective.k * values.std())
     completed = all(f["end_reason"] == "completed" for f in flights)
     feasible = math.isfinite(value) and (completed or objective.constraint == "none")
     return {"value": value, "feasible": feasible, "flights": flights, "error": None,
-            "wall_s": time.perf_counter() - t0}  # fmt: skip
+            "wall_s": time.perf_counter() - t0, "compiled": compiled_count() - compiled}  # fmt: skip

@@ -82,6 +82,7 @@ def tune(spec: TuningSpec, folder: Path, *, storage: str | None = None, resume: 
         "trials_per_minute": run.trials_per_minute, "notes": run.notes,
         "values": [t.value if t.state == TrialState.COMPLETE and t.user_attrs.get("feasible", True) else None
                    for t in trials if not t.user_attrs.get("interrupted")],
+        "compiled": [t.user_attrs.get("compiled") for t in trials if t.user_attrs.get("wall_s") is not None],
         "trial_wall_s": [t.user_attrs.get("wall_s") for t in trials if t.user_attrs.get("wall_s") is not None],
         "flight_wall_s": [sum(f["wall_time_s"] for f in t.user_attrs.get("flights") or []) for t in trials
                           if t.user_attrs.get("wall_s") is not None],

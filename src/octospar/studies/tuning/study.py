@@ -151,7 +151,7 @@ class StudyRun:
 
 
 def _tell(study: optuna.Study, trial: optuna.Trial, result: dict[str, Any]) -> None:
-    for key in ("feasible", "flights", "error", "wall_s"):
+    for key in ("feasible", "flights", "error", "wall_s", "compiled"):
         trial.set_user_attr(key, result.get(key))
     value = result.get("value")
     if result.get("error") or value is None or not math.isfinite(value):
