@@ -182,6 +182,9 @@ def test_a_trial_that_collides_is_infeasible_and_one_that_cannot_fly_fails():
     objective = {**spec.objective.model_dump(), "duration_s": 3.0, "kind": "eq7.12", "scenario": "worst-case"}
     out = evaluate(Task(1, crash, objective))
     assert out["flights"][0]["end_reason"] != "completed" and not out["feasible"] and math.isfinite(out["value"])
+    assert evaluate(Task(2, crash, {**objective, "constraint": "none"}))["feasible"]  # reach: the wall is the measure
+    tilted = evaluate(Task(3, to_dict(preset("matched")), {**spec.objective.model_dump(), "max_q_error": 1e-3}))
+    assert tilted["flights"][0]["end_reason"] == "completed" and not tilted["feasible"]
 
 
 def _fake(task: Task) -> dict:

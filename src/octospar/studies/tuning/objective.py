@@ -10,7 +10,8 @@ Kinds, per flight, summed over the plant's 1 kHz samples where they are sums:
 - ``reach``: −distance flown into the blade [m].
 
 A flight that ends early (collision, divergence) has its sums scaled to the full duration and makes
-the trial infeasible under ``constraint: no_collision``. A trial's value is mean + k·std over its
+the trial infeasible under ``constraint: no_collision``, and so does a peak quaternion error above
+``max_q_error`` (a reach bought by letting the vehicle tumble is no reach). A trial's value is mean + k·std over its
 flights (every disturbance on every seed).
 """
 
@@ -98,6 +99,7 @@ def evaluate(task: Task) -> dict[str, Any]:
     values = np.array([f["value"] for f in flights])
     value = float(values.mean() + objective.k * values.std())
     completed = all(f["end_reason"] == "completed" for f in flights)
-    feasible = math.isfinite(value) and (completed or objective.constraint == "none")
+    upright = objective.max_q_error is None or all(f["peak_q_error"] <= objective.max_q_error for f in flights)
+    feasible = math.isfinite(value) and (completed or objective.constraint == "none") and upright
     return {"value": value, "feasible": feasible, "flights": flights, "error": None,
             "wall_s": time.perf_counter() - t0, "compiled": compiled_count() - compiled}  # fmt: skip

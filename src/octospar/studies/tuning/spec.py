@@ -58,6 +58,9 @@ class ObjectiveSpec(BaseModel):
     seeds: Annotated[list[Annotated[int, Field(ge=0)]], Field(min_length=1)] = [0]
     k: Annotated[float, Field(ge=0, le=100, description="robust objective: mean + k std over the flights")] = 0.0
     constraint: Literal["no_collision", "none"] = "no_collision"
+    max_q_error: Annotated[
+        float | None, Field(gt=0, le=2, description="infeasible if a flight's peak quaternion error exceeds this [-]")
+    ] = None
     pos_scale_m: Annotated[float, Field(gt=0, description="peak: position error that counts as 1 [m]")] = 0.05
     q_scale: Annotated[float, Field(gt=0, description="peak: quaternion error that counts as 1 [-]")] = 0.10
     targets: Annotated[
