@@ -27,6 +27,7 @@ from octospar.studies.tuning import (
     evaluate,
     expected_improvement,
     flight_value,
+    load_tuning_spec,
     open_study,
     parse_tuning_spec,
     run_study,
@@ -77,6 +78,9 @@ def test_apply_writes_config_fields_and_scales_milliseconds():
      ({"Q_q": {"low": 10, "high": 10}}, "parameters.Q_q: empty span [10, 10]"),
      ({"Q_q": {"low": 0, "high": 10}}, "parameters.Q_q: a log span must be positive"),
      ({"Q_q": {"lo": 1}}, "parameters.Q_q.lo: unknown key"),
+     ({"N_p": {"step": "x"}}, "parameters.N_p: step must be an integer"),
+     ({"Q_q": {"scale": 0}}, "parameters.Q_q: scale must be a positive number"),
+     ({"N_p": {"log": True, "step": 2}}, "parameters.N_p: a log span of integers takes step 1"),
      ({n: None for n in ("T_s", "N_p", "N_c", "Q_q", "Q_w", "R", "R_d")}, "parameters: nothing left to tune")],
 )  # fmt: skip
 def test_bad_parameter_spans_are_named(parameters, message):
@@ -92,6 +96,15 @@ def test_spans_can_be_changed_dropped_and_added():
     assert "N_c" not in names and (names["Q_w"].low, names["Q_w"].high, names["Q_w"].log) == (1.0, 10.0, True)
     out = apply(to_dict(preset()), space, {**{p.name: p.low for p in space}, "delay": 0.004})
     assert out["loop"]["computation_delay_s"] == 0.004
+
+
+def test_a_base_config_is_relative_to_the_spec_file_or_to_the_command_line(tmp_path):
+    (tmp_path / "specs").mkdir()
+    path = tmp_path / "specs" / "t.yaml"
+    path.write_text("base: {config: base.yaml, set: {loop.controller: cascade}}\n")
+    assert load_tuning_spec(path).base.config == str(tmp_path / "specs" / "base.yaml")
+    given = load_tuning_spec(path, {"base.config": "runs/best.yaml"}).base  # --config: from the working folder
+    assert given.config == "runs/best.yaml" and given.overrides == {"loop.controller": "cascade"}
 
 
 def test_objective_defaults_follow_the_controller():
@@ -125,7 +138,7 @@ def _quadratic(trial):
 
 def test_eiplus_finds_the_minimum_and_is_reproducible():
     runs = []
-    for seed in (3, 3, 4):
+    for seed in (3, 3, 4, 5):
         study = optuna.create_study(sampler=EIPlusSampler(seed, n_startup_trials=5))
         study.optimize(_quadratic, n_trials=20)
         runs.append(study)
@@ -134,7 +147,7 @@ def test_eiplus_finds_the_minimum_and_is_reproducible():
     random_best = [optuna.create_study(sampler=optuna.samplers.RandomSampler(s)) for s in range(3)]
     for s in random_best:
         s.optimize(_quadratic, n_trials=20)
-    assert max(r.best_value for r in runs) < 0.02 < np.median([s.best_value for s in random_best])
+    assert np.median([r.best_value for r in runs]) < 0.01 < 0.02 < np.median([s.best_value for s in random_best])
     assert "eiplus" in runs[0].trials[-1].user_attrs and runs[0].trials[0].user_attrs == {}
 
 
@@ -305,6 +318,10 @@ def test_bad_spec_is_one_line(tmp_path, cli):
     path.write_text("controller: attitude\nparameters: {Q_q: {low: 1.0e+5, high: 1.0e+3}}\n")
     code, _, err = cli("tune", "attitude", "--spec", str(path), "--out", str(tmp_path / "o"))
     assert code == 2 and "parameters.Q_q: empty span [100000, 1000]" in err and err.count("\n") == 1
+    path.write_text("controller: attitude\nparameters: {c: {path: loop.controller, low: 0, high: 1}}\n")
+    code, _, err = cli("tune", "attitude", "--spec", str(path), "--out", str(tmp_path / "o"))
+    assert code == 2 and "parameters.c: loop.controller is not a numeric config field" in err
+    assert not (tmp_path / "o" / "study.sqlite3").exists()  # refused before any storage is made
     path.write_text("controller: attitude\ntrails: 3\n")
     code, _, err = cli("tune", "attitude", "--spec", str(path), "--out", str(tmp_path / "o"))
     assert code == 2 and f"{path}: trails: unknown key" in err

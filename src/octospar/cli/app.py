@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import sys
 from pathlib import Path
 from typing import Annotated
@@ -41,6 +42,17 @@ def vehicle_for(path: Path | None, config):
 console = Console(markup=False) if sys.stdout.isatty() else Console(width=132, markup=False)
 
 
+def finite(obj):
+    """``obj`` with every NaN or infinite float replaced by None (JSON has neither)."""
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: finite(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [finite(v) for v in obj]
+    return obj
+
+
 def emit(obj) -> None:
-    """Print ``obj`` as JSON on stdout."""
-    sys.stdout.write(json.dumps(obj, indent=2, default=float) + "\n")
+    """Print ``obj`` as JSON on stdout (NaN and infinities as null)."""
+    sys.stdout.write(json.dumps(finite(obj), indent=2, default=float, allow_nan=False) + "\n")

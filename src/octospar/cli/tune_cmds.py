@@ -7,7 +7,7 @@ from typing import Annotated, Any
 
 import typer
 
-from octospar.cli.app import JsonOpt, app, console, emit
+from octospar.cli.app import JsonOpt, app, console, emit, finite
 from octospar.errors import InputError
 
 
@@ -66,8 +66,10 @@ def tune(
             overrides[key] = value
     if seeds is not None:
         overrides["objective.seeds"] = _seeds(seeds, "--seeds")
-    if preset is not None or config is not None:
-        overrides["base"] = {"preset": preset, "config": None if config is None else str(config)}
+    if preset is not None:
+        overrides["base.preset"] = preset
+    if config is not None:
+        overrides["base.config"] = str(config)
     s = load_tuning_spec(spec, overrides)
     folder = out if out is not None else Path("runs") / f"tune-{s.name}"
     try:
@@ -156,7 +158,8 @@ def _compare(s, folder: Path, samplers_text: str, repeats: int, storage, resume,
     figure = comparison_figure(curves, folder / "compare.png", f"best value so far ({s.objective.kind})")
     summary = {"samplers": samplers, "repeats": repeats, "trials": s.trials, "final": result["final"],
                "curves": curves, "figure": str(folder / figure)}  # fmt: skip
-    (folder / "compare.json").write_text(json.dumps(summary, indent=2, default=float), encoding="utf-8")
+    (folder / "compare.json").write_text(json.dumps(finite(summary), indent=2, default=float, allow_nan=False),
+                                         encoding="utf-8")  # fmt: skip
     if quiet:
         emit(summary)
         return

@@ -1,8 +1,10 @@
 """Gaussian-process Bayesian optimisation with expected-improvement-plus (§7.1, Eq. 7.1-7.3), for Optuna.
 
 The GP (scikit-learn) has the squared-exponential kernel of Eq. 7.1 with a fitted noise term, on
-the parameters mapped to the unit cube (log spans in log space) and on log10 of the objective when
-every value is positive. EI (Eq. 7.2-7.3) is maximised over random and local candidates, then
+the parameters mapped to the unit cube (log spans in log space) and on the objective with values
+above the Tukey fence (Q3 + 1.5 IQR) clipped to it, so one blow-up does not flatten the rest. (On
+log10 of the objective, the first choice, it stalled on a span's boundary in half the runs of the
+analytic test.) EI (Eq. 7.2-7.3) is maximised over random and local candidates, then
 polished with L-BFGS-B. EI-plus: when the chosen point's posterior standard deviation sigma_F is
 below t_sigma * sigma_noise, the search over-exploits; as in MATLAB's bayesopt the kernel is then
 widened (its signal variance multiplied by the number of observations) and the point chosen again.
@@ -155,8 +157,8 @@ def training_data(trials: Sequence[FrozenTrial], space: Space) -> tuple[np.ndarr
     """
     rows, values, pending = [], [], []
     for t in trials:
-        if not all(n in t.params for n in space) or t.state == TrialState.WAITING:
-            continue
+        if not all(n in t.params for n in space) or t.state == TrialState.WAITING or t.user_attrs.get("interrupted"):
+            continue  # an interrupted trial was never scored (its parameters are flown again)
         ok = t.state == TrialState.COMPLETE and t.value is not None and math.isfinite(t.value)
         rows.append([to_unit(t.params[n], dist) for n, dist in space.items()])
         feasible = ok and t.user_attrs.get("feasible", True)
@@ -207,7 +209,8 @@ class EIPlusSampler(optuna.samplers.BaseSampler):
         real = y[~pending]
         if real.size < 2 or not np.all(np.isfinite(y)):
             return {}
-        y_fit = np.log10(y) if np.all(y > 0) else y
+        q1, q3 = np.percentile(y, [25, 75])
+        y_fit = np.minimum(y, q3 + 1.5 * (q3 - q1))  # blow-ups clipped to the Tukey fence, not fitted
         gp = SEProcess(X, y_fit, seed=self.seed)
         best = float(np.min(y_fit[~pending]))
         x, self.last_info = propose(gp, best, self._rng(trial), exploration_ratio=self.exploration_ratio)
@@ -220,9 +223,13 @@ class EIPlusSampler(optuna.samplers.BaseSampler):
 
     def sample_independent(self, study: optuna.Study, trial: FrozenTrial, param_name: str,
                            param_distribution: BaseDistribution) -> Any:  # fmt: skip
-        """Uniform on the unit cube (log spans log-uniform), from the trial's own Generator."""
+        """Uniform on the span (log spans log-uniform, integers each step equally likely), from the trial's own
+        Generator."""
         rng = np.random.default_rng([self.seed, trial.number, zlib.crc32(param_name.encode())])
-        return from_unit(float(rng.random()), param_distribution)
+        d = param_distribution
+        if isinstance(d, IntDistribution) and not d.log:
+            return int(d.low + d.step * rng.integers(0, (d.high - d.low) // d.step + 1))
+        return from_unit(float(rng.random()), d)
 
 
 class ThesisRandomSampler(optuna.samplers.BaseSampler):

@@ -11,7 +11,7 @@ from optuna.trial import FrozenTrial, TrialState
 
 from octospar.params import from_dict, to_yaml
 from octospar.studies.tuning.objective import Task, evaluate
-from octospar.studies.tuning.space import Param, space_for
+from octospar.studies.tuning.space import Param, check_paths, space_for
 from octospar.studies.tuning.spec import TuningSpec
 from octospar.studies.tuning.study import (
     STUDY_DB,
@@ -60,8 +60,8 @@ def tune(spec: TuningSpec, folder: Path, *, storage: str | None = None, resume: 
     InputError
         Bad spec values, storage, scheduler or an existing study without ``resume``.
     """
-    space_for(spec.controller, spec.parameters, source)  # bad spans and a bad base fail before any storage is made
-    base_config(spec, source)
+    space = space_for(spec.controller, spec.parameters, source)  # bad input fails before any storage is made
+    check_paths(base_config(spec, source)[0], space)
     storage = storage or default_storage(folder)
     surrogate = spec.mode == "surrogate"
     sampler = sampler_for(spec, parallel=workers > 1 or scheduler is not None, training=surrogate)

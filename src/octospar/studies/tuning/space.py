@@ -148,6 +148,14 @@ def space_for(controller: str, overrides: dict[str, Any] | None = None, source: 
 
 
 def _checked(p: Param, where: str) -> Param:
+    if isinstance(p.step, bool) or not isinstance(p.step, int) or not isinstance(p.log, bool):
+        raise InputError(f"{where}: step must be an integer and log true or false")
+    if not isinstance(p.integer, bool) or not isinstance(p.path, str):
+        raise InputError(f"{where}: integer must be true or false and path a dotted config field")
+    if not (math.isfinite(p.scale) and p.scale > 0):
+        raise InputError(f"{where}: scale must be a positive number (got {p.scale:g})")
+    if p.integer and p.log and p.step != 1:
+        raise InputError(f"{where}: a log span of integers takes step 1")
     if not (math.isfinite(p.low) and math.isfinite(p.high)) or p.low >= p.high:
         raise InputError(f"{where}: empty span [{p.low:g}, {p.high:g}] (low must be below high)")
     if p.log and p.low <= 0:
@@ -183,13 +191,33 @@ def apply(config: dict[str, Any], space: list[Param], values: dict[str, Any]) ->
     return out
 
 
-def current_values(config: dict[str, Any], space: list[Param]) -> dict[str, Any] | None:
-    """The config's own values in searched units, or None when one lies outside its span (or off its step)."""
-    out: dict[str, Any] = {}
-    for p in space:
-        node: Any = config
+def _field(config: dict[str, Any], p: Param) -> Any:
+    """The config value at a parameter's path; :class:`InputError` if there is none or it is not a number."""
+    node: Any = config
+    try:
         for part in p.path.split("."):
             node = node[int(part)] if isinstance(node, list) else node[part]
+    except (KeyError, IndexError, ValueError, TypeError):
+        node = "missing"
+    if node is not None and (isinstance(node, bool) or not isinstance(node, (int, float))):
+        raise InputError(f"parameters.{p.name}: {p.path} is not a numeric config field")
+    return node
+
+
+def check_paths(config: dict[str, Any], space: list[Param]) -> None:
+    """Raise :class:`InputError` unless every parameter names a numeric (or null) field of ``config``."""
+    for p in space:
+        _field(config, p)
+
+
+def current_values(config: dict[str, Any], space: list[Param]) -> dict[str, Any] | None:
+    """The config's own values in searched units, or None when one is null or lies outside its span (or off
+    its step)."""
+    out: dict[str, Any] = {}
+    for p in space:
+        node = _field(config, p)
+        if node is None:
+            return None
         v = float(node) / p.scale
         if p.integer:
             if abs(v - round(v)) > 1e-6 or (round(v) - p.low) % p.step:

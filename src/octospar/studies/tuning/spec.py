@@ -149,7 +149,8 @@ def load_tuning_spec(path: Path | None, overrides: dict[str, Any] | None = None)
     Parameters
     ----------
     overrides
-        Top-level keys (``controller``, ``mode``, ...) and ``objective.<field>`` keys that replace the file's.
+        Top-level keys (``controller``, ``mode``, ...) and ``objective.<field>`` and ``base.<field>`` keys
+        that replace the file's (a ``base.config`` given here is relative to the working folder).
 
     Raises
     ------
@@ -162,14 +163,15 @@ def load_tuning_spec(path: Path | None, overrides: dict[str, Any] | None = None)
     if not isinstance(data, dict):
         return parse_tuning_spec(data, source)
     data = dict(data)
+    base = data.get("base")
+    if path is not None and isinstance(base, dict) and isinstance(base.get("config"), str):
+        if not Path(base["config"]).is_absolute():  # the file's own base config is relative to the file
+            data["base"] = {**base, "config": str(path.parent / base["config"])}
     for key, value in (overrides or {}).items():
-        if key.startswith("objective."):
-            data["objective"] = {**(data.get("objective") or {}), key.split(".", 1)[1]: value}
+        section, _, field = key.partition(".")
+        if field and section in ("objective", "base"):
+            data[section] = {**(data.get(section) or {}), field: value}
         else:
             data[key] = value
     spec = parse_tuning_spec(data, source)
-    if spec.base.config is not None and path is not None and not Path(spec.base.config).is_absolute():
-        spec = spec.model_copy(
-            update={"base": spec.base.model_copy(update={"config": str(path.parent / spec.base.config)})}
-        )
     return spec

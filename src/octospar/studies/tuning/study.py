@@ -69,7 +69,8 @@ def sampler_for(spec: TuningSpec, *, parallel: bool = False, training: bool = Fa
     if spec.sampler == "eiplus":
         return EIPlusSampler(spec.seed, spec.startup_trials, spec.exploration_ratio)
     if spec.sampler == "tpe":
-        return optuna.samplers.TPESampler(seed=spec.seed, n_startup_trials=spec.startup_trials, constant_liar=parallel)
+        return optuna.samplers.TPESampler(seed=spec.seed, n_startup_trials=spec.startup_trials, constant_liar=parallel,
+                                          constraints_func=feasibility)  # fmt: skip
     if spec.sampler == "random":
         return optuna.samplers.RandomSampler(seed=spec.seed)
     try:
@@ -77,7 +78,7 @@ def sampler_for(spec: TuningSpec, *, parallel: bool = False, training: bool = Fa
     except ImportError:
         raise InputError("sampler gp (optuna's GPSampler) needs torch: pip install 'octospar[torch]'",
                          "sampler") from None  # fmt: skip
-    return optuna.samplers.GPSampler(seed=spec.seed, n_startup_trials=spec.startup_trials)
+    return optuna.samplers.GPSampler(seed=spec.seed, n_startup_trials=spec.startup_trials, constraints_func=feasibility)
 
 
 def open_study(spec: TuningSpec, storage: str, *, resume: bool, sampler: optuna.samplers.BaseSampler,
@@ -96,7 +97,8 @@ def open_study(spec: TuningSpec, storage: str, *, resume: bool, sampler: optuna.
     try:
         store = optuna.storages.RDBStorage(storage) if "://" in storage else optuna.storages.get_storage(storage)
         exists = name in {s.study_name for s in store.get_all_studies()}
-        n = len(optuna.load_study(study_name=name, storage=store).trials) if exists else 0
+        trials = optuna.load_study(study_name=name, storage=store).trials if exists else []
+        n = sum(t.state != TrialState.WAITING for t in trials)
         if n and not resume:  # an empty study (one that stopped before its first trial) is simply taken up
             raise InputError(f"study {name!r} already exists in {storage} with {n} trials; pass --resume to "
                              "continue it, or choose another --out or --storage")  # fmt: skip
@@ -150,9 +152,16 @@ class StudyRun:
         return 60.0 * self.executed / self.wall_time_s if self.executed and self.wall_time_s > 0 else None
 
 
+def feasibility(trial: FrozenTrial) -> list[float]:
+    """Optuna's constraint values of a trial: [0] feasible, [1] not (for TPE, GPSampler and the plots)."""
+    return [0.0 if trial.user_attrs.get("feasible", True) else 1.0]
+
+
 def _tell(study: optuna.Study, trial: optuna.Trial, result: dict[str, Any]) -> None:
     for key in ("feasible", "flights", "error", "wall_s", "compiled"):
         trial.set_user_attr(key, result.get(key))
+    # what Optuna's constrained samplers record, so its plots grey out infeasible trials for every sampler
+    study._storage.set_trial_system_attr(trial._trial_id, "constraints", [0.0 if result.get("feasible") else 1.0])
     value = result.get("value")
     if result.get("error") or value is None or not math.isfinite(value):
         study.tell(trial, state=TrialState.FAIL)
