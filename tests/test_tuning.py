@@ -238,7 +238,7 @@ def test_surrogate_finds_the_gp_minimum_without_flying(tmp_path):
     infeasible = {t.number for t in study.trials if not t.user_attrs["feasible"]}
     assert set(sur.dropped) == infeasible | {n for n, v in values.items() if v > 3.0} and sur.dropped
     assert abs(math.log10(sur.params["Q_q"]) - 4.2) < 0.4 and abs(math.log10(sur.params["R"]) - 3.5) < 0.4
-    assert len(sur.history) == spec.iterations and sur.predicted == pytest.approx(min(sur.history))
+    assert len(sur.history) == spec.iterations and sur.predicted <= min(sur.history) + 1e-12
 
 
 def test_tune_writes_a_best_config_every_command_takes(tmp_path, cli):

@@ -9,7 +9,9 @@
    ``fitrgp``; on the unit cube rather than the raw values, where 10^5-sized weights would swamp
    the integer horizons in the distance);
 4. ``iterations`` steps of EI-plus BO whose objective is the GP's prediction (``bayesopt`` on
-   ``predict(gprMdl, vars)``, Eq. 7.10-7.11), and the point with the smallest predicted value.
+   ``predict(gprMdl, vars)``, Eq. 7.10-7.11), and the point with the smallest predicted value among
+   the BO's points and the training points (with few flights in seven dimensions the fitted length
+   scale is short, and the prediction away from the data is the mean).
 
 No flight is flown in step 4; flying the chosen point afterwards shows how far the surrogate was right.
 """
@@ -43,6 +45,8 @@ class Surrogate:
         Training trial numbers used and removed as outliers.
     history
         Predicted value of each BO step.
+    source
+        ``bo`` (a BO step's point) or ``training`` (a training flight's point predicted lower than any).
     """
 
     params: dict[str, Any]
@@ -53,6 +57,7 @@ class Surrogate:
     history: list[float]
     length_scale: float
     noise_sd: float
+    source: str = "bo"
 
 
 def training_set(study: optuna.Study, space: list[Param], threshold: float | None) -> tuple[np.ndarray, np.ndarray, list[int], list[int], float]:  # fmt: skip
@@ -104,8 +109,13 @@ def fit_and_optimise(spec: TuningSpec, study: optuna.Study, space: list[Param]) 
 
     bo = optuna.create_study(sampler=EIPlusSampler(spec.seed, min(4, spec.iterations), spec.exploration_ratio))
     bo.optimize(predicted, n_trials=spec.iterations)
-    values = [t.value for t in bo.trials]
+    values = [float(t.value) for t in bo.trials]  # type: ignore[arg-type]
     best = min(bo.trials, key=lambda t: t.value)  # type: ignore[arg-type, return-value]
-    params = {n: from_unit(to_unit(best.params[n], d), d) for n, d in dists.items()}
-    return Surrogate(params, float(best.value), kept, dropped, threshold, [float(v) for v in values],  # type: ignore[arg-type]
-                     float(np.atleast_1d(gp.gp.kernel_.k1.k2.length_scale)[0]), gp.noise_sd)  # fmt: skip
+    params, value, source = best.params, float(best.value), "bo"  # type: ignore[arg-type]
+    at_training = gp.predict(X)[0]
+    if at_training.min() < value:  # the GP knows its training points best: one of them may be the minimum
+        i = int(np.argmin(at_training))
+        params, value, source = study.trials[kept[i]].params, float(at_training[i]), "training"
+    params = {n: from_unit(to_unit(params[n], d), d) for n, d in dists.items()}
+    return Surrogate(params, value, kept, dropped, threshold, values,
+                     float(np.atleast_1d(gp.gp.kernel_.k1.k2.length_scale)[0]), gp.noise_sd, source)  # fmt: skip
