@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import multiprocessing
 import statistics
 import tempfile
+import time
 from pathlib import Path
 from typing import Any
 
-from octospar.studies.tuning import parse_tuning_spec, tune
+from octospar.studies.tuning import TuningSpec, parse_tuning_spec, tune
 
 
 def tuning_case(trials: int = 12, duration_s: float = 10.0, sampler: str = "eiplus") -> dict[str, Any]:
@@ -20,7 +22,8 @@ def tuning_case(trials: int = 12, duration_s: float = 10.0, sampler: str = "eipl
         ``wall_1_s``, ``wall_2_s`` [s] (cluster start included, in ``startup_2_s``), ``trials_per_minute_1``,
         ``trials_per_minute_2`` [1/min], ``speedup`` [-]; ``trial_wall_p50_s`` and ``flight_wall_p50_s``: a
         trial's own time against its flight's simulation time; ``libraries_compiled`` by those trials (0:
-        nothing is compiled for new weights).
+        nothing is compiled for new weights); ``ceiling_speedup``: two plain processes flying the same
+        flights at once against one (see :func:`_ceiling`).
     """
     spec = parse_tuning_spec({
         "name": "bench", "controller": "attitude", "base": {"preset": "matched"}, "trials": trials,
@@ -41,4 +44,32 @@ def tuning_case(trials: int = 12, duration_s: float = 10.0, sampler: str = "eipl
             out["flight_wall_p50_s"] = statistics.median(info["flight_wall_s"])
             out["libraries_compiled"] = sum(info["compiled"])
     out["speedup"] = out["wall_1_s"] / out["wall_2_s"]
+    out["ceiling_speedup"] = _ceiling(spec, max(2, trials // 4))
     return out
+
+
+def _fly_tasks(spec: TuningSpec, n: int) -> float:
+    """Wall time [s] of ``n`` trials' flights at the base's own weights, flown one after another."""
+    from octospar.studies.tuning.objective import Task, evaluate
+    from octospar.studies.tuning.study import base_config
+
+    base, _ = base_config(spec)
+    t0 = time.perf_counter()
+    for i in range(n):
+        evaluate(Task(i, base, spec.objective.model_dump()))
+    return time.perf_counter() - t0
+
+
+def _ceiling(spec: TuningSpec, n: int) -> float:
+    """What two plain processes get on this machine: 2 x (n flights alone) / (n flights in each of two at once),
+    with no Dask, no sampler and no storage: the bound on any 2-worker speed-up."""
+    ctx = multiprocessing.get_context("spawn")
+    with ctx.Pool(1) as pool:
+        pool.apply(_fly_tasks, (spec, 1))  # import and build once
+        alone = pool.apply(_fly_tasks, (spec, n))
+    with ctx.Pool(2) as pool:
+        pool.starmap(_fly_tasks, [(spec, 1)] * 2, chunksize=1)
+        t0 = time.perf_counter()
+        pool.starmap(_fly_tasks, [(spec, n)] * 2, chunksize=1)
+        both = time.perf_counter() - t0
+    return 2 * alone / both
