@@ -393,3 +393,15 @@ def test_dask_workers_and_a_worker_that_dies(tmp_path):
     died = study.trials[1]
     assert died.state.name == "FAIL" and died.user_attrs["error"] == "worker died"
     assert all(t.state.name == "COMPLETE" for t in study.trials if t.number != 1)
+
+
+def test_a_trial_flown_again_gives_the_same_value():
+    spec = spec_of()
+    config = apply(
+        to_dict(preset("matched")), space_for("attitude", WEIGHTS_ONLY), {"Q_q": 2e4, "Q_w": 30.0, "R": 2e3, "R_d": 5e4}
+    )
+    first, again = (evaluate(Task(n, config, {**spec.objective.model_dump(), "seeds": [0, 3]})) for n in (0, 7))
+    assert first["value"] == again["value"] and [f["value"] for f in first["flights"]] == [
+        f["value"] for f in again["flights"]
+    ]
+    assert first["flights"][0]["value"] != first["flights"][1]["value"]  # the seeds are the flights' own
