@@ -11,7 +11,7 @@ from optuna.trial import FrozenTrial, TrialState
 
 from octospar.params import from_dict, to_yaml
 from octospar.studies.tuning.objective import Task, evaluate
-from octospar.studies.tuning.space import Param, check_paths, space_for
+from octospar.studies.tuning.space import Param, apply, check_paths, space_for
 from octospar.studies.tuning.spec import TuningSpec
 from octospar.studies.tuning.study import (
     STUDY_DB,
@@ -20,7 +20,6 @@ from octospar.studies.tuning.study import (
     open_study,
     run_study,
     sampler_for,
-    trial_config,
 )
 from octospar.studies.tuning.surrogate import fit_and_optimise
 
@@ -93,7 +92,7 @@ def tune(spec: TuningSpec, folder: Path, *, storage: str | None = None, resume: 
     if surrogate:
         sur = fit_and_optimise(spec, study, run.space)
         params = sur.params
-        flown = evaluate(Task(-1, trial_config(spec, run.base, run.space, params), spec.objective.model_dump()))
+        flown = evaluate(Task(-1, apply(run.base, run.space, params), spec.objective.model_dump()))
         info["surrogate"] = {**sur.__dict__, "threshold": sur.threshold if math.isfinite(sur.threshold) else None,
                              "flown": flown["value"], "flown_feasible": flown["feasible"]}  # fmt: skip
         info["best"] = _best(None, sur.predicted, params, run.space)
@@ -103,7 +102,7 @@ def tune(spec: TuningSpec, folder: Path, *, storage: str | None = None, resume: 
             params = bt.params
             info["best"] = _best(bt.number, float(bt.value), params, run.space)  # type: ignore[arg-type]
     if params is not None:
-        config = trial_config(spec, run.base, run.space, params)
+        config = apply(run.base, run.space, params)
         path = folder / "best.yaml"
         header = (f"# octospar tune {spec.controller}: study {study.study_name!r}, {info['best']['value']:.6g} "
                   f"({spec.objective.kind}); every command takes it with --config\n")  # fmt: skip

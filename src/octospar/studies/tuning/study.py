@@ -51,11 +51,6 @@ def base_config(spec: TuningSpec, source: str = "spec") -> tuple[dict[str, Any],
     return to_dict(from_dict(config, source=source)), notes
 
 
-def trial_config(spec: TuningSpec, base: dict[str, Any], space: list[Param], params: dict[str, Any]) -> dict[str, Any]:
-    """The config dict a trial flies: the base with the trial's parameters written in."""
-    return apply(base, space, params)
-
-
 def sampler_for(spec: TuningSpec, *, parallel: bool = False, training: bool = False) -> optuna.samplers.BaseSampler:
     """The spec's sampler; ``training``: the thesis's random draws (Eq. 7.4-7.5).
 
@@ -203,7 +198,7 @@ def run_study(spec: TuningSpec, study: optuna.Study, budget: int, *, workers: in
 
     def ask() -> tuple[optuna.Trial, Task]:
         trial = study.ask(distributions)
-        config = trial_config(spec, base, space, trial.params)
+        config = apply(base, space, trial.params)
         return trial, Task(trial.number, config, objective)
 
     def told(trial: optuna.Trial, result: dict[str, Any]) -> None:
