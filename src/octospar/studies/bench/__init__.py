@@ -54,7 +54,7 @@ def run(quick: bool = False) -> dict[str, Any]:
         "new_weights": in_subprocess("new_weights", 2.0 if quick else 10.0),
         "attitude_c_step": in_subprocess("export_c", "octospar", 200 if quick else 5000),
         "campaign_speedup_2_workers": in_subprocess("campaign", *((4, 1.0) if quick else (32, 10.0))),
-        "tune_speedup_2_workers": in_subprocess("tuning", *((4, 1.0) if quick else (24, 10.0))),
+        "tune_speedup_2_workers": in_subprocess("tuning", *((4, 1.0, 1) if quick else (16, 20.0, 3))),
     }
     results["mpc_pose"] = results["closed_loop_pose_spar"]["mpc_pose"]
     if not quick:

@@ -12,9 +12,10 @@ from typing import Any
 from octospar.studies.tuning import TuningSpec, parse_tuning_spec, tune
 
 
-def tuning_case(trials: int = 12, duration_s: float = 10.0, sampler: str = "eiplus") -> dict[str, Any]:
-    """Wall time of ``trials`` attitude-weight trials (stabilisation x10, ``duration_s`` [s], preset ``matched``)
-    on 1 worker (in this process) and on 2 Dask workers, each in a fresh study; one flight warms the cache.
+def tuning_case(trials: int = 16, duration_s: float = 20.0, seeds: int = 3, sampler: str = "eiplus") -> dict[str, Any]:
+    """Wall time of ``trials`` attitude-weight trials (stabilisation x10, ``seeds`` flights of ``duration_s`` [s]
+    each, preset ``matched``) on 1 worker (in this process) and on 2 Dask workers, each in a fresh study;
+    one trial warms the cache.
 
     Returns
     -------
@@ -28,9 +29,9 @@ def tuning_case(trials: int = 12, duration_s: float = 10.0, sampler: str = "eipl
     spec = parse_tuning_spec({
         "name": "bench", "controller": "attitude", "base": {"preset": "matched"}, "trials": trials,
         "sampler": sampler, "parameters": {"T_s": None, "N_p": None, "N_c": None},
-        "objective": {"kind": "eq7.6", "duration_s": duration_s, "seeds": [0]}})  # fmt: skip
+        "objective": {"kind": "eq7.6", "duration_s": duration_s, "seeds": list(range(seeds))}})  # fmt: skip
     warm = spec.model_copy(update={"trials": 1, "name": "warm"})
-    out: dict[str, Any] = {"trials": trials, "duration_s": duration_s, "sampler": sampler}
+    out: dict[str, Any] = {"trials": trials, "duration_s": duration_s, "seeds": seeds, "sampler": sampler}
     with tempfile.TemporaryDirectory() as tmp:
         tune(warm, Path(tmp))
     for n in (1, 2):

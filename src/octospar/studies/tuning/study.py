@@ -13,6 +13,7 @@ from __future__ import annotations
 import logging
 import math
 import time
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -59,6 +60,7 @@ def sampler_for(spec: TuningSpec, *, parallel: bool = False, training: bool = Fa
     InputError
         ``gp`` without torch installed.
     """
+    warnings.filterwarnings("ignore", category=optuna.exceptions.ExperimentalWarning)  # constraints_func
     if training:
         return ThesisRandomSampler(spec.seed)
     if spec.sampler == "eiplus":
