@@ -226,17 +226,21 @@ def load_config(path: str | Path | None, *, preset_name: str = "thesis") -> Conf
     data = {} if data is None else data
     if isinstance(data, dict):
         data.setdefault("preset", preset_name)
-    _reject_nan(data, str(path))
+    reject_nan(data, str(path))
     return from_dict(data, source=str(path))
 
 
-def _reject_nan(node: Any, source: str, where: str = "") -> None:
-    # pydantic rejects NaN floats, but YAML ".nan" inside a list of floats deserves the same words.
+def reject_nan(node: Any, source: str, where: str = "", *, brackets: bool = False) -> None:
+    """Raise :class:`InputError` naming the first NaN or infinite float in a YAML document.
+
+    pydantic rejects NaN floats, but YAML ".nan" inside a list of floats deserves the same words.
+    ``brackets`` names list items ``a[1]`` (spec files) rather than ``a.1`` (config paths).
+    """
     if isinstance(node, dict):
         for k, v in node.items():
-            _reject_nan(v, source, f"{where}.{k}" if where else str(k))
+            reject_nan(v, source, f"{where}.{k}" if where else str(k), brackets=brackets)
     elif isinstance(node, list):
         for i, v in enumerate(node):
-            _reject_nan(v, source, f"{where}.{i}")
+            reject_nan(v, source, f"{where}[{i}]" if brackets else f"{where}.{i}", brackets=brackets)
     elif isinstance(node, float) and not math.isfinite(node):
         raise InputError(f"{source}: {where}: must be a finite number (got {node})")

@@ -16,18 +16,27 @@
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from octospar.errors import InputError, read_input
-from octospar.params.config import describe_validation_error
+from octospar.params.config import describe_validation_error, reject_nan
 from octospar.studies.flights import SCENARIOS
 
 _STRICT = ConfigDict(extra="forbid", allow_inf_nan=False, populate_by_name=True)
+
+
+def _known_scenario(value: str) -> str:
+    if value not in SCENARIOS:
+        raise ValueError(f"unknown scenario {value!r}; choose one of: {', '.join(SCENARIOS)}")
+    return value
+
+
+#: the name of a §7.4 scenario (``stabilization``, ``normal``, ``worst-case``), checked
+ScenarioName = Annotated[str, AfterValidator(_known_scenario)]
 
 
 class BaseSpec(BaseModel):
@@ -43,17 +52,10 @@ class FlightSpec(BaseModel):
     """The flight every run flies (the special axes ``scenario``, ``disturbance``, ``geometry`` vary it)."""
 
     model_config = _STRICT
-    scenario: str = "stabilization"
+    scenario: ScenarioName = "stabilization"
     disturbance: Annotated[float, Field(ge=0, le=1e4, description="torque variance multiplier [-]")] = 10.0
     geometry: Literal["thesis", "spar"] | None = None
     duration_s: Annotated[float, Field(gt=0, le=3600, description="flight time [s]")] = 20.0
-
-    @field_validator("scenario")
-    @classmethod
-    def _known_scenario(cls, value: str) -> str:
-        if value not in SCENARIOS:
-            raise ValueError(f"unknown scenario {value!r}; choose one of: {', '.join(SCENARIOS)}")
-        return value
 
 
 class Draw(BaseModel):
@@ -138,16 +140,5 @@ def load_spec(path: Path) -> CampaignSpec:
         Missing file, malformed YAML (with its line) or an invalid field (named).
     """
     data = read_yaml(path, "campaign spec")
-    _reject_nan(data, str(path))
+    reject_nan(data, str(path), brackets=True)
     return parse_spec(data, str(path))
-
-
-def _reject_nan(node: Any, source: str, where: str = "") -> None:
-    if isinstance(node, dict):
-        for k, v in node.items():
-            _reject_nan(v, source, f"{where}.{k}" if where else str(k))
-    elif isinstance(node, list):
-        for i, v in enumerate(node):
-            _reject_nan(v, source, f"{where}[{i}]")
-    elif isinstance(node, float) and not math.isfinite(node):
-        raise InputError(f"{source}: {where}: must be a finite number (got {node})")

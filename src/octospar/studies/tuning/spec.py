@@ -27,9 +27,8 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from octospar.errors import InputError
-from octospar.params.config import describe_validation_error
-from octospar.studies.campaign.spec import BaseSpec, _reject_nan, read_yaml
-from octospar.studies.flights import SCENARIOS
+from octospar.params.config import describe_validation_error, reject_nan
+from octospar.studies.campaign.spec import BaseSpec, ScenarioName, read_yaml
 
 _STRICT = ConfigDict(extra="forbid", allow_inf_nan=False)
 Kind = Literal["eq7.6", "eq7.12", "peak", "reach"]
@@ -51,7 +50,7 @@ class ObjectiveSpec(BaseModel):
 
     model_config = _STRICT
     kind: Kind = "eq7.6"
-    scenario: str = "stabilization"
+    scenario: ScenarioName = "stabilization"
     disturbance: Annotated[list[Annotated[float, Field(ge=0, le=1e4)]], Field(min_length=1)] = [10.0]
     geometry: Literal["thesis", "spar"] | None = None
     duration_s: Annotated[float, Field(gt=0, le=3600, description="flight time [s]")] = 10.0
@@ -84,13 +83,6 @@ class ObjectiveSpec(BaseModel):
     @classmethod
     def _listed(cls, value: Any) -> Any:
         return [value] if isinstance(value, (int, float)) and not isinstance(value, bool) else value
-
-    @field_validator("scenario")
-    @classmethod
-    def _known(cls, value: str) -> str:
-        if value not in SCENARIOS:
-            raise ValueError(f"unknown scenario {value!r}; choose one of: {', '.join(SCENARIOS)}")
-        return value
 
 
 class TuningSpec(BaseModel):
@@ -131,7 +123,7 @@ def parse_tuning_spec(data: Any, source: str = "spec") -> TuningSpec:
     if not isinstance(data, dict):
         raise InputError(f"{source}: expected a mapping (controller, objective, parameters, ...), got "
                          f"{type(data).__name__}")  # fmt: skip
-    _reject_nan(data, source)
+    reject_nan(data, source, brackets=True)
     data = dict(data)
     given = data.get("objective") or {}
     if isinstance(given, dict):
