@@ -150,6 +150,17 @@ def _maximise_ei(gp: SEProcess, best: float, rng: np.random.Generator, d: int, n
     return best_x, best_ei
 
 
+def tukey_fence(values: np.ndarray) -> float:
+    """Q3 + 1.5 IQR of ``values``: above it a value is an outlier."""
+    q1, q3 = np.percentile(values, [25, 75])
+    return float(q3 + 1.5 * (q3 - q1))
+
+
+def _param_rng(seed: int, trial: FrozenTrial, name: str) -> np.random.Generator:
+    """The Generator of one parameter of one trial: seeded by the sampler's seed, the trial number and the name."""
+    return np.random.default_rng([seed, trial.number, zlib.crc32(name.encode())])
+
+
 def training_data(trials: Sequence[FrozenTrial], space: Space) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Unit-cube inputs, values and a "pending" mask of the trials that have every parameter of ``space``.
 
@@ -202,20 +213,18 @@ class EIPlusSampler(optuna.samplers.BaseSampler):
         """The EI-plus proposal once there are ``n_startup_trials`` finished trials; ``{}`` before."""
         if not search_space:
             return {}
-        finished = [t for t in study.get_trials(deepcopy=False) if t.state.is_finished()]
-        if len(finished) < self.n_startup_trials:
+        trials = study.get_trials(deepcopy=False)
+        if sum(t.state.is_finished() for t in trials) < self.n_startup_trials:
             return {}
-        X, y, pending = training_data(study.get_trials(deepcopy=False), search_space)
-        real = y[~pending]
-        if real.size < 2 or not np.all(np.isfinite(y)):
+        X, y, pending = training_data(trials, search_space)
+        if (~pending).sum() < 2 or not np.all(np.isfinite(y)):
             return {}
-        q1, q3 = np.percentile(y, [25, 75])
-        y_fit = np.minimum(y, q3 + 1.5 * (q3 - q1))  # blow-ups clipped to the Tukey fence, not fitted
+        y_fit = np.minimum(y, tukey_fence(y))  # blow-ups clipped to the Tukey fence, not fitted
         gp = SEProcess(X, y_fit, seed=self.seed)
         best = float(np.min(y_fit[~pending]))
         x, self.last_info = propose(gp, best, self._rng(trial), exploration_ratio=self.exploration_ratio)
         params = {n: from_unit(u, d) for (n, d), u in zip(search_space.items(), x)}
-        if any(t.params == params for t in study.get_trials(deepcopy=False) if t.number != trial.number):
+        if any(t.params == params for t in trials if t.number != trial.number):
             self.last_info = {**self.last_info, "duplicate": 1.0}  # flown already: explore instead
             params = {}
         study._storage.set_trial_user_attr(trial._trial_id, "eiplus", self.last_info)
@@ -225,7 +234,7 @@ class EIPlusSampler(optuna.samplers.BaseSampler):
                            param_distribution: BaseDistribution) -> Any:  # fmt: skip
         """Uniform on the span (log spans log-uniform, integers each step equally likely), from the trial's own
         Generator."""
-        rng = np.random.default_rng([self.seed, trial.number, zlib.crc32(param_name.encode())])
+        rng = _param_rng(self.seed, trial, param_name)
         d = param_distribution
         if isinstance(d, IntDistribution) and not d.log:
             return int(d.low + d.step * rng.integers(0, (d.high - d.low) // d.step + 1))
@@ -251,12 +260,6 @@ class ThesisRandomSampler(optuna.samplers.BaseSampler):
 
     def sample_independent(self, study: optuna.Study, trial: FrozenTrial, param_name: str,
                            param_distribution: BaseDistribution) -> Any:  # fmt: skip
-        """One draw of Eq. 7.4 (integers, in steps) or Eq. 7.5 (log-uniform reals; uniform if not log)."""
-        rand = float(np.random.default_rng([self.seed, trial.number, zlib.crc32(param_name.encode())]).random())
-        d = param_distribution
-        if isinstance(d, IntDistribution):
-            return int(d.low + d.step * round(rand * (d.high - d.low) / d.step))
-        assert isinstance(d, FloatDistribution)
-        if d.log:
-            return float(10 ** (math.log10(d.low) + rand * (math.log10(d.high) - math.log10(d.low))))
-        return float(d.low + rand * (d.high - d.low))
+        """One draw of Eq. 7.4 (integers: low + round(rand * span), in steps) or Eq. 7.5 (log-uniform reals;
+        uniform if not log): :func:`from_unit` of one uniform number."""
+        return from_unit(float(_param_rng(self.seed, trial, param_name).random()), param_distribution)

@@ -234,28 +234,27 @@ def _on_dask(client: Any, todo: int, slots: int, ask: Callable[[], tuple[optuna.
     logging.getLogger("distributed").setLevel(logging.ERROR)
     running: dict[str, optuna.Trial] = {}
     queue = as_completed()
-    submitted = done = 0
-    while submitted < min(slots + 1, todo):  # one queued ahead: a freed worker starts without waiting for the sampler
+
+    def submit() -> None:
         trial, task = ask()
         future = client.submit(evaluate_fn, task, pure=False)
         running[future.key] = trial
         queue.add(future)
-        submitted += 1
+
+    for _ in range(min(slots + 1, todo)):  # one queued ahead: a freed worker starts without waiting for the sampler
+        submit()
+    submitted, done = min(slots + 1, todo), 0
     for future in queue:
         trial = running.pop(future.key)
         try:
             result = future.result()
-        except KilledWorker:
-            result = {"value": math.nan, "feasible": False, "error": "worker died", "flights": []}
-        except Exception as exc:
-            result = {"value": math.nan, "feasible": False, "error": describe(exc), "flights": []}
+        except Exception as exc:  # KilledWorker: the worker died (after Dask's retries)
+            error = "worker died" if isinstance(exc, KilledWorker) else describe(exc)
+            result = {"value": math.nan, "feasible": False, "error": error, "flights": []}
         future.release()
         told(trial, result)
         done += 1
         if submitted < todo:
-            trial, task = ask()
-            nxt = client.submit(evaluate_fn, task, pure=False)
-            running[nxt.key] = trial
-            queue.add(nxt)
+            submit()
             submitted += 1
     return done

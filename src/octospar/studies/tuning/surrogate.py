@@ -26,7 +26,7 @@ import optuna
 from optuna.trial import TrialState
 
 from octospar.errors import InputError
-from octospar.studies.tuning.eiplus import EIPlusSampler, SEProcess, from_unit, to_unit
+from octospar.studies.tuning.eiplus import EIPlusSampler, SEProcess, to_unit, tukey_fence
 from octospar.studies.tuning.space import Param
 from octospar.studies.tuning.spec import TuningSpec
 
@@ -74,11 +74,7 @@ def training_set(study: optuna.Study, space: list[Param], threshold: float | Non
         numbers.append(t.number)
     y = np.array(values)
     if threshold is None and y.size:
-        q1, q3 = (
-            np.percentile(np.log10(np.maximum(y, 1e-300)), [25, 75]) if np.all(y > 0) else np.percentile(y, [25, 75])
-        )
-        fence = q3 + 1.5 * (q3 - q1)
-        threshold = float(10**fence) if np.all(y > 0) else float(fence)
+        threshold = 10 ** tukey_fence(np.log10(y)) if np.all(y > 0) else tukey_fence(y)
     limit = np.inf if threshold is None else threshold
     keep = y <= limit
     dropped += [n for n, k in zip(numbers, keep) if not k]
@@ -102,13 +98,11 @@ def fit_and_optimise(spec: TuningSpec, study: optuna.Study, space: list[Param]) 
     gp = SEProcess(X, y, seed=spec.seed, ard=False)
     dists = {p.name: p.distribution() for p in space}
 
-    def predicted(trial: optuna.Trial) -> float:
-        x = [to_unit(trial.suggest_float(n, d.low, d.high, log=d.log) if isinstance(d, optuna.distributions.FloatDistribution)
-                     else trial.suggest_int(n, d.low, d.high, step=d.step, log=d.log), d) for n, d in dists.items()]  # type: ignore[attr-defined]  # fmt: skip
-        return float(gp.predict(np.array(x)[None, :])[0][0])
-
     bo = optuna.create_study(sampler=EIPlusSampler(spec.seed, min(4, spec.iterations), spec.exploration_ratio))
-    bo.optimize(predicted, n_trials=spec.iterations)
+    for _ in range(spec.iterations):
+        trial = bo.ask(dists)
+        x = [to_unit(trial.params[n], d) for n, d in dists.items()]
+        bo.tell(trial, float(gp.predict(np.array(x)[None, :])[0][0]))
     values = [float(t.value) for t in bo.trials]  # type: ignore[arg-type]
     best = min(bo.trials, key=lambda t: t.value)  # type: ignore[arg-type, return-value]
     params, value, source = best.params, float(best.value), "bo"  # type: ignore[arg-type]
@@ -116,6 +110,5 @@ def fit_and_optimise(spec: TuningSpec, study: optuna.Study, space: list[Param]) 
     if at_training.min() < value:  # the GP knows its training points best: one of them may be the minimum
         i = int(np.argmin(at_training))
         params, value, source = study.trials[kept[i]].params, float(at_training[i]), "training"
-    params = {n: from_unit(to_unit(params[n], d), d) for n, d in dists.items()}
     return Surrogate(params, value, kept, dropped, threshold, values,
                      float(np.atleast_1d(gp.gp.kernel_.k1.k2.length_scale)[0]), gp.noise_sd, source)  # fmt: skip
