@@ -1,9 +1,11 @@
 import dataclasses
 
+import casadi as ca
 import numpy as np
 import pytest
 
 from octospar.environment import TorqueProcess, centre_line, find_collision, half_width, oscillation, thrust_factor
+from octospar.environment.ground_effect import rotor_wall_wrench
 from octospar.params import Blade, Disturbance, GroundEffect, Sensors
 from octospar.sensors import SensorSuite
 
@@ -59,6 +61,37 @@ def test_ground_and_ceiling_factors_eq_3_46_to_3_48():
     assert float(thrust_factor(0.1, 0.1, ge)) == pytest.approx(g * c)
     capped = float(thrust_factor(R / 4, 1.0, dataclasses.replace(ge, max_factor=2.0)))
     assert capped == 2.0 and float(thrust_factor(R / 4, 1.0, ge)) > 1e4
+
+
+def _rotor_walls(rot, forces, positions, directions, walls):
+    force, torque = rotor_wall_wrench(ca.DM(rot), ca.DM.zeros(3), ca.DM(forces), np.asarray(positions, float),
+                                      np.asarray(directions, float), walls, GroundEffect())  # fmt: skip
+    return np.array(ca.evalf(force)).ravel(), np.array(ca.evalf(torque)).ravel()
+
+
+def test_rotor_disc_walls_reduce_to_eq_3_46_and_push_or_pull():
+    ge = GroundEffect()
+    up = [[0.0], [0.0], [1.0]]
+    floor, ceiling = ((0.0, 0.0, 1.0), 0.1), ((0.0, 0.0, -1.0), 1.0)
+    # one upward rotor at the centre, 0.1 m above the floor: the thesis's factor on its thrust
+    force, torque = _rotor_walls(np.eye(3), [5.0], [[0.0], [0.0], [0.0]], up, [floor, ceiling])
+    assert force == pytest.approx([0, 0, 5.0 * (float(thrust_factor(0.1, 1.0, ge)) - 1)])
+    assert torque == pytest.approx(np.zeros(3))
+    # the disc's own offset counts: 0.05 m lower is 0.05 m nearer
+    lower, _ = _rotor_walls(np.eye(3), [5.0], [[0.0], [0.0], [-0.05]], up, [floor])
+    assert lower[2] == pytest.approx(5.0 * (float(thrust_factor(0.05, 1.0, ge)) - 1))
+    # a side wall at -x: a rotor pushing +x blows onto it (pushed away), one pushing -x is drawn to it
+    wall = ((1.0, 0.0, 0.0), 0.1)
+    away, _ = _rotor_walls(np.eye(3), [5.0], [[0.0], [0.0], [0.0]], [[1.0], [0.0], [0.0]], [wall])
+    towards, _ = _rotor_walls(np.eye(3), [5.0], [[0.0], [0.0], [0.0]], [[-1.0], [0.0], [0.0]], [wall])
+    assert away[0] == pytest.approx(5.0 * (float(thrust_factor(0.1, 1.0, ge)) - 1)) and away[0] > 0
+    assert towards[0] == pytest.approx(-5.0 * (float(thrust_factor(1.0, 0.1, ge)) - 1)) and towards[0] < 0
+    # two upward rotors at +-x over the floor, pitched so that the +x disc is lower: more lift there,
+    # a torque that levels the vehicle (negative about body y for a positive pitch)
+    pitch = 0.2
+    rot = np.array([[np.cos(pitch), 0, np.sin(pitch)], [0, 1, 0], [-np.sin(pitch), 0, np.cos(pitch)]])
+    _, torque = _rotor_walls(rot, [5.0, 5.0], [[0.1, -0.1], [0, 0], [0, 0]], [[0, 0], [0, 0], [1, 1]], [floor])
+    assert torque[1] < -1e-4 * 5 and abs(torque[0]) < 1e-12 and abs(torque[2]) < 1e-12
 
 
 def test_torque_process_variance_hold_and_chunking():

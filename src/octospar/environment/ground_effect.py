@@ -1,33 +1,50 @@
-"""Ground and ceiling effect as a force along global z (§3.5.1, Eq. 3.43-3.48, App. G.4).
+"""Ground and ceiling effect (§3.5.1, Eq. 3.43-3.48, App. G.4), from the centre or from each rotor disc.
 
-The commanded thrust T_in (here the global-z component of the rotor force) is seen as
-T_out = k T_in near the floor (Eq. 3.46), the ceiling (Eq. 3.47) or both (Eq. 3.48); the
-model returns the extra force (k - 1) T_in. Distances are measured from the vehicle's centre
-to the walls that move with the blade's centre line; as in App. G.4 the floor distance is
-kept above R/4 (the pole of Eq. 3.46) and the ceiling distance above 1 mm. Close to that pole the
-factor grows without bound (about 8e4 at the clip), which throws a vehicle that nears the floor
-back up; ``max_factor`` caps it for users who want a bounded model.
+The commanded thrust T_in is seen as T_out = k T_in near the floor (Eq. 3.46), the ceiling
+(Eq. 3.47) or both (Eq. 3.48); the models return the extra force (k - 1) T_in. As in App. G.4 the
+floor distance is kept above R/4 (the pole of Eq. 3.46) and the ceiling distance above 1 mm.
+Close to that pole the factor grows without bound (about 8e4 at the clip), which throws a vehicle
+that nears the floor back up; ``max_factor`` caps it for users who want a bounded model.
+
+Two models (``ground_effect.model``):
+
+* ``centre``, the thesis's: the global-z component of the rotor resultant, with the distances
+  from the vehicle's centre to the floor and the ceiling (a point vehicle, as in the tube);
+* ``rotors``, for a body of finite size (the spar): every rotor disc against every wall (the
+  spar's four), with the distance from that disc's centre to the wall. The rotor force's
+  component along the wall's inward normal is scaled by Eq. 3.46 when it points away from the
+  wall (the wake blows onto it) and by Eq. 3.47 when it points towards it (the rotor draws its
+  inflow from beside it); the extra forces act at the discs, so they also give a torque.
 """
 
 from __future__ import annotations
+
+from collections.abc import Sequence
 
 import casadi as ca
 
 from octospar.params import GroundEffect
 
 
+def _ground(d, ge: GroundEffect):
+    R = ge.rotor_radius_m
+    d = ca.fmax(d, R / 4 + 1e-7)
+    return ca.if_else(d < ge.active_radii * R, 1 / (1 - ge.rho * (R / (4 * d)) ** 2), 1.0)
+
+
+def _ceiling(d, ge: GroundEffect):
+    R = ge.rotor_radius_m
+    d = ca.fmax(d, 1e-3)
+    return ca.if_else(d < ge.active_radii * R, 1 / (1 - ge.rho / ge.a1 * (R / (ge.a2 + d)) ** 2), 1.0)
+
+
+def _capped(factor, ge: GroundEffect):
+    return factor if ge.max_factor is None else ca.fmin(factor, ge.max_factor)
+
+
 def thrust_factor(d_floor, d_ceiling, ge: GroundEffect):
     """T_out / T_in for distances to floor and ceiling [m] (CasADi expression or number)."""
-    R = ge.rotor_radius_m
-    zone = ge.active_radii * R
-    d_floor = ca.fmax(d_floor, R / 4 + 1e-7)
-    d_ceiling = ca.fmax(d_ceiling, 1e-3)
-    ground = 1 / (1 - ge.rho * (R / (4 * d_floor)) ** 2)
-    ceiling = 1 / (1 - ge.rho / ge.a1 * (R / (ge.a2 + d_ceiling)) ** 2)
-    in_ground = d_floor < zone
-    in_ceiling = d_ceiling < zone
-    factor = ca.if_else(in_ground, ground, 1.0) * ca.if_else(in_ceiling, ceiling, 1.0)
-    return factor if ge.max_factor is None else ca.fmin(factor, ge.max_factor)
+    return _capped(_ground(d_floor, ge) * _ceiling(d_ceiling, ge), ge)
 
 
 def extra_force_z(thrust_z, d_floor, d_ceiling, ge: GroundEffect):
@@ -35,3 +52,47 @@ def extra_force_z(thrust_z, d_floor, d_ceiling, ge: GroundEffect):
     if not ge.enabled:
         return 0.0 * thrust_z
     return (thrust_factor(d_floor, d_ceiling, ge) - 1) * thrust_z
+
+
+def rotor_wall_wrench(rotation, position, forces, rotor_positions, rotor_directions,
+                      walls: Sequence[tuple[tuple[float, float, float], ca.SX]], ge: GroundEffect):  # fmt: skip
+    """Extra force (inertial frame) and torque (body frame) of the ``rotors`` model.
+
+    Parameters
+    ----------
+    rotation
+        Body-to-inertial rotation matrix (3 x 3, CasADi).
+    position
+        Position of the centre of mass [m].
+    forces
+        Rotor forces f_i [N].
+    rotor_positions, rotor_directions
+        (3, N) disc centres [m] and unit thrust directions in the body frame.
+    walls
+        Per wall: its inward unit normal n (inertial) and the signed distance of the centre of mass
+        from it along n [m], as an expression; a disc's distance adds n . (R r_i).
+    ge
+        Model parameters.
+
+    Returns
+    -------
+    force_world, torque_body
+        3 entries each [N], [N m]; zero when the effect is disabled.
+    """
+    force, torque = ca.SX.zeros(3), ca.SX.zeros(3)
+    if not ge.enabled:
+        return force, torque
+    for i in range(rotor_positions.shape[1]):
+        r_i = ca.DM(rotor_positions[:, i])
+        thrust = ca.mtimes(rotation, ca.DM(rotor_directions[:, i])) * forces[i]
+        offset = ca.mtimes(rotation, r_i)
+        extra = ca.SX.zeros(3)
+        for normal, distance in walls:
+            n = ca.DM(normal)
+            d = distance + ca.dot(n, offset)
+            along = ca.dot(n, thrust)  # > 0: pushes away from the wall, its wake blows onto it
+            k = _capped(ca.if_else(along > 0, _ground(d, ge), _ceiling(d, ge)), ge)
+            extra += (k - 1) * along * n
+        force += extra
+        torque += ca.cross(r_i, ca.mtimes(rotation.T, extra))
+    return force, torque

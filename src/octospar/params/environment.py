@@ -34,9 +34,16 @@ class Blade:
 
 @dataclass(frozen=True, config=STRICT)
 class GroundEffect:
-    """Ground and ceiling effect on the global-z rotor force (§3.5.1, Table 3.2, App. G.4)."""
+    """Ground and ceiling effect (§3.5.1, Table 3.2, App. G.4), from the centre or from every rotor disc."""
 
     enabled: bool = True
+    model: Annotated[
+        Literal["auto", "centre", "rotors"],
+        Field(
+            description="centre: global-z thrust from the vehicle's centre (the thesis's); rotors: each disc "
+            "against each wall; auto: rotors in the spar, centre in the thesis's tube (a point vehicle)"
+        ),
+    ] = "auto"
     rotor_radius_m: Annotated[float, Field(gt=0, le=1, description="propeller radius R [m]")] = 0.0635
     rho: Annotated[float, Field(ge=0, le=10, description="tuning parameter rho [-]")] = 1.0
     a1: Annotated[float, Field(gt=0, le=10, description="ceiling tuning parameter a_1 [-]")] = 0.9

@@ -15,8 +15,8 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from octospar.environment.blade import centre_z_expr, clearance_expr, half_width_expr
-from octospar.environment.ground_effect import extra_force_z
+from octospar.environment.blade import centre_x_expr, centre_z_expr, clearance_expr, half_width_expr
+from octospar.environment.ground_effect import extra_force_z, rotor_wall_wrench
 from octospar.model import N_STATES, rhs
 from octospar.model.codegen import FastFunction
 from octospar.model.layout import STATE
@@ -60,6 +60,12 @@ def true_parameters(config: Config) -> tuple[Vehicle, Rotor, np.ndarray | None]:
     return v, r, None if t.rotor_gain is None else np.asarray(t.rotor_gain, dtype=float)
 
 
+def wall_model(config: Config) -> str:
+    """``centre`` or ``rotors``: the ground-effect model the plant flies (``auto`` resolved by the geometry)."""
+    model = config.ground_effect.model
+    return model if model != "auto" else ("rotors" if config.blade.geometry == "spar" else "centre")
+
+
 def build_step(config: Config, vehicle: VehicleModel) -> ca.Function:
     """Symbolic plant step (x_aug, u_delayed[N], torque[3]) -> (x_aug_next, aux[7])."""
     v, r, gain = true_parameters(config)
@@ -80,13 +86,26 @@ def build_step(config: Config, vehicle: VehicleModel) -> ca.Function:
     wrench = ca.mtimes(V, f)
     params = dict(mass=v.mass_kg, inertia=v.inertia_kg_m2, drag=v.drag_N_s_m, gravity=v.gravity_m_s2)
 
+    per_rotor = wall_model(config) == "rotors"
+    thrusts = f if gain is None else f * ca.DM(gain)
+
     def deriv(s, time):
-        thrust_z = ca.mtimes(rotation(s[Q]), wrench[:3])[2]
-        zc = centre_z_expr(config.blade, s[4], time)
+        rot = rotation(s[Q])
+        thrust_z = ca.mtimes(rot, wrench[:3])[2]
         h = half_width_expr(config.blade, s[4])
-        dz = s[5] - zc
-        fz = extra_force_z(thrust_z, h + dz, h - dz, config.ground_effect)
-        return rhs(s, wrench[:3], wrench[3:] + tau_d, force_world_extra=ca.vertcat(0, 0, fz), **params), fz, thrust_z
+        dz = s[5] - centre_z_expr(config.blade, s[4], time)
+        if per_rotor:
+            walls = [((0.0, 0.0, 1.0), h + dz), ((0.0, 0.0, -1.0), h - dz)]  # floor, ceiling
+            if config.blade.geometry == "spar":
+                dx = s[3] - centre_x_expr(config.blade, s[4], time)
+                walls += [((1.0, 0.0, 0.0), h + dx), ((-1.0, 0.0, 0.0), h - dx)]  # wall -x, wall +x
+            extra, torque = rotor_wall_wrench(rot, s[3:6], thrusts, vehicle.positions_m, vehicle.directions, walls,
+                                              config.ground_effect)  # fmt: skip
+        else:
+            extra = ca.vertcat(0, 0, extra_force_z(thrust_z, h + dz, h - dz, config.ground_effect))
+            torque = 0
+        xdot = rhs(s, wrench[:3], wrench[3:] + tau_d + torque, force_world_extra=extra, **params)
+        return xdot, extra[2], thrust_z
 
     k1, fz0, tz0 = deriv(x, t)
     k2, _, _ = deriv(x + dt / 2 * k1, t + dt / 2)
