@@ -162,8 +162,10 @@ class AllocatorSettings:
 class PoseMPCSettings:
     """Full-pose NMPC on the rotor forces (``loop.controller: pose``)."""
 
-    sample_time_s: Annotated[float, Field(gt=0, le=1, description="prediction step and solve period [s]")] = 0.02
-    Np: Annotated[int, Field(ge=1, le=200, description="prediction horizon [samples] (>= 0.4 s)")] = 20
+    sample_time_s: Annotated[float, Field(gt=0, le=1, description="prediction step and solve period [s] (100 Hz)")] = (
+        0.01
+    )
+    Np: Annotated[int, Field(ge=1, le=200, description="prediction horizon [samples] (0.4 s)")] = 40
     Nc: Annotated[int, Field(ge=1, le=200, description="control moves (the last held to the horizon's end)")] = 4
     Q_p: Annotated[tuple[NonNeg, NonNeg, NonNeg], Field(description="weights on the x, y, z position errors")] = (
         1e4, 1e4, 1e4)  # fmt: skip
