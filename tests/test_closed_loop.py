@@ -231,3 +231,22 @@ def test_pose_nmpc_flies_on_rotor_forces_without_reversal():
     # the commands are rotor forces: the loop does not allocate, and they keep the hover signs
     hover = np.sign(vehicle_of(cfg).allocate(np.array([0, 0, cfg.vehicle.hover_force_N, 0, 0, 0])))
     assert np.all(np.sign(f.result.commands[1:]) == hover)
+
+
+def test_pose_weights_free_x_only_in_the_tube_and_hold_it_after_a_rotor_is_lost():
+    from octospar.control.pose import PoseController
+
+    cfg = preset("octospar")
+    s = cfg.pose_mpc
+    assert s.Q_p_unwalled is not None and s.Q_p_unwalled < s.Q_p[0]
+    assert s.sample_time_s == 0.01 and s.Np * s.sample_time_s >= 0.4  # 100 Hz over 0.4 s (issue 9)
+    weights = {}
+    for geometry in ("thesis", "spar"):
+        c = scenario_config(cfg, "stabilization", disturbance=10, geometry=geometry)
+        ctrl = PoseController(c, vehicle_of(c), c.simulation.dt_s)
+        weights[geometry] = ctrl._p[ctrl.layout.slice("sqrt_Q")][3:6] ** 2
+        if geometry == "thesis":
+            ctrl.disable_rotor(2)
+            weights["after"] = ctrl._p[ctrl.layout.slice("sqrt_Q")][3:6] ** 2
+    assert weights["thesis"] == pytest.approx([s.Q_p_unwalled, *s.Q_p[1:]])
+    assert weights["spar"] == pytest.approx(s.Q_p) and weights["after"] == pytest.approx(s.Q_p)

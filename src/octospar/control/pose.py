@@ -110,10 +110,17 @@ class PoseController:
         self.f_model = self.command.copy()  # the rotor forces the model believes
         self.pending = [self.command.copy() for _ in range(max(self.delay, 1))]
         self.every, self.tick_s = round(s.sample_time_s / tick_s), tick_s
-        sq = np.sqrt(np.r_[np.full(3, s.Q_v), s.Q_p, np.full(3, s.Q_w), np.full(3, s.Q_q)])
-        self._p = self.layout.pack(sqrt_Q=sq, sqrt_R=math.sqrt(s.R), sqrt_R_d=math.sqrt(s.R_d))
+        unwalled = config.blade.geometry == "thesis" and s.Q_p_unwalled is not None
+        self._p = self.layout.pack(sqrt_Q=self._sqrt_Q(unwalled), sqrt_R=math.sqrt(s.R), sqrt_R_d=math.sqrt(s.R_d))
         self.a = math.exp(-s.sample_time_s / config.rotor.time_constant_s)
         self.incidents: list[tuple[float, str, dict]] = []
+
+    def _sqrt_Q(self, unwalled: bool) -> np.ndarray:
+        """Square roots of the state weights [v, p, w, q]; ``unwalled``: x has no walls (the thesis's tube),
+        so it gives way to z, where the tube narrows."""
+        s = self.settings
+        Q_p = (s.Q_p_unwalled, *s.Q_p[1:]) if unwalled else s.Q_p
+        return np.sqrt(np.r_[np.full(3, s.Q_v), Q_p, np.full(3, s.Q_w), np.full(3, s.Q_q)])
 
     def due(self, tick: int) -> bool:
         """Whether the MPC solves at loop tick ``tick``."""
@@ -154,7 +161,7 @@ class PoseController:
         """Plan without rotor ``index`` (0-based) from now on.
 
         Its command is held at zero and the feed-forward is the least-norm allocation of the remaining
-        CAM; the other rotors keep their bounds. Without one rotor no level hover keeps every other
+        CAM; the other rotors keep their bounds, and x is held at ``Q_p``'s weight even in the tube. Without one rotor no level hover keeps every other
         rotor's sign (SPEC §6): the vehicle holds its position tilted, which the attitude weight
         (``pose_mpc.Q_q``) allows. The model keeps the full CAM, so the rotor's zero command predicts
         its missing force.
@@ -168,6 +175,7 @@ class PoseController:
         self.f_model = np.where(gone, 0.0, self.f_model)
         self.pending = [np.where(gone, 0.0, u) for u in self.pending]
         self.command = np.where(gone, 0.0, self.command)  # its last command, for the rate penalty
+        self._p = self.layout.pack(self._p, sqrt_Q=self._sqrt_Q(False))  # a crippled vehicle holds x too
 
     def summary(self) -> dict[str, Any]:
         """Solve statistics and the rotor bounds."""

@@ -168,7 +168,11 @@ class PoseMPCSettings:
     Np: Annotated[int, Field(ge=1, le=200, description="prediction horizon [samples] (0.4 s)")] = 40
     Nc: Annotated[int, Field(ge=1, le=200, description="control moves (the last held to the horizon's end)")] = 4
     Q_p: Annotated[tuple[NonNeg, NonNeg, NonNeg], Field(description="weights on the x, y, z position errors")] = (
-        1e4, 1e4, 1e4)  # fmt: skip
+        1e4, 1e4, 1e5)  # fmt: skip
+    Q_p_unwalled: Annotated[
+        NonNeg | None,
+        Field(description="weight on the x error where x has no walls (the thesis's tube); null: Q_p's"),
+    ] = 1e2
     Q_v: Annotated[float, Field(ge=0, description="weight on each velocity error")] = 1e2
     Q_q: Annotated[
         float,
