@@ -128,6 +128,9 @@ def test_fly_rejects_nc_above_np(tmp_path, cli):
     bad.write_text("attitude_mpc:\n  Nc: 12\n")
     code, _, err = cli("fly", "stabilization", "--config", str(bad))
     assert code == 2 and "attitude_mpc: Nc = 12 must not exceed Np = 10" in err
+    bad.write_text("pose_mpc:\n  Nc: 10\n  move_steps: 5\n")
+    code, _, err = cli("fly", "stabilization", "--config", str(bad))
+    assert code == 2 and "pose_mpc: Nc = 10 moves of move_steps = 5 do not fit in Np = 40" in err
 
 
 def test_fly_json(cli_json, tmp_path):
@@ -240,6 +243,7 @@ def test_pose_weights_free_x_only_in_the_tube_and_hold_it_after_a_rotor_is_lost(
     s = cfg.pose_mpc
     assert s.Q_p_unwalled is not None and s.Q_p_unwalled < s.Q_p[0]
     assert s.sample_time_s == 0.01 and s.Np * s.sample_time_s >= 0.4  # 100 Hz over 0.4 s (issue 9)
+    assert s.move_steps * s.sample_time_s == pytest.approx(0.02)  # moves of 20 ms
     weights = {}
     for geometry in ("thesis", "spar"):
         c = scenario_config(cfg, "stabilization", disturbance=10, geometry=geometry)

@@ -191,3 +191,18 @@ def test_attainable_bounds_are_attainable(vehicle):
             for tau in itertools.product(*[(-t, t) for t in cfg.allocator.torque_reserve_Nm]):
                 w = np.r_[F, tau]
                 np.testing.assert_allclose(vehicle.cam @ alloc(w), w, atol=1e-5)
+
+
+def test_receding_horizon_shifts_by_one_move_every_shift_every_solves():
+    from octospar.control.mpc import RecedingHorizon
+
+    U, p = ca.MX.sym("U", 3), ca.MX.sym("p", 3)
+    h = RecedingHorizon(ca.Function("r", [U, p], [U - p]), 1, 3, [-10.0], [10.0], max_iter=5, compiled=False,
+                        shift_every=2)  # fmt: skip
+    h.plan = np.array([1.0, 2.0, 3.0])
+    guesses = []
+    for _ in range(4):
+        guesses.append(h._shifted())
+        h.solve(np.array([1.0, 2.0, 3.0]))
+    # solves 0 and 2 start from the plan shifted by one move, solves 1 and 3 from the plan as it is
+    assert [g.tolist() for g in guesses] == [[2.0, 3.0, 3.0], [1.0, 2.0, 3.0], [2.0, 3.0, 3.0], [1.0, 2.0, 3.0]]

@@ -62,11 +62,14 @@ class RecedingHorizon:
         Inputs per step and control horizon.
     lb, ub
         Per-step input bounds (nu,).
+    shift_every
+        Solves per move: the warm start shifts by one move every ``shift_every`` solves (moves held
+        over several solve periods).
     """
 
     def __init__(self, residual: ca.Function, nu: int, Nc: int, lb, ub, *, max_iter: int, compiled: bool,
-                 expand: bool = True):  # fmt: skip
-        self.nu, self.Nc = nu, Nc
+                 expand: bool = True, shift_every: int = 1):  # fmt: skip
+        self.nu, self.Nc, self.shift_every = nu, Nc, shift_every
         self.solver = GaussNewtonSQP(residual, np.tile(lb, Nc), np.tile(ub, Nc), max_iter=max_iter,
                                      compiled=compiled, expand=expand)  # fmt: skip
         self.plan = np.tile(np.clip(np.zeros(nu), lb, ub), Nc)
@@ -77,6 +80,8 @@ class RecedingHorizon:
         self.solver.lb, self.solver.ub = np.tile(lb, self.Nc), np.tile(ub, self.Nc)
 
     def _shifted(self) -> np.ndarray:
+        if len(self.stats.times_s) % self.shift_every:
+            return self.plan.copy()
         return np.concatenate([self.plan[self.nu :], self.plan[-self.nu :]])
 
     def solve(self, p: np.ndarray) -> tuple[np.ndarray, SolveInfo]:

@@ -7,8 +7,8 @@ with one RK4 step per sample; the disturbance wrench estimate is held over the h
 reference (position and velocity of the flown centre line, a level attitude) is previewed. The
 inputs are penalised as deviations from the feed-forward rotor forces (the least-norm allocation of
 the wrench that flies the reference), and bounded by the constrained allocator's per-rotor bounds,
-so no rotor reverses. The plan is N_c moves, the last one held to the end of the horizon (move
-blocking), solved by the Gauss-Newton SQP of :mod:`octospar.control.solver` (single shooting,
+so no rotor reverses. The plan is N_c moves of ``move_steps`` steps each, the last one held to the
+end of the horizon (move blocking), solved by the Gauss-Newton SQP of :mod:`octospar.control.solver` (single shooting,
 compiled), warm-started from the shifted previous plan.
 """
 
@@ -21,7 +21,7 @@ import casadi as ca
 import numpy as np
 
 from octospar.control.constrained import rotor_bounds
-from octospar.control.mpc import RecedingHorizon, held_inputs, input_change
+from octospar.control.mpc import RecedingHorizon, held_inputs
 from octospar.model import force_to_fly, rhs
 from octospar.model.blocks import Estimate, Trajectory
 from octospar.model.layout import VectorLayout
@@ -66,14 +66,18 @@ def pose_residual(s: PoseMPCSettings, config: Config, vehicle: VehicleModel, del
     x, f, ext = P["x"], P["f"], P["wrench_ext"]
     pending = [P["pending"][i * n : (i + 1) * n] for i in range(delay)]
     res = []
+
+    def planned(k: int):  # the move acting at step k: each held move_steps steps, the last to the end
+        return held_inputs(U, k // s.move_steps, n, s.Nc)
+
     for k in range(s.Np):
-        u = held_inputs(U, k, n, s.Nc)
-        acting = pending[k] if k < delay else held_inputs(U, k - delay, n, s.Nc)  # dead time: `delay` samples
+        u = planned(k)
+        acting = pending[k] if k < delay else planned(k - delay)  # dead time: `delay` samples
         x, f = step(x, f, acting, ext)
         ref = P["ref"][6 * k : 6 * k + 6]
         err = ca.vertcat(x[0:6] - ref, x[6:9], x[10:13])  # q0 >= 0 hemisphere: q[1:4] = 0 is level
-        res += [P["sqrt_Q"] * err, P["sqrt_R"] * (u - P["u_ff"][n * k : n * (k + 1)]),
-                P["sqrt_R_d"] * input_change(U, k, n, s.Nc, P["u_last"], "previous")]  # fmt: skip
+        change = u - (P["u_last"] if k == 0 else planned(k - 1))
+        res += [P["sqrt_Q"] * err, P["sqrt_R"] * (u - P["u_ff"][n * k : n * (k + 1)]), P["sqrt_R_d"] * change]
     return ca.Function("pose_ocp", [U, p], [ca.vertcat(*res)])
 
 
@@ -102,7 +106,7 @@ class PoseController:
         lb, ub = rotor_bounds(vehicle, weight, config.allocator)
         self.horizon = RecedingHorizon(pose_residual(s, config, vehicle, self.delay), n, s.Nc, lb, ub,
                                        max_iter=s.max_iter, compiled=config.simulation.compiled,
-                                       expand=False)  # fmt: skip
+                                       expand=False, shift_every=s.move_steps)  # fmt: skip
         self.P = vehicle.pinv()
         hover = vehicle.allocate(np.array([0.0, 0.0, weight, 0.0, 0.0, 0.0]))
         self.horizon.plan = np.tile(np.clip(hover, lb, ub), s.Nc)

@@ -167,6 +167,7 @@ class PoseMPCSettings:
     )
     Np: Annotated[int, Field(ge=1, le=200, description="prediction horizon [samples] (0.4 s)")] = 40
     Nc: Annotated[int, Field(ge=1, le=200, description="control moves (the last held to the horizon's end)")] = 4
+    move_steps: Annotated[int, Field(ge=1, le=50, description="prediction steps each move is held")] = 2
     Q_p: Annotated[tuple[NonNeg, NonNeg, NonNeg], Field(description="weights on the x, y, z position errors")] = (
         1e4, 1e4, 1e5)  # fmt: skip
     Q_p_unwalled: Annotated[
@@ -187,4 +188,6 @@ class PoseMPCSettings:
 
     @model_validator(mode="after")
     def _horizons(self):
-        return _check_horizons(self)
+        if (self.Nc - 1) * self.move_steps >= self.Np:
+            raise ValueError(f"Nc = {self.Nc} moves of move_steps = {self.move_steps} do not fit in Np = {self.Np}")
+        return self
