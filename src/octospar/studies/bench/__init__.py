@@ -15,7 +15,7 @@ import sys
 from collections.abc import Callable
 from typing import Any
 
-from octospar.studies.bench import campaign, closed_loop, design, estimation, export_c, plant, tuning
+from octospar.studies.bench import campaign, closed_loop, design, estimation, export_c, machine, plant, tuning
 
 CASES: dict[str, Callable[..., dict[str, Any]]] = {
     "design": design.search_case,
@@ -26,6 +26,7 @@ CASES: dict[str, Callable[..., dict[str, Any]]] = {
     "export_c": export_c.export_c_case,
     "campaign": campaign.campaign_case,
     "tuning": tuning.tuning_case,
+    "machine": machine.machine_case,
 }
 
 
@@ -53,6 +54,7 @@ def run(quick: bool = False) -> dict[str, Any]:
         "closed_loop_pose_spar": in_subprocess("flight", "octospar", 3.0 if quick else 60.0, 0, "pose", "spar"),
         "new_weights": in_subprocess("new_weights", 2.0 if quick else 10.0),
         "attitude_c_step": in_subprocess("export_c", "octospar", 200 if quick else 5000),
+        "two_process_ceiling": in_subprocess("machine", *((2_000_000, 1) if quick else (20_000_000, 3))),
         "campaign_speedup_2_workers": in_subprocess("campaign", *((4, 1.0) if quick else (32, 10.0))),
         "tune_speedup_2_workers": in_subprocess("tuning", *((4, 1.0, 1) if quick else (16, 20.0, 3))),
     }

@@ -11,6 +11,7 @@ from __future__ import annotations
 import logging
 import os
 import socket
+import sys
 import time
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
@@ -94,6 +95,10 @@ class CampaignRun:
         return 60.0 * self.executed / self.wall_time_s if self.executed and self.wall_time_s > 0 else None
 
 
+#: set it (``spawn``, ``forkserver``) to choose how local workers start; by default they are forked on Linux
+MP_METHOD_ENV = "DASK_DISTRIBUTED__WORKER__MULTIPROCESSING_METHOD"
+
+
 @contextmanager
 def dask_client(workers: int | None = None, scheduler: str | None = None) -> Iterator[Any]:
     """A ``distributed.Client``: of a new local cluster of ``workers`` processes, or of ``scheduler``.
@@ -119,7 +124,12 @@ def dask_client(workers: int | None = None, scheduler: str | None = None) -> Ite
 
     n = workers if workers is not None else os.cpu_count() or 1
     # one task at a time on each worker: a worker that dies takes no queued run with it
-    with dask.config.set({"distributed.scheduler.worker-saturation": 1.0}):
+    settings: dict[str, Any] = {"distributed.scheduler.worker-saturation": 1.0}
+    if sys.platform == "linux" and MP_METHOD_ENV not in os.environ:
+        # forked workers start with octospar imported and its functions built: a spawned one spends its
+        # first second importing, which was a fifth of a short campaign's time on two workers
+        settings["distributed.worker.multiprocessing-method"] = "fork"
+    with dask.config.set(settings):
         with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
             with Client(cluster) as client:
                 yield client
