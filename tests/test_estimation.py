@@ -194,7 +194,8 @@ def test_wrench_observer_finds_a_heavier_vehicle_and_a_weak_rotor():
     missing = 0.1 * cfg.vehicle.mass_kg * cfg.vehicle.gravity_m_s2  # N the believed mass does not carry
     assert np.mean(f.result.extra["est_f_ext_z"][late]) == pytest.approx(-missing, rel=0.1)
     assert abs(f.metrics["peak_pos_error_m"]) < 0.05  # and the position MPC flies with it
-    weak = dataclasses.replace(cfg, truth=dataclasses.replace(cfg.truth, rotor_gain=(0.8,) + (1.0,) * 7))
+    weak = dataclasses.replace(cfg, truth=dataclasses.replace(cfg.truth, rotor_gain=(0.8,) + (1.0,) * 7),
+                               fault_detection=dataclasses.replace(cfg.fault_detection, enabled=False))  # fmt: skip
     f = fly(weak, "stabilization", disturbance=0.0, duration_s=6.0)
     late = f.result.extra["est_t"] > 3.0
     lost = f.loop.cam[:, 0] * -0.2 * np.mean(f.result.rotor_forces[3000:, 0])  # wrench rotor 1 does not give

@@ -59,10 +59,10 @@ class WrenchObserverSettings:
     """The full-axis disturbance observer (``loop.disturbance_estimator: wrench``), per-sample variances."""
 
     q_velocity: Annotated[float, Field(gt=0, description="process variance of v [m^2/s^2]")] = 1e-6
-    q_force: Annotated[float, Field(gt=0, description="random-walk variance of F_ext [N^2]")] = 1e-3
+    q_force: Annotated[float, Field(gt=0, description="random-walk variance of F_ext [N^2]")] = 1e-2
     r_velocity: Annotated[float, Field(gt=0, description="measured v variance [m^2/s^2] (Table 3.5)")] = 1e-3
     q_rate: Annotated[float, Field(gt=0, description="process variance of w [rad^2/s^2]")] = 1e-6
-    q_torque: Annotated[float, Field(gt=0, description="random-walk variance of tau_ext [N^2 m^2]")] = 1e-6
+    q_torque: Annotated[float, Field(gt=0, description="random-walk variance of tau_ext [N^2 m^2]")] = 1e-5
     r_rate: Annotated[float, Field(gt=0, description="measured w variance [rad^2/s^2] (Table 3.5)")] = 4e-4
     p0_force: Annotated[float, Field(gt=0, description="initial variance of F_ext [N^2]")] = 0.1
     p0_torque: Annotated[float, Field(gt=0, description="initial variance of tau_ext [N^2 m^2]")] = 1e-4
