@@ -79,6 +79,49 @@ def test_periodic_dropouts_spikes_and_bias():
     np.testing.assert_allclose(diff[quiet, 1], 0.01 * t[quiet], atol=1e-12)
 
 
+def test_position_dropout_keeps_the_imu_and_dead_reckons_velocity():
+    from octospar.estimation.blocks import MeasuredState
+
+    suite = SensorSuite(Sensors(dropout=(1.0, 0.5), dropout_channels="position", var_acceleration_m2_s4=0.0),
+                        np.random.default_rng(0))  # fmt: skip
+    state = np.r_[np.zeros(9), 1.0, 0, 0, 0]
+    inside, outside = suite.measure(1.2, state, np.zeros(3)), suite.measure(1.6, state, np.zeros(3))
+    assert inside.valid and not inside.position_valid and outside.valid and outside.position_valid
+    all_lost = SensorSuite(Sensors(dropout=(1.0, 0.5)), np.random.default_rng(0)).measure(1.2, state, np.zeros(3))
+    assert not all_lost.valid and not all_lost.position_valid
+    # without a fix the raw-measurement estimator integrates the measured acceleration
+    est = MeasuredState()
+    fix = suite.measure(0.99, state, np.zeros(3))
+    est.step(dataclasses.replace(fix, p=np.zeros(3), v=np.array([1.0, 0, 0])), np.zeros(3))
+    gap = dataclasses.replace(suite.measure(1.09, state, np.array([0.0, 0.0, 2.0])), t=1.09)
+    e = est.step(gap, np.zeros(3))
+    np.testing.assert_allclose(e.v, [1.0, 0.0, 0.2], atol=1e-9)  # 2 m/s^2 for 0.1 s
+    np.testing.assert_allclose(e.p, [0.1, 0.0, 0.0], atol=1e-9)  # the last fix's velocity for 0.1 s
+
+
+def test_detector_reads_changes_against_its_baseline_and_only_losses():
+    from octospar.estimation.fault import FaultDetector
+    from octospar.params import FaultDetection
+
+    cam = vehicle_of(preset("octospar")).cam
+    forces, level = np.full(8, 3.0), np.array([1.0, 0, 0, 0])
+    lost = -cam[:, 2] * forces[2]  # what rotor 3 takes away when it stops: [inertial force = body, torque]
+
+    def first_detection(wrench_of_t, settings=None):
+        det = FaultDetector(settings or FaultDetection(), cam)
+        for k in range(400):
+            t = 0.01 * k
+            if det.step(t, level, wrench_of_t(t), forces) is not None:
+                return det.rotor, round(t, 2)
+        return None
+
+    step = lambda t: lost * (t >= 2.0)  # noqa: E731
+    assert first_detection(step) == (2, 2.03)  # a loss at 2 s, held 30 ms
+    assert first_detection(lambda t: lost) is None  # carried since before arming: a mismatch, not a fault
+    assert first_detection(lambda t: lost, FaultDetection(baseline_s=None)) == (2, 1.03)  # without the baseline
+    assert first_detection(lambda t: -lost * (t >= 2.0)) is None  # a rotor giving more is not a lost one
+
+
 def test_mismatch_scales_the_believed_mass_and_inertia(thesis):
     cfg = dataclasses.replace(
         thesis, truth=dataclasses.replace(thesis.truth, mass_scale=1.1, inertia_scale=(0.8, 1, 1.2))

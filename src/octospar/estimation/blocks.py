@@ -49,18 +49,21 @@ class UKFEstimator:
         return self.ukf.nis if self.ukf is not None else float("nan")
 
     def step(self, m: Measurement, body_force: np.ndarray) -> Estimate | None:
-        """Predict with the last measured v, w and ``body_force`` [N]; update if ``m`` is valid."""
+        """Predict with the last measured v, w and ``body_force`` [N]; update if ``m`` has its position fix
+        (without it, v is integrated from the measured acceleration and w taken as measured)."""
         if self.ukf is None:
-            if not m.valid:
+            if not m.position_valid:
                 return None
             x0 = np.concatenate([m.p, m.q / np.linalg.norm(m.q)])
             self.ukf = UKF(self.settings, self.vehicle, self.dt, x0, compiled=self.compiled)
             self.v, self.w = m.v, m.w
         else:
             self.ukf.predict(self.v, self.w, body_force)
-            if m.valid:
+            if m.position_valid:
                 self.ukf.update(np.concatenate([m.p, m.q]))
                 self.v, self.w = m.v, m.w
+            elif m.valid:  # no position fix, the IMU still there: dead-reckon v on the measured acceleration
+                self.v, self.w = self.v + m.a * self.dt, m.w
         x = self.ukf.x
         return Estimate(m.t, x[:3], self.v, x[3:], self.w, covariance=self.ukf.P)
 
@@ -76,9 +79,13 @@ class MeasuredState:
         self.last = None
 
     def step(self, m: Measurement, body_force: np.ndarray) -> Estimate | None:
-        """The measurement as an estimate, or the last valid one."""
-        if m.valid:
+        """The measurement as an estimate, or the last valid one (dead-reckoned on the IMU without a fix)."""
+        if m.position_valid:
             self.last = Estimate(m.t, m.p, m.v, m.q / np.linalg.norm(m.q), m.w)
+        elif m.valid and self.last is not None:
+            dt = m.t - self.last.t
+            self.last = Estimate(m.t, self.last.p + self.last.v * dt, self.last.v + m.a * dt,
+                                 m.q / np.linalg.norm(m.q), m.w)  # fmt: skip
         return self.last
 
 
@@ -110,7 +117,7 @@ class AKFObserver:
         if self.akf is None:
             self.akf = AKF(*self.args, x0=(m.v[2], m.p[2], 0.0), f0=rotor_forces, compiled=self.compiled)
         else:
-            self.akf.step(estimate.q, rotor_forces, estimate.v[2], estimate.p[2], measured=m.valid)
+            self.akf.step(estimate.q, rotor_forces, estimate.v[2], estimate.p[2], measured=m.position_valid)
         w = np.zeros(6)
         w[2] = self.akf.force
         return w

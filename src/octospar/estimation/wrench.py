@@ -86,6 +86,7 @@ class WrenchObserver:
     def step(self, estimate: Estimate, m: Measurement, rotor_forces: np.ndarray) -> np.ndarray:
         """External wrench after this sample: [F_ext (inertial), tau_ext (body)] [N, N m]."""
         s, v = self.s, self.v
+        vel_meas = m.v if m.position_valid else estimate.v  # without a fix: v dead-reckoned on the accelerometer
         if self.force is None or self.torque is None or self.f1 is None or self.f2 is None:
             self.force = _KF(np.full(3, 1 / v.mass_kg), s.q_velocity, s.q_force, s.r_velocity, s.p0_force)
             self.torque = _KF(1 / self.J, s.q_rate, s.q_torque, s.r_rate, s.p0_torque)
@@ -95,7 +96,7 @@ class WrenchObserver:
         if self._fast is not None:  # the same filters as below, in one native call
             fk, tk = self.force, self.torque
             xf, Pf, xt, Pt, f_p = self._fast(fk.x, fk.P, tk.x, tk.P, estimate.q, rotor_forces, self.f1, self.f2,
-                                             self.V, m.v, m.w, 1.0 if m.valid else 0.0, self._p)  # fmt: skip
+                                             self.V, vel_meas, m.w, 1.0 if m.valid else 0.0, self._p)  # fmt: skip
             fk.x, fk.P, tk.x, tk.P = xf.copy(), Pf.copy(), xt.copy(), Pt.copy()
             self.f2, self.f1 = self.f1, f_p.copy()
             return np.r_[fk.x[3:], tk.x[3:]]
@@ -110,6 +111,6 @@ class WrenchObserver:
         w_dot = (wrench[3:] - gyro) / self.J
         jac_w = -np.array([[0.0, w[2], w[1]], [w[2], 0.0, w[0]], [w[1], w[0], 0.0]]) * (
             np.array([Jz - Jy, Jx - Jz, Jy - Jx]) / self.J)[:, None]  # fmt: skip
-        self.force.step(self.dt, acc, m.v if m.valid else None, -np.eye(3) * v.drag_N_s_m / v.mass_kg)
+        self.force.step(self.dt, acc, vel_meas if m.valid else None, -np.eye(3) * v.drag_N_s_m / v.mass_kg)
         self.torque.step(self.dt, w_dot, m.w if m.valid else None, jac_w)
         return np.r_[self.force.x[3:], self.torque.x[3:]]

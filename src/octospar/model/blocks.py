@@ -18,7 +18,11 @@ from octospar.model.layout import MEASUREMENT
 
 @dataclass(slots=True)
 class Measurement:
-    """One sample of all sensors at time ``t`` [s]; ``valid`` is False inside a drop-out (read-only)."""
+    """One sample of all sensors at time ``t`` [s] (read-only).
+
+    ``valid`` is False inside a drop-out of every sensor; ``position_valid`` is False when p and v are
+    missing (any drop-out), while a, w and q may still be valid.
+    """
 
     t: float
     p: np.ndarray
@@ -27,6 +31,7 @@ class Measurement:
     w: np.ndarray
     q: np.ndarray
     valid: bool = True
+    position_valid: bool = True
 
     @property
     def vector(self) -> np.ndarray:
@@ -34,10 +39,13 @@ class Measurement:
         return np.concatenate([self.p, self.v, self.a, self.w, self.q])
 
     @classmethod
-    def from_vector(cls, t: float, y: np.ndarray, valid: bool = True) -> Measurement:
-        """The inverse of :attr:`vector`."""
+    def from_vector(
+        cls, t: float, y: np.ndarray, valid: bool = True, position_valid: bool | None = None
+    ) -> Measurement:
+        """The inverse of :attr:`vector` (``position_valid`` defaults to ``valid``)."""
         s = MEASUREMENT.slices
-        return cls(t, y[s["p"]], y[s["v"]], y[s["a"]], y[s["w"]], y[s["q"]], valid)
+        position = valid if position_valid is None else position_valid and valid
+        return cls(t, y[s["p"]], y[s["v"]], y[s["a"]], y[s["w"]], y[s["q"]], valid, position)
 
 
 @dataclass(slots=True)

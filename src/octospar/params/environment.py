@@ -84,6 +84,13 @@ class Sensors:
         Field(gt=0, le=3600, description="repeated drop-outs: one every this long, the first at t = period [s]"),
     ] = None
     dropout_length_s: Annotated[float, Field(gt=0, le=3600, description="length of each repeated drop-out [s]")] = 0.5
+    dropout_channels: Annotated[
+        Literal["all", "position"],
+        Field(
+            description="what a drop-out takes: every sensor, or the external position and velocity fix "
+            "(the IMU's acceleration, rates and attitude still arrive)"
+        ),
+    ] = "all"
     outlier_probability: Annotated[
         float, Field(ge=0, le=1, description="chance that a sample carries a spike (outlier) [-]")
     ] = 0.0

@@ -52,6 +52,10 @@ class FaultDetection:
         float, Field(gt=0, le=1, description="share of the residual the rotor's signature must explain [-]")
     ] = 0.8
     persistence_s: Annotated[float, Field(ge=0, le=5, description="how long the match must hold [s]")] = 0.03
+    baseline_s: Annotated[
+        float | None,
+        Field(gt=0, le=3600, description="time constant of the residual's baseline [s]; null: no baseline"),
+    ] = 2.0
     arm_after_s: Annotated[
         float, Field(ge=0, le=3600, description="watch from this time on: the observer's start-up is no fault [s]")
     ] = 1.0
