@@ -64,7 +64,7 @@ def test_ground_and_ceiling_factors_eq_3_46_to_3_48():
 
 
 def _rotor_walls(rot, forces, positions, directions, walls):
-    force, torque = rotor_wall_wrench(ca.DM(rot), ca.DM.zeros(3), ca.DM(forces), np.asarray(positions, float),
+    force, torque = rotor_wall_wrench(ca.DM(rot), ca.DM(forces), np.asarray(positions, float),
                                       np.asarray(directions, float), walls, GroundEffect())  # fmt: skip
     return np.array(ca.evalf(force)).ravel(), np.array(ca.evalf(torque)).ravel()
 

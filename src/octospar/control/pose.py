@@ -8,8 +8,8 @@ reference (position and velocity of the flown centre line, a level attitude) is 
 inputs are penalised as deviations from the feed-forward rotor forces (the least-norm allocation of
 the wrench that flies the reference), and bounded by the constrained allocator's per-rotor bounds,
 so no rotor reverses. The plan is N_c moves of ``move_steps`` steps each, the last one held to the
-end of the horizon (move blocking), solved by the Gauss-Newton SQP of :mod:`octospar.control.solver` (single shooting,
-compiled), warm-started from the shifted previous plan.
+end of the horizon (move blocking), solved by the Gauss-Newton SQP of :mod:`octospar.control.solver`
+(single shooting, compiled), warm-started from the shifted previous plan.
 """
 
 from __future__ import annotations
@@ -165,9 +165,9 @@ class PoseController:
         """Plan without rotor ``index`` (0-based) from now on.
 
         Its command is held at zero and the feed-forward is the least-norm allocation of the remaining
-        CAM; the other rotors keep their bounds, and x is held at ``Q_p``'s weight even in the tube. Without one rotor no level hover keeps every other
-        rotor's sign (SPEC §6): the vehicle holds its position tilted, which the attitude weight
-        (``pose_mpc.Q_q``) allows. The model keeps the full CAM, so the rotor's zero command predicts
+        CAM; the other rotors keep their bounds, and x is held at ``Q_p``'s weight even in the tube.
+        Without one rotor no level hover keeps every other rotor's sign (SPEC §6): the vehicle holds its
+        position tilted, which the attitude weight (``pose_mpc.Q_q``) allows. The model keeps the full CAM, so the rotor's zero command predicts
         its missing force.
         """
         n = self.vehicle.n_rotors

@@ -54,7 +54,7 @@ def extra_force_z(thrust_z, d_floor, d_ceiling, ge: GroundEffect):
     return (thrust_factor(d_floor, d_ceiling, ge) - 1) * thrust_z
 
 
-def rotor_wall_wrench(rotation, position, forces, rotor_positions, rotor_directions,
+def rotor_wall_wrench(rotation, forces, rotor_positions, rotor_directions,
                       walls: Sequence[tuple[tuple[float, float, float], ca.SX]], ge: GroundEffect):  # fmt: skip
     """Extra force (inertial frame) and torque (body frame) of the ``rotors`` model.
 
@@ -62,8 +62,6 @@ def rotor_wall_wrench(rotation, position, forces, rotor_positions, rotor_directi
     ----------
     rotation
         Body-to-inertial rotation matrix (3 x 3, CasADi).
-    position
-        Position of the centre of mass [m].
     forces
         Rotor forces f_i [N].
     rotor_positions, rotor_directions

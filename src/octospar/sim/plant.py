@@ -99,7 +99,7 @@ def build_step(config: Config, vehicle: VehicleModel) -> ca.Function:
             if config.blade.geometry == "spar":
                 dx = s[3] - centre_x_expr(config.blade, s[4], time)
                 walls += [((1.0, 0.0, 0.0), h + dx), ((-1.0, 0.0, 0.0), h - dx)]  # wall -x, wall +x
-            extra, torque = rotor_wall_wrench(rot, s[3:6], thrusts, vehicle.positions_m, vehicle.directions, walls,
+            extra, torque = rotor_wall_wrench(rot, thrusts, vehicle.positions_m, vehicle.directions, walls,
                                               config.ground_effect)  # fmt: skip
         else:
             extra = ca.vertcat(0, 0, extra_force_z(thrust_z, h + dz, h - dz, config.ground_effect))
