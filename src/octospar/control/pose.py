@@ -22,6 +22,7 @@ import numpy as np
 
 from octospar.control.constrained import rotor_bounds
 from octospar.control.mpc import RecedingHorizon, held_inputs
+from octospar.environment.blade import walled_axes
 from octospar.model import force_to_fly, rhs
 from octospar.model.blocks import Estimate, Trajectory
 from octospar.model.layout import VectorLayout
@@ -114,14 +115,14 @@ class PoseController:
         self.f_model = self.command.copy()  # the rotor forces the model believes
         self.pending = [self.command.copy() for _ in range(max(self.delay, 1))]
         self.every, self.tick_s = round(s.sample_time_s / tick_s), tick_s
-        unwalled = config.blade.geometry == "thesis" and s.Q_p_unwalled is not None
+        unwalled = 0 not in walled_axes(config.blade) and s.Q_p_unwalled is not None
         self._p = self.layout.pack(sqrt_Q=self._sqrt_Q(unwalled), sqrt_R=math.sqrt(s.R), sqrt_R_d=math.sqrt(s.R_d))
         self.a = math.exp(-s.sample_time_s / config.rotor.time_constant_s)
         self.incidents: list[tuple[float, str, dict]] = []
 
     def _sqrt_Q(self, unwalled: bool) -> np.ndarray:
         """Square roots of the state weights [v, p, w, q]; ``unwalled``: x has no walls (the thesis's tube),
-        so it gives way to z, where the tube narrows."""
+        so it gives way to the walled axes, where the tube narrows."""
         s = self.settings
         Q_p = (s.Q_p_unwalled, *s.Q_p[1:]) if unwalled else s.Q_p
         return np.sqrt(np.r_[np.full(3, s.Q_v), Q_p, np.full(3, s.Q_w), np.full(3, s.Q_q)])

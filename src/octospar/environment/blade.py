@@ -63,9 +63,14 @@ def centre_z_expr(blade: Blade, y, t):
     return _centre_expr(blade, y, t, 1)
 
 
-def centre_x_expr(blade: Blade, y, t):
-    """Symbolic (CasADi) x of the centre line [m]."""
-    return _centre_expr(blade, y, t, 0)
+def walled_axes(blade: Blade) -> tuple[int, ...]:
+    """Inertial axes (0: x, 2: z) with a wall on either side: z in the thesis's tube, x and z in the spar."""
+    return (0, 2) if blade.geometry == "spar" else (2,)
+
+
+def centre_expr(blade: Blade, y, t, axis: int):
+    """Symbolic (CasADi) centre-line coordinate along inertial axis 0 (x) or 2 (z) [m]."""
+    return _centre_expr(blade, y, t, axis // 2)
 
 
 def clearance_expr(blade: Blade, x, y, z, t):
@@ -75,10 +80,8 @@ def clearance_expr(blade: Blade, x, y, z, t):
     """
     h = half_width_expr(blade, y)
     radius = blade.vehicle_radius_m if blade.geometry == "spar" else 0.0
-    c = h - ca.fabs(z - centre_z_expr(blade, y, t)) - radius
-    if blade.geometry == "spar":
-        c = ca.fmin(c, h - ca.fabs(x - centre_x_expr(blade, y, t)) - radius)
-    return c
+    gaps = [h - ca.fabs((x, y, z)[axis] - centre_expr(blade, y, t, axis)) - radius for axis in walled_axes(blade)]
+    return gaps[0] if len(gaps) == 1 else ca.fmin(*gaps)
 
 
 def half_width_expr(blade: Blade, y):

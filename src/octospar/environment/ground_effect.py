@@ -55,7 +55,7 @@ def extra_force_z(thrust_z, d_floor, d_ceiling, ge: GroundEffect):
 
 
 def rotor_wall_wrench(rotation, forces, rotor_positions, rotor_directions,
-                      walls: Sequence[tuple[tuple[float, float, float], ca.SX]], ge: GroundEffect):  # fmt: skip
+                      walls: Sequence[tuple[tuple[float, ...], ca.SX]], ge: GroundEffect):  # fmt: skip
     """Extra force (inertial frame) and torque (body frame) of the ``rotors`` model.
 
     Parameters

@@ -15,7 +15,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from octospar.environment.blade import centre_x_expr, centre_z_expr, clearance_expr, half_width_expr
+from octospar.environment.blade import centre_expr, centre_z_expr, clearance_expr, half_width_expr, walled_axes
 from octospar.environment.ground_effect import extra_force_z, rotor_wall_wrench
 from octospar.model import N_STATES, rhs
 from octospar.model.codegen import FastFunction
@@ -95,10 +95,11 @@ def build_step(config: Config, vehicle: VehicleModel) -> ca.Function:
         h = half_width_expr(config.blade, s[4])
         dz = s[5] - centre_z_expr(config.blade, s[4], time)
         if per_rotor:
-            walls = [((0.0, 0.0, 1.0), h + dz), ((0.0, 0.0, -1.0), h - dz)]  # floor, ceiling
-            if config.blade.geometry == "spar":
-                dx = s[3] - centre_x_expr(config.blade, s[4], time)
-                walls += [((1.0, 0.0, 0.0), h + dx), ((-1.0, 0.0, 0.0), h - dx)]  # wall -x, wall +x
+            walls = []
+            for axis in walled_axes(config.blade):  # the wall at -h (normal +e) and the one at +h (normal -e)
+                d = s[3 + axis] - centre_expr(config.blade, s[4], time, axis)
+                e = tuple(float(i == axis) for i in range(3))
+                walls += [(e, h + d), (tuple(-c for c in e), h - d)]
             extra, torque = rotor_wall_wrench(rot, thrusts, vehicle.positions_m, vehicle.directions, walls,
                                               config.ground_effect)  # fmt: skip
         else:
