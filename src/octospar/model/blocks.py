@@ -39,13 +39,10 @@ class Measurement:
         return np.concatenate([self.p, self.v, self.a, self.w, self.q])
 
     @classmethod
-    def from_vector(
-        cls, t: float, y: np.ndarray, valid: bool = True, position_valid: bool | None = None
-    ) -> Measurement:
-        """The inverse of :attr:`vector` (``position_valid`` defaults to ``valid``)."""
+    def from_vector(cls, t: float, y: np.ndarray, valid: bool = True, position_valid: bool = True) -> Measurement:
+        """The inverse of :attr:`vector` (no position fix where nothing is valid)."""
         s = MEASUREMENT.slices
-        position = valid if position_valid is None else position_valid and valid
-        return cls(t, y[s["p"]], y[s["v"]], y[s["a"]], y[s["w"]], y[s["q"]], valid, position)
+        return cls(t, y[s["p"]], y[s["v"]], y[s["a"]], y[s["w"]], y[s["q"]], valid, valid and position_valid)
 
 
 @dataclass(slots=True)

@@ -76,6 +76,5 @@ class SensorSuite:
         if self._spikes is not None and self._spikes.random() < self.settings.outlier_probability:
             y = y + self.settings.outlier_sigma * self._std * self._spikes.choice([-1.0, 1.0], MEASUREMENT.size)
         out = self.in_dropout(t)
-        if self.settings.dropout_channels == "position":
-            return Measurement.from_vector(t, y, valid=True, position_valid=not out)
-        return Measurement.from_vector(t, y, valid=not out)
+        return Measurement.from_vector(t, y, valid=not (out and self.settings.dropout_channels == "all"),
+                                       position_valid=not out)  # fmt: skip
