@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import multiprocessing
 import statistics
 import tempfile
 import time
 from pathlib import Path
 from typing import Any
 
+from octospar.studies.bench.machine import pair_speedup
 from octospar.studies.tuning import TuningSpec, parse_tuning_spec, tune
 
 
@@ -62,15 +62,6 @@ def _fly_tasks(spec: TuningSpec, n: int) -> float:
 
 
 def _ceiling(spec: TuningSpec, n: int) -> float:
-    """What two plain processes get on this machine: 2 x (n flights alone) / (n flights in each of two at once),
-    with no Dask, no sampler and no storage: the bound on any 2-worker speed-up."""
-    ctx = multiprocessing.get_context("spawn")
-    with ctx.Pool(1) as pool:
-        pool.apply(_fly_tasks, (spec, 1))  # import and build once
-        alone = pool.apply(_fly_tasks, (spec, n))
-    with ctx.Pool(2) as pool:
-        pool.starmap(_fly_tasks, [(spec, 1)] * 2, chunksize=1)
-        t0 = time.perf_counter()
-        pool.starmap(_fly_tasks, [(spec, n)] * 2, chunksize=1)
-        both = time.perf_counter() - t0
-    return 2 * alone / both
+    """What two plain processes get on this machine: :func:`pair_speedup` of ``n`` trials' flights, with no
+    Dask, no sampler and no storage: the bound on any 2-worker speed-up."""
+    return pair_speedup(_fly_tasks, (spec, n), warm=(spec, 1))
