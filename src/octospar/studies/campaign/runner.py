@@ -124,7 +124,12 @@ def dask_client(workers: int | None = None, scheduler: str | None = None) -> Ite
 
     n = workers if workers is not None else os.cpu_count() or 1
     # one task at a time on each worker: a worker that dies takes no queued run with it
-    settings: dict[str, Any] = {"distributed.scheduler.worker-saturation": 1.0}
+    settings: dict[str, Any] = {"distributed.scheduler.worker-saturation": 1.0,
+                                # a worker's statistical profiler samples every thread's stack each 10 ms and its
+                                # event loop wakes each 20 ms: both take the GIL from the flight, which ran 12 %
+                                # slower on one worker than in this process and 48 % slower on each of two
+                                "distributed.worker.profile.enabled": False,
+                                "distributed.admin.tick.interval": "1s"}  # fmt: skip
     if sys.platform == "linux" and MP_METHOD_ENV not in os.environ:
         # forked workers start with octospar imported and its functions built: a spawned one spends its
         # first second importing, which was a fifth of a short campaign's time on two workers
