@@ -28,8 +28,9 @@ import numpy as np
 import optuna
 from optuna.distributions import BaseDistribution, FloatDistribution, IntDistribution
 from optuna.trial import FrozenTrial, TrialState
+from scipy.linalg import solve_triangular
 from scipy.optimize import minimize
-from scipy.stats import norm
+from scipy.special import ndtr
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.gaussian_process import GaussianProcessRegressor
 from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
@@ -62,12 +63,16 @@ def expected_improvement(mu: np.ndarray, sigma: np.ndarray, best: float) -> np.n
     sigma = np.asarray(sigma, dtype=float)
     with np.errstate(divide="ignore", invalid="ignore"):
         z = np.where(sigma > 0, (best - mu) / sigma, 0.0)
-        ei = (best - mu) * norm.cdf(z) + sigma * norm.pdf(z)
+        ei = (best - mu) * ndtr(z) + sigma * np.exp(-0.5 * z * z) / math.sqrt(2 * math.pi)
     return np.where(sigma > 0, np.maximum(ei, 0.0), 0.0)
 
 
 class SEProcess:
     """A GP with the squared-exponential kernel (Eq. 7.1) and a white-noise term, fitted by scikit-learn.
+
+    The hyperparameters come from one L-BFGS-B run from the same start: two more random restarts found as
+    good minima on the analytic test (12 seeds: median best 1e-4, p90 0.09 either way) at 2.3 times the
+    CPU, which a study process beside two workers takes from them.
 
     Parameters
     ----------
@@ -79,11 +84,20 @@ class SEProcess:
         d = X.shape[1]
         scale = np.ones(d) * 0.3 if ard else 0.3
         kernel = ConstantKernel(1.0, (1e-3, 1e3)) * RBF(scale, (1e-2, 1e2)) + WhiteKernel(1e-2, (1e-8, 1.0))
-        self.gp = GaussianProcessRegressor(kernel, normalize_y=True, n_restarts_optimizer=2, random_state=seed)
+        self.gp = GaussianProcessRegressor(kernel, normalize_y=True, random_state=seed)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", ConvergenceWarning)
             self.gp.fit(X, y)
         self.X, self.y = X, y
+        self._cache()
+
+    def _cache(self) -> None:
+        """The fitted posterior's pieces, for :meth:`predict` without scikit-learn's per-call checks."""
+        k = self.gp.kernel_
+        self._signal = float(k.k1.k1.constant_value)
+        self._scale = np.broadcast_to(np.asarray(k.k1.k2.length_scale, dtype=float), (self.X.shape[1],))
+        self._y_mean = float(np.atleast_1d(self.gp._y_train_mean)[0])
+        self._y_std = float(np.atleast_1d(self.gp._y_train_std)[0])
 
     @property
     def noise_sd(self) -> float:
@@ -91,10 +105,19 @@ class SEProcess:
         return float(math.sqrt(self.gp.kernel_.k2.noise_level)) * float(np.atleast_1d(self.gp._y_train_std)[0])
 
     def predict(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Posterior mean and the standard deviation of the latent function (noise excluded)."""
-        mu, sd = self.gp.predict(np.atleast_2d(X), return_std=True)
-        noise_var = self.noise_sd**2
-        return mu, np.sqrt(np.maximum(sd**2 - noise_var, 0.0))
+        """Posterior mean and the standard deviation of the latent function (noise excluded).
+
+        The same numbers as ``gp.predict(X, return_std=True)`` with the noise variance taken out, computed
+        from the fitted Cholesky factor directly (EI's polishing calls this a thousand times per proposal).
+        """
+        X = np.atleast_2d(X)
+        gp = self.gp
+        diff = (X[:, None, :] - gp.X_train_[None, :, :]) / self._scale
+        K = self._signal * np.exp(-0.5 * np.einsum("ijk,ijk->ij", diff, diff))
+        mu = (K @ gp.alpha_).reshape(len(X)) * self._y_std + self._y_mean
+        v = solve_triangular(gp.L_, K.T, lower=True, check_finite=False)
+        var = np.maximum(self._signal - np.einsum("ij,ij->j", v, v), 0.0)
+        return mu, np.sqrt(var) * self._y_std
 
     def widened(self, factor: float) -> SEProcess:
         """The same data under a kernel whose signal variance is ``factor`` times larger (not refitted)."""
@@ -105,6 +128,7 @@ class SEProcess:
                                           optimizer=None)  # fmt: skip
         out.gp.fit(self.X, self.y)
         out.X, out.y = self.X, self.y
+        out._cache()
         return out
 
 
@@ -198,22 +222,32 @@ class EIPlusSampler(optuna.samplers.BaseSampler):
 
     def __init__(self, seed: int = 0, n_startup_trials: int = 5, exploration_ratio: float = 0.5):
         self.seed, self.n_startup_trials, self.exploration_ratio = seed, n_startup_trials, exploration_ratio
-        self._space = optuna.search_space.IntersectionSearchSpace()
         self.last_info: dict[str, float] = {}
+        self._read: tuple[int, list[FrozenTrial]] | None = None  # the trials read for the trial being asked
+
+    def _trials(self, study: optuna.Study, trial: FrozenTrial) -> list[FrozenTrial]:
+        """The study's trials, read once per asked trial (each read is a storage query)."""
+        if self._read is None or self._read[0] != trial.number:
+            self._read = (trial.number, study.get_trials(deepcopy=False))
+        return self._read[1]
 
     def _rng(self, trial: FrozenTrial) -> np.random.Generator:
         return np.random.default_rng([self.seed, trial.number])
 
     def infer_relative_search_space(self, study: optuna.Study, trial: FrozenTrial) -> Space:
-        """The parameters every finished trial has (numeric only)."""
-        space = self._space.calculate(study)
-        return {n: d for n, d in space.items() if isinstance(d, (FloatDistribution, IntDistribution))}
+        """The numeric parameters every complete trial has, with the same distribution (as Optuna's
+        ``IntersectionSearchSpace``), sorted by name."""
+        done = [t for t in self._trials(study, trial) if t.state == TrialState.COMPLETE]
+        space: Space = dict(done[0].distributions) if done else {}
+        for t in done[1:]:
+            space = {n: d for n, d in space.items() if t.distributions.get(n) == d}
+        return {n: space[n] for n in sorted(space) if isinstance(space[n], (FloatDistribution, IntDistribution))}
 
     def sample_relative(self, study: optuna.Study, trial: FrozenTrial, search_space: Space) -> dict[str, Any]:
         """The EI-plus proposal once there are ``n_startup_trials`` finished trials; ``{}`` before."""
         if not search_space:
             return {}
-        trials = study.get_trials(deepcopy=False)
+        trials = self._trials(study, trial)
         if sum(t.state.is_finished() for t in trials) < self.n_startup_trials:
             return {}
         X, y, pending = training_data(trials, search_space)
