@@ -56,10 +56,13 @@ def run(quick: bool = False) -> dict[str, Any]:
         "attitude_c_step": in_subprocess("export_c", "octospar", 200 if quick else 5000),
         "two_process_ceiling": in_subprocess("machine", *((2_000_000, 1) if quick else (20_000_000, 3))),
         "campaign_speedup_2_workers": in_subprocess("campaign", *((4, 1.0) if quick else (32, 10.0))),
-        "tune_speedup_2_workers": in_subprocess("tuning", *((4, 1.0, 1) if quick else (16, 20.0, 3))),
+        "tune_speedup_2_workers": in_subprocess(
+            "tuning", *((4, 1.0, 1, "random", 1) if quick else (30, 20.0, 3, "random", 3))
+        ),
     }
     results["mpc_pose"] = results["closed_loop_pose_spar"]["mpc_pose"]
     if not quick:
         results["design_7_levels_exhaustive"] = in_subprocess("design", 7, False, 1)
         results["plant_60s_casadi_vm"] = in_subprocess("plant", False, 3)
+        results["tune_speedup_2_workers_eiplus"] = in_subprocess("tuning", 30, 20.0, 3, "eiplus", 1)
     return results

@@ -12,39 +12,52 @@ from octospar.studies.bench.machine import pair_speedup
 from octospar.studies.tuning import TuningSpec, parse_tuning_spec, tune
 
 
-def tuning_case(trials: int = 16, duration_s: float = 20.0, seeds: int = 3, sampler: str = "eiplus") -> dict[str, Any]:
+def tuning_case(trials: int = 30, duration_s: float = 20.0, seeds: int = 3, sampler: str = "eiplus",
+                repeats: int = 3) -> dict[str, Any]:  # fmt: skip
     """Wall time of ``trials`` attitude-weight trials (stabilisation x10, ``seeds`` flights of ``duration_s`` [s]
     each, preset ``matched``) on 1 worker (in this process) and on 2 Dask workers, each in a fresh study;
-    one trial warms the cache.
+    one trial warms the cache. The two are run in turn ``repeats`` times, so that a host whose speed drifts
+    (it does, by up to a fifth within a minute) slows both alike; figures are medians over the repeats.
+    With ``sampler="random"`` both fly the same trials (its draws do not depend on which trial finished
+    first); EI-plus's proposals do (constant liar), and a proposal that crashes early is a cheaper trial,
+    so its two runs fly different budgets of work.
 
     Returns
     -------
     dict
         ``wall_1_s``, ``wall_2_s`` [s] (cluster start included, in ``startup_2_s``), ``trials_per_minute_1``,
-        ``trials_per_minute_2`` [1/min], ``speedup`` [-]; ``trial_wall_p50_s`` and ``flight_wall_p50_s``: a
-        trial's own time against its flight's simulation time; ``libraries_compiled`` by those trials (0:
-        nothing is compiled for new weights); ``ceiling_speedup``: two plain processes flying the same
-        flights at once against one (see :func:`_ceiling`).
+        ``trials_per_minute_2`` [1/min], ``speedup`` [-] (the median of each repeat's, listed in
+        ``speedups``); ``trial_wall_p50_s`` and ``flight_wall_p50_s``: a trial's own time against its
+        flight's simulation time; ``libraries_compiled`` by those trials (0: nothing is compiled for new
+        weights); ``ceiling_speedup``: two plain processes flying the same flights at once against one
+        (see :func:`_ceiling`), measured after the repeats.
     """
     spec = parse_tuning_spec({
         "name": "bench", "controller": "attitude", "base": {"preset": "matched"}, "trials": trials,
         "sampler": sampler, "parameters": {"T_s": None, "N_p": None, "N_c": None},
         "objective": {"kind": "eq7.6", "duration_s": duration_s, "seeds": list(range(seeds))}})  # fmt: skip
     warm = spec.model_copy(update={"trials": 1, "name": "warm"})
-    out: dict[str, Any] = {"trials": trials, "duration_s": duration_s, "seeds": seeds, "sampler": sampler}
+    out: dict[str, Any] = {"trials": trials, "duration_s": duration_s, "seeds": seeds, "sampler": sampler,
+                           "repeats": repeats}  # fmt: skip
     with tempfile.TemporaryDirectory() as tmp:
         tune(warm, Path(tmp))
-    for n in (1, 2):
-        with tempfile.TemporaryDirectory() as tmp:
-            info = tune(spec, Path(tmp), workers=n)
-        assert info["complete"] == trials, info
-        out[f"wall_{n}_s"], out[f"startup_{n}_s"] = info["wall_time_s"], info["startup_s"]
-        out[f"trials_per_minute_{n}"] = info["trials_per_minute"]
-        if n == 1:
-            out["trial_wall_p50_s"] = statistics.median(info["trial_wall_s"])
-            out["flight_wall_p50_s"] = statistics.median(info["flight_wall_s"])
-            out["libraries_compiled"] = sum(info["compiled"])
-    out["speedup"] = out["wall_1_s"] / out["wall_2_s"]
+    runs: dict[int, list[dict[str, Any]]] = {1: [], 2: []}
+    for _ in range(repeats):
+        for n in (1, 2):
+            with tempfile.TemporaryDirectory() as tmp:
+                info = tune(spec, Path(tmp), workers=n)
+            assert info["complete"] == trials, info
+            runs[n].append(info)
+    for n, infos in runs.items():
+        out[f"wall_{n}_s"] = statistics.median(i["wall_time_s"] for i in infos)
+        out[f"startup_{n}_s"] = statistics.median(i["startup_s"] for i in infos)
+        out[f"trials_per_minute_{n}"] = statistics.median(i["trials_per_minute"] for i in infos)
+    first = runs[1][0]
+    out["trial_wall_p50_s"] = statistics.median(first["trial_wall_s"])
+    out["flight_wall_p50_s"] = statistics.median(first["flight_wall_s"])
+    out["libraries_compiled"] = sum(sum(i["compiled"]) for infos in runs.values() for i in infos)
+    out["speedups"] = [a["wall_time_s"] / b["wall_time_s"] for a, b in zip(runs[1], runs[2], strict=True)]
+    out["speedup"] = statistics.median(out["speedups"])
     out["ceiling_speedup"] = _ceiling(spec, max(2, trials // 4))
     return out
 
