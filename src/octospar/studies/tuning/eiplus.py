@@ -102,7 +102,7 @@ class SEProcess:
     @property
     def noise_sd(self) -> float:
         """sigma of the additive noise, in the units of y."""
-        return float(math.sqrt(self.gp.kernel_.k2.noise_level)) * float(np.atleast_1d(self.gp._y_train_std)[0])
+        return math.sqrt(float(self.gp.kernel_.k2.noise_level)) * self._y_std
 
     def predict(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Posterior mean and the standard deviation of the latent function (noise excluded).
