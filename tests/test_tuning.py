@@ -34,6 +34,7 @@ from octospar.studies.tuning import (
     space_for,
     tune,
 )
+from octospar.studies.tuning.eiplus import SEProcess
 from octospar.studies.tuning.objective import Task
 from octospar.studies.tuning.surrogate import fit_and_optimise
 
@@ -134,6 +135,20 @@ def _quadratic(trial):
     y = trial.suggest_float("y", 0.0, 1.0)
     n = trial.suggest_int("n", 2, 9)
     return (math.log10(x) - 2.5) ** 2 + (y - 0.3) ** 2 + 0.05 * (n - 6) ** 2
+
+
+@pytest.mark.parametrize("ard", [True, False])
+def test_the_direct_posterior_is_sklearns_without_the_noise(ard):
+    rng = np.random.default_rng(7)
+    X = rng.random((12, 3))
+    gp = SEProcess(X, np.sin(3 * X.sum(axis=1)) + rng.normal(0, 0.1, 12), ard=ard)
+    cands = rng.random((40, 3))
+    for model in (gp, gp.widened(12.0)):
+        mu, sd = model.predict(cands)
+        mu_sk, sd_sk = model.gp.predict(cands, return_std=True)
+        assert np.allclose(mu, mu_sk, atol=1e-12)
+        assert np.allclose(sd, np.sqrt(np.maximum(sd_sk**2 - model.noise_sd**2, 0.0)), atol=1e-12)
+        assert sd.min() >= 0 and np.all(sd <= np.sqrt(model._signal) * model._y_std + 1e-12)
 
 
 def test_eiplus_finds_the_minimum_and_is_reproducible():
