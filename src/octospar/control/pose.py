@@ -168,8 +168,8 @@ class PoseController:
         Its command is held at zero and the feed-forward is the least-norm allocation of the remaining
         CAM; the other rotors keep their bounds, and x is held at ``Q_p``'s weight even in the tube.
         Without one rotor no level hover keeps every other rotor's sign (SPEC §6): the vehicle holds its
-        position tilted, which the attitude weight (``pose_mpc.Q_q``) allows. The model keeps the full CAM, so the rotor's zero command predicts
-        its missing force.
+        position tilted, which the attitude weight (``pose_mpc.Q_q``) allows. The model keeps the full
+        CAM, so the rotor's zero command predicts its missing force.
         """
         n = self.vehicle.n_rotors
         gone = np.arange(n) == index

@@ -48,21 +48,6 @@ def half_width(blade: Blade, y):
     return blade.wall_offset_m - blade.wall_slope * np.asarray(y)
 
 
-def _centre_expr(blade: Blade, y, t, axis: int):
-    """Symbolic (CasADi) x (axis 0) or z (axis 1) of the centre line [m]."""
-    d = oscillation(blade, y, t, sin=ca.sin)[axis]
-    if blade.geometry == "spar":
-        yc = ca.fmin(ca.fmax(y, SPAR_LENGTH_M[0]), SPAR_LENGTH_M[-1])
-        table = (SECTION_X_M, SECTION_Z_M)[axis]
-        d = d + ca.pw_lin(yc, SPAR_LENGTH_M, table) - table[0]
-    return d
-
-
-def centre_z_expr(blade: Blade, y, t):
-    """Symbolic (CasADi) z of the centre line, for the ground-effect model inside the plant [m]."""
-    return _centre_expr(blade, y, t, 1)
-
-
 def walled_axes(blade: Blade) -> tuple[int, ...]:
     """Inertial axes (0: x, 2: z) with a wall on either side: z in the thesis's tube, x and z in the spar."""
     return (0, 2) if blade.geometry == "spar" else (2,)
@@ -70,7 +55,13 @@ def walled_axes(blade: Blade) -> tuple[int, ...]:
 
 def centre_expr(blade: Blade, y, t, axis: int):
     """Symbolic (CasADi) centre-line coordinate along inertial axis 0 (x) or 2 (z) [m]."""
-    return _centre_expr(blade, y, t, axis // 2)
+    i = axis // 2  # the (x, z) pair's index
+    d = oscillation(blade, y, t, sin=ca.sin)[i]
+    if blade.geometry == "spar":
+        yc = ca.fmin(ca.fmax(y, SPAR_LENGTH_M[0]), SPAR_LENGTH_M[-1])
+        table = (SECTION_X_M, SECTION_Z_M)[i]
+        d = d + ca.pw_lin(yc, SPAR_LENGTH_M, table) - table[0]
+    return d
 
 
 def clearance_expr(blade: Blade, x, y, z, t):

@@ -15,7 +15,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from octospar.environment.blade import centre_expr, centre_z_expr, clearance_expr, half_width_expr, walled_axes
+from octospar.environment.blade import centre_expr, clearance_expr, half_width_expr, walled_axes
 from octospar.environment.ground_effect import extra_force_z, rotor_wall_wrench
 from octospar.model import N_STATES, rhs
 from octospar.model.codegen import FastFunction
@@ -93,7 +93,7 @@ def build_step(config: Config, vehicle: VehicleModel) -> ca.Function:
         rot = rotation(s[Q])
         thrust_z = ca.mtimes(rot, wrench[:3])[2]
         h = half_width_expr(config.blade, s[4])
-        dz = s[5] - centre_z_expr(config.blade, s[4], time)
+        dz = s[5] - centre_expr(config.blade, s[4], time, 2)
         if per_rotor:
             walls = []
             for axis in walled_axes(config.blade):  # the wall at -h (normal +e) and the one at +h (normal -e)
