@@ -30,6 +30,7 @@ from optuna.distributions import BaseDistribution, FloatDistribution, IntDistrib
 from optuna.trial import FrozenTrial, TrialState
 from scipy.linalg import solve_triangular
 from scipy.optimize import minimize
+from scipy.spatial.distance import cdist
 from scipy.special import ndtr
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.gaussian_process import GaussianProcessRegressor
@@ -95,7 +96,8 @@ class SEProcess:
         """The fitted posterior's pieces, for :meth:`predict` without scikit-learn's per-call checks."""
         k = self.gp.kernel_
         self._signal = float(k.k1.k1.constant_value)
-        self._scale = np.broadcast_to(np.asarray(k.k1.k2.length_scale, dtype=float), (self.X.shape[1],))
+        self._X_scaled = self.gp.X_train_ / k.k1.k2.length_scale
+        self._scale = k.k1.k2.length_scale
         self._y_mean = float(np.atleast_1d(self.gp._y_train_mean)[0])
         self._y_std = float(np.atleast_1d(self.gp._y_train_std)[0])
 
@@ -111,11 +113,9 @@ class SEProcess:
         from the fitted Cholesky factor directly (EI's polishing calls this a thousand times per proposal).
         """
         X = np.atleast_2d(X)
-        gp = self.gp
-        diff = (X[:, None, :] - gp.X_train_[None, :, :]) / self._scale
-        K = self._signal * np.exp(-0.5 * np.einsum("ijk,ijk->ij", diff, diff))
-        mu = (K @ gp.alpha_).reshape(len(X)) * self._y_std + self._y_mean
-        v = solve_triangular(gp.L_, K.T, lower=True, check_finite=False)
+        K = self._signal * np.exp(-0.5 * cdist(X / self._scale, self._X_scaled, "sqeuclidean"))  # the RBF's own
+        mu = (K @ self.gp.alpha_).reshape(len(X)) * self._y_std + self._y_mean
+        v = solve_triangular(self.gp.L_, K.T, lower=True, check_finite=False)
         var = np.maximum(self._signal - np.einsum("ij,ij->j", v, v), 0.0)
         return mu, np.sqrt(var) * self._y_std
 
