@@ -71,6 +71,18 @@ def test_sqp_solves_a_box_constrained_least_squares_problem():
     assert solver.cost(u, target) <= solver.cost(np.clip(target, -1, 1), target) + 1e-12
 
 
+def test_a_second_solver_of_the_same_residual_reuses_its_functions_not_its_buffers():
+    first, second = (GaussNewtonSQP(_box_ls(), -np.ones(4), np.ones(4), compiled=False) for _ in range(2))
+    other = GaussNewtonSQP(_box_ls(5), -np.ones(5), np.ones(5), compiled=False)  # another residual
+    assert first._rj.fn is second._rj.fn and first._line.fn is second._line.fn and other._rj.fn is not first._rj.fn
+    assert first._rj.outputs[1] is not second._rj.outputs[1] and first._qp.inputs[0] is first._rj.outputs[1]
+    target = np.array([0.3, -2.0, 0.5, 3.0])
+    alone, _ = first.solve(np.zeros(4), target)
+    second.solve(np.zeros(4), -target)  # between two solves of the first: its buffers are its own
+    again, _ = first.solve(np.zeros(4), target)
+    np.testing.assert_array_equal(alone, again)
+
+
 def test_sqp_reports_nonfinite_parameters():
     solver = GaussNewtonSQP(_box_ls(), -np.ones(4), np.ones(4), compiled=False)
     u, info = solver.solve(np.zeros(4), np.array([np.nan, 0, 0, 0]))

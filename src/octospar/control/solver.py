@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from octospar.model.codegen import FastFunction
+from octospar.model.codegen import FastFunction, content_key, dense_outputs, native
 
 
 @dataclass
@@ -41,6 +41,33 @@ class SolveInfo:
         return self.status in ("ok", "max_iter")
 
 
+#: per process, by what a residual computes and how it is built (compiled, expanded): the solver's functions,
+#: each as built, with dense outputs, and the latter's native form (:func:`~octospar.model.codegen.native`)
+_BUILT: dict[tuple[str, bool, bool], dict[str, tuple[ca.Function, ca.Function, tuple[ca.Function, bool]]]] = {}
+
+
+def _functions(residual: ca.Function, expand: bool) -> dict[str, ca.Function]:
+    """The linearisation ``rj`` (with what the QP needs: bounds on the step, and the convergence test's
+    terms), the QP ``qp`` on the step, the line-search trial ``line`` and the residual ``r``."""
+    u, p = residual.mx_in()
+    n = u.shape[0]
+    name = residual.name()
+    r = residual(u, p)
+    J = ca.jacobian(r, u)
+    H, g = ca.mtimes(J.T, J), ca.mtimes(J.T, r)
+    lo, hi, d, step = ca.MX.sym("lb", n), ca.MX.sym("ub", n), ca.MX.sym("d", n), ca.MX.sym("step")
+    flat = (lambda f: f.expand()) if expand else (lambda f: f)  # noqa: E731
+    rj = flat(ca.Function(f"{name}_rj", [u, p, lo, hi], [r, H, g, lo - u, hi - u, ca.mmax(ca.fabs(g)),
+                                                           ca.mmax(ca.diag(H))]))  # fmt: skip
+    qp = ca.conic(f"{name}_qp", "qrqp", {"h": ca.Sparsity.dense(n, n), "a": ca.Sparsity(0, n)},
+                  {"print_iter": False, "print_header": False, "print_info": False, "error_on_fail": False})  # fmt: skip
+    # a line-search trial: the clipped point u + step d, its residual and the largest step entry
+    trial = ca.fmin(ca.fmax(u + step * d, lo), hi)
+    line = flat(ca.Function(f"{name}_line", [u, d, step, lo, hi, p],
+                            [trial, residual(trial, p), ca.mmax(ca.fabs(step * d))]))  # fmt: skip
+    return {"rj": rj, "qp": qp, "line": line, "r": flat(ca.Function(f"{name}_r", [u, p], [r]))}
+
+
 class GaussNewtonSQP:
     """Minimise ||r(u, p)||^2 over lb <= u <= ub.
 
@@ -61,31 +88,20 @@ class GaussNewtonSQP:
 
     def __init__(self, residual: ca.Function, lb: np.ndarray, ub: np.ndarray, *, max_iter: int = 5,
                  tol: float = 1e-6, compiled: bool = True, expand: bool = True):  # fmt: skip
-        u, p = residual.mx_in()
-        n = u.shape[0]
-        self.n = n
-        name = residual.name()
-        r = residual(u, p)
-        J = ca.jacobian(r, u)
-        H, g = ca.mtimes(J.T, J), ca.mtimes(J.T, r)
-        lo, hi, d, step = ca.MX.sym("lb", n), ca.MX.sym("ub", n), ca.MX.sym("d", n), ca.MX.sym("step")
-        # the linearisation with what the QP needs (bounds on the step) and the convergence test's terms
-        flat = (lambda f: f.expand()) if expand else (lambda f: f)  # noqa: E731
-        rj = flat(ca.Function(f"{name}_rj", [u, p, lo, hi], [r, H, g, lo - u, hi - u, ca.mmax(ca.fabs(g)),
-                                                               ca.mmax(ca.diag(H))]))  # fmt: skip
-        self._rj = FastFunction(rj, compiled=compiled, kind="mpc")
-        qp = ca.conic(f"{name}_qp", "qrqp", {"h": ca.Sparsity.dense(n, n), "a": ca.Sparsity(0, n)},
-                      {"print_iter": False, "print_header": False, "print_info": False, "error_on_fail": False})  # fmt: skip
+        self.n = residual.size1_in(0)
+        key = (content_key(residual), compiled, expand)
+        if key not in _BUILT:  # a new flight with new weights (runtime parameters) builds and hashes nothing
+            dense = {k: (fn, dense_outputs(fn)) for k, fn in _functions(residual, expand).items()}
+            _BUILT[key] = {k: (fn, d, native(d, compiled and k != "qp", "mpc")) for k, (fn, d) in dense.items()}
+        built = _BUILT[key]
+        fast = lambda k, shared=None: FastFunction(built[k][1], native_fn=built[k][2], shared=shared)  # noqa: E731
+        self._rj = fast("rj")
         out = self._rj.outputs  # the QP reads H, g and the step bounds where the linearisation wrote them
-        self._qp = FastFunction(qp, compiled=False, kind="mpc", shared={0: out[1], 1: out[2], 5: out[3], 6: out[4]})
-        # a line-search trial: the clipped point u + step d, its residual and the largest step entry
-        trial = ca.fmin(ca.fmax(u + step * d, lo), hi)
-        line = flat(ca.Function(f"{name}_line", [u, d, step, lo, hi, p],
-                                [trial, residual(trial, p), ca.mmax(ca.fabs(step * d))]))  # fmt: skip
-        self._line = FastFunction(line, compiled=compiled, kind="mpc", shared={1: self._qp.outputs[0]})
-        self._r = FastFunction(flat(ca.Function(f"{name}_r", [u, p], [r])), compiled=compiled, kind="mpc")
+        self._qp = fast("qp", {0: out[1], 1: out[2], 5: out[3], 6: out[4]})
+        self._line = fast("line", {1: self._qp.outputs[0]})
+        self._r = fast("r")
         #: the CasADi functions behind the solve (before compilation), e.g. to generate standalone C from them
-        self.functions = {"rj": rj, "qp": qp, "line": line}
+        self.functions = {k: built[k][0] for k in ("rj", "qp", "line")}
         self.lb, self.ub = np.asarray(lb, dtype=float), np.asarray(ub, dtype=float)
         self.max_iter, self.tol = max_iter, tol
 

@@ -86,7 +86,7 @@ def compile_function(fn: ca.Function, kind: str = "functions") -> ca.Function | 
         return None
 
 
-def _dense_outputs(fn: ca.Function) -> ca.Function:
+def dense_outputs(fn: ca.Function) -> ca.Function:
     """``fn`` with every output made dense (a buffer holds all entries, not just the nonzeros)."""
     if all(fn.sparsity_out(i).is_dense() for i in range(fn.n_out())):
         return fn
@@ -120,15 +120,18 @@ class FastFunction:
     shared
         Optional ``{input index: array}``: arrays (Fortran order, the input's shape) to use as those
         input buffers, e.g. another function's outputs, so one function reads what the other wrote.
+    native_fn
+        ``native(fn, ...)`` if the caller has it already (then ``compiled`` and ``kind`` are not used):
+        looking it up hashes ``fn``, which for a large function costs milliseconds.
 
     Calling it copies the arguments into the input buffers, runs the function and returns the
     output buffers (arrays that the next call overwrites: copy what you keep).
     """
 
     def __init__(self, fn: ca.Function, compiled: bool = True, kind: str = "functions",
-                 shared: dict[int, np.ndarray] | None = None):  # fmt: skip
-        fn = _dense_outputs(fn)
-        self.fn, self.is_compiled = native(fn, compiled, kind)
+                 shared: dict[int, np.ndarray] | None = None, native_fn: tuple[ca.Function, bool] | None = None):  # fmt: skip
+        fn = dense_outputs(fn)
+        self.fn, self.is_compiled = native_fn if native_fn is not None else native(fn, compiled, kind)
         shape = lambda sp: (sp.size1(),) if sp.size2() == 1 else (sp.size1(), sp.size2())  # noqa: E731
         shared = shared or {}
         self.inputs = [shared.get(i, np.zeros(shape(fn.sparsity_in(i)), order="F")) for i in range(fn.n_in())]
