@@ -28,6 +28,7 @@ from octospar.studies.tuning import (
     expected_improvement,
     flight_value,
     load_tuning_spec,
+    merge,
     open_study,
     parse_tuning_spec,
     run_study,
@@ -216,10 +217,14 @@ def test_a_trial_that_collides_is_infeasible_and_one_that_cannot_fly_fails():
 
 
 def _fake(task: Task) -> dict:
-    """A cheap stand-in for the flights: a smooth function of the trial's attitude weights."""
+    """A cheap stand-in for the flights: a smooth function of the trial's attitude weights, the same for
+    each of its flights, which 'collide' when R_d >= 9e4."""
     a = task.config["attitude_mpc"]
     value = (math.log10(a["Q_q"]) - 4.2) ** 2 + (math.log10(a["R"]) - 3.5) ** 2 + 0.1 * math.log10(a["Q_w"])
-    return {"value": value, "feasible": a["R_d"] < 9e4, "flights": [], "error": None, "wall_s": 0.0}
+    flown = "completed" if a["R_d"] < 9e4 else "collision"
+    flights = [{"seed": s, "disturbance": d, "value": value, "end_reason": flown, "peak_q_error": 0.0}
+               for s, d in task.flights()]  # fmt: skip
+    return {"value": value, "feasible": a["R_d"] < 9e4, "flights": flights, "error": None, "wall_s": 0.0}
 
 
 def test_study_keeps_its_budget_and_resume_flies_only_what_is_missing(tmp_path):
@@ -390,7 +395,7 @@ def test_kill_9_mid_trial_then_resume_loses_nothing(tmp_path, cli):
 
 
 def _die_on_trial_1(task: Task) -> dict:
-    if task.number == 1:
+    if task.number == 1 and task.flights() == [(1, 10.0)]:  # the middle one of its three flights
         os._exit(1)
     return _fake(task)
 
@@ -400,14 +405,19 @@ def test_dask_workers_and_a_worker_that_dies(tmp_path):
     import dask
 
     cloudpickle.register_pickle_by_value(sys.modules[__name__])  # the workers cannot import this test module
-    spec = spec_of(trials=4)
+    spec = spec_of(trials=4, objective={**SHORT, "seeds": [0, 1, 2]})  # each trial: three tasks, one per flight
     study = open_study(spec, f"sqlite:///{tmp_path / 's.db'}", resume=False, sampler=EIPlusSampler(0, 2))
     with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
         run = run_study(spec, study, 4, workers=2, evaluate_fn=_die_on_trial_1)
     assert run.executed == 4 and len(study.trials) == 4
     died = study.trials[1]
     assert died.state.name == "FAIL" and died.user_attrs["error"] == "worker died"
-    assert all(t.state.name == "COMPLETE" for t in study.trials if t.number != 1)
+    assert [f["seed"] for f in died.user_attrs["flights"]] == [0]  # what flew before the part that died
+    for t in (t for t in study.trials if t.number != 1):  # merged from three parts: the fake's own value
+        assert t.state.name == "COMPLETE" and [f["seed"] for f in t.user_attrs["flights"]] == [0, 1, 2]
+        assert t.value == pytest.approx(
+            _fake(Task(t.number, apply(run.base, run.space, t.params), {}, ((0, 10.0),)))["value"]
+        )
 
 
 def test_a_trial_flown_again_gives_the_same_value():
@@ -415,8 +425,27 @@ def test_a_trial_flown_again_gives_the_same_value():
     config = apply(
         to_dict(preset("matched")), space_for("attitude", WEIGHTS_ONLY), {"Q_q": 2e4, "Q_w": 30.0, "R": 2e3, "R_d": 5e4}
     )
-    first, again = (evaluate(Task(n, config, {**spec.objective.model_dump(), "seeds": [0, 3]})) for n in (0, 7))
+    task = Task(0, config, {**spec.objective.model_dump(), "seeds": [0, 3]})
+    first, again = evaluate(task), evaluate(Task(7, config, task.objective))
     assert first["value"] == again["value"] and [f["value"] for f in first["flights"]] == [
         f["value"] for f in again["flights"]
     ]
     assert first["flights"][0]["value"] != first["flights"][1]["value"]  # the seeds are the flights' own
+    parts = task.parts()  # what Dask workers fly: one flight each, merged in order
+    assert [p.flights() for p in parts] == [[(0, 10.0)], [(3, 10.0)]]
+    merged = merge(task, [evaluate(p) for p in reversed(parts)][::-1])  # flown in another order
+    timeless = lambda r: [{k: v for k, v in f.items() if k != "wall_time_s"} for f in r["flights"]]  # noqa: E731
+    assert (merged["value"], merged["feasible"], merged["error"]) == (first["value"], first["feasible"], None)
+    assert timeless(merged) == timeless(first)
+
+
+def test_merge_stops_at_the_first_part_that_failed():
+    spec = spec_of(objective={**SHORT, "seeds": [0, 1, 2]})
+    task = Task(0, to_dict(preset("matched")), spec.objective.model_dump())
+    ok = {"flights": [{"value": 1.0, "end_reason": "completed", "peak_q_error": 0.01}], "error": None, "wall_s": 1.0}
+    failed = {"flights": [], "error": "RuntimeError: boom", "wall_s": 0.5}
+    out = merge(task, [ok, failed, ok])
+    assert math.isnan(out["value"]) and not out["feasible"] and out["error"] == "RuntimeError: boom"
+    assert len(out["flights"]) == 1 and out["wall_s"] == 1.5
+    both = merge(task, [ok, {**ok, "flights": [{**ok["flights"][0], "value": 3.0}]}])
+    assert both["value"] == 2.0 and both["feasible"] and both["wall_s"] == 2.0

@@ -8,7 +8,7 @@ procedure, ``run`` one invocation end to end and ``compare`` samplers side by si
 
 from octospar.studies.tuning.compare import compare
 from octospar.studies.tuning.eiplus import EIPlusSampler, SEProcess, ThesisRandomSampler, expected_improvement
-from octospar.studies.tuning.objective import Task, evaluate, flight_value
+from octospar.studies.tuning.objective import Task, evaluate, flight_value, merge
 from octospar.studies.tuning.run import default_storage, tune
 from octospar.studies.tuning.space import SPACES, Param, apply, space_for
 from octospar.studies.tuning.spec import TuningSpec, load_tuning_spec, parse_tuning_spec
@@ -30,6 +30,7 @@ __all__ = [
     "expected_improvement",
     "flight_value",
     "load_tuning_spec",
+    "merge",
     "open_study",
     "parse_tuning_spec",
     "run_study",

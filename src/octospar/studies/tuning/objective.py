@@ -19,7 +19,8 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -37,11 +38,25 @@ KEPT = ("end_reason", "distance_m", "peak_pos_error_m", "peak_q_error", "rms_pos
 
 @dataclass(frozen=True)
 class Task:
-    """One trial's work, picklable for a Dask worker: the full config dict and the objective."""
+    """One trial's work, picklable for a Dask worker: the full config dict, the objective and, for a part
+    of a trial, the (seed, disturbance) flights it flies (None: all of the objective's)."""
 
     number: int
     config: dict[str, Any]
     objective: dict[str, Any]
+    cases: tuple[tuple[int, float], ...] | None = None
+
+    def flights(self) -> list[tuple[int, float]]:
+        """The (seed, disturbance) pairs this task flies, seeds outermost."""
+        if self.cases is not None:
+            return list(self.cases)
+        objective = ObjectiveSpec.model_validate(self.objective)
+        return [(seed, d) for seed in objective.seeds for d in objective.disturbance]
+
+    def parts(self) -> list[Task]:
+        """One task per flight, so that workers share a trial; :func:`merge` of their results is
+        :func:`evaluate` of the whole."""
+        return [replace(self, cases=(case,)) for case in self.flights()]
 
 
 def flight_value(flight: Flight, objective: ObjectiveSpec) -> float:
@@ -71,7 +86,7 @@ def _torques(flight: Flight) -> np.ndarray:
 
 
 def evaluate(task: Task) -> dict[str, Any]:
-    """Fly a trial's flights and score them.
+    """Fly a trial's flights (or a part's) and score them.
 
     Returns
     -------
@@ -85,21 +100,41 @@ def evaluate(task: Task) -> dict[str, Any]:
     t0, compiled = time.perf_counter(), compiled_count()
     objective = ObjectiveSpec.model_validate(task.objective)
     flights: list[dict[str, Any]] = []
+    error = None
     try:
         config = from_dict(task.config, source=f"trial {task.number}")
-        for seed in objective.seeds:
-            for disturbance in objective.disturbance:
-                f = fly(config, objective.scenario, disturbance=disturbance, geometry=objective.geometry,
-                        seed=seed, duration_s=objective.duration_s)  # fmt: skip
-                flights.append({"seed": seed, "disturbance": disturbance, "value": flight_value(f, objective),
-                                **{k: f.metrics[k] for k in KEPT}})  # fmt: skip
+        for seed, disturbance in task.flights():
+            f = fly(config, objective.scenario, disturbance=disturbance, geometry=objective.geometry, seed=seed,
+                    duration_s=objective.duration_s)  # fmt: skip
+            flights.append({"seed": seed, "disturbance": disturbance, "value": flight_value(f, objective),
+                            **{k: f.metrics[k] for k in KEPT}})  # fmt: skip
     except Exception as exc:  # a trial that cannot fly fails with its reason; the study goes on
-        return {"value": math.nan, "feasible": False, "flights": flights, "error": describe(exc),
-                "wall_s": time.perf_counter() - t0, "compiled": compiled_count() - compiled}  # fmt: skip
+        error = describe(exc)
+    return _scored(flights, objective, error, time.perf_counter() - t0, compiled_count() - compiled)
+
+
+def merge(task: Task, results: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    """The result of ``task`` from those of its :meth:`Task.parts`, in order: what :func:`evaluate` of the
+    whole gives (up to the first part that failed, as it stops there), with the parts' times summed."""
+    flights: list[dict[str, Any]] = []
+    wall, compiled, error = 0.0, 0, None
+    for r in results:
+        flights += r["flights"]
+        wall, compiled = wall + (r.get("wall_s") or 0.0), compiled + (r.get("compiled") or 0)
+        if r.get("error"):
+            error = r["error"]
+            break
+    return _scored(flights, ObjectiveSpec.model_validate(task.objective), error, wall, compiled)
+
+
+def _scored(flights: list[dict[str, Any]], objective: ObjectiveSpec, error: str | None, wall_s: float,
+            compiled: int) -> dict[str, Any]:  # fmt: skip
+    out: dict[str, Any] = {"flights": flights, "error": error, "wall_s": wall_s, "compiled": compiled}
+    if error is not None:
+        return {"value": math.nan, "feasible": False, **out}
     values = np.array([f["value"] for f in flights])
     value = float(values.mean() + objective.k * values.std())
     completed = all(f["end_reason"] == "completed" for f in flights)
     upright = objective.max_q_error is None or all(f["peak_q_error"] <= objective.max_q_error for f in flights)
     feasible = math.isfinite(value) and (completed or objective.constraint == "none") and upright
-    return {"value": value, "feasible": feasible, "flights": flights, "error": None,
-            "wall_s": time.perf_counter() - t0, "compiled": compiled_count() - compiled}  # fmt: skip
+    return {"value": value, "feasible": feasible, **out}

@@ -27,7 +27,7 @@ from octospar.params import from_dict, to_dict
 from octospar.studies.campaign.runner import dask_client, describe
 from octospar.studies.campaign.runs import base_layers, layered_config
 from octospar.studies.tuning.eiplus import EIPlusSampler, ThesisRandomSampler
-from octospar.studies.tuning.objective import Task, evaluate
+from octospar.studies.tuning.objective import Task, evaluate, merge
 from octospar.studies.tuning.space import Param, apply, current_values, space_for
 from octospar.studies.tuning.spec import TuningSpec
 
@@ -175,8 +175,8 @@ def run_study(spec: TuningSpec, study: optuna.Study, budget: int, *, workers: in
     Parameters
     ----------
     workers
-        Trials in flight at once; 1 flies them in this process, more on a Dask LocalCluster (with one
-        more queued, so a worker that finishes starts the next trial at once).
+        1 flies the trials in this process; more, on a Dask LocalCluster of that many workers, one task
+        per flight (with one more queued, so a worker that finishes starts the next flight at once).
     scheduler
         ``tcp://host:port`` of a running Dask scheduler to use instead of a local cluster.
     on_start, on_trial
@@ -228,33 +228,45 @@ def _n_workers(client: Any) -> int:
 
 def _on_dask(client: Any, todo: int, slots: int, ask: Callable[[], tuple[optuna.Trial, Task]],
              told: Callable[[optuna.Trial, dict[str, Any]], None], evaluate_fn: Evaluate) -> int:  # fmt: skip
+    """Fly ``todo`` trials, each as one task per flight, keeping one flight queued beyond ``slots``
+    busy workers: a trial's seeds fly side by side, so few trials are pending when the sampler is
+    asked, and the study does not end waiting on one worker's last whole trial."""
     from distributed import as_completed
     from distributed.scheduler import KilledWorker
 
     logging.getLogger("distributed").setLevel(logging.ERROR)
-    running: dict[str, optuna.Trial] = {}
+    running: dict[str, tuple[int, int]] = {}  # future -> (trial number, part)
+    trials: dict[int, tuple[optuna.Trial, Task, list[dict[str, Any] | None]]] = {}
     queue = as_completed()
+    asked = done = pending = 0
 
-    def submit() -> None:
-        trial, task = ask()
-        future = client.submit(evaluate_fn, task, pure=False)
-        running[future.key] = trial
-        queue.add(future)
+    def top_up() -> None:
+        nonlocal asked, pending
+        while asked < todo and pending <= slots:
+            trial, task = ask()
+            parts = task.parts()
+            trials[trial.number] = (trial, task, [None] * len(parts))
+            for i, part in enumerate(parts):  # Dask starts them in the order submitted
+                future = client.submit(evaluate_fn, part, pure=False)
+                running[future.key] = (trial.number, i)
+                queue.add(future)
+            asked, pending = asked + 1, pending + len(parts)
 
-    for _ in range(min(slots + 1, todo)):  # one queued ahead: a freed worker starts without waiting for the sampler
-        submit()
-    submitted, done = min(slots + 1, todo), 0
+    top_up()
     for future in queue:
-        trial = running.pop(future.key)
+        number, i = running.pop(future.key)
         try:
             result = future.result()
         except Exception as exc:  # KilledWorker: the worker died (after Dask's retries)
             error = "worker died" if isinstance(exc, KilledWorker) else describe(exc)
             result = {"value": math.nan, "feasible": False, "error": error, "flights": []}
         future.release()
-        told(trial, result)
-        done += 1
-        if submitted < todo:
-            submit()
-            submitted += 1
+        pending -= 1
+        trial, task, results = trials[number]
+        results[i] = result
+        if all(r is not None for r in results):
+            del trials[number]
+            told(trial, merge(task, [r for r in results if r is not None]))
+            done += 1
+        top_up()
     return done
