@@ -71,7 +71,11 @@ def test_sqp_solves_a_box_constrained_least_squares_problem():
     assert solver.cost(u, target) <= solver.cost(np.clip(target, -1, 1), target) + 1e-12
 
 
-def test_a_second_solver_of_the_same_residual_reuses_its_functions_not_its_buffers():
+def test_a_second_solver_of_the_same_residual_reuses_its_functions_not_its_buffers(monkeypatch):
+    import octospar.control.solver as solver_module
+
+    monkeypatch.setattr(solver_module, "_BUILT", {})
+    monkeypatch.setattr(solver_module, "KEEP_BUILT", 2)
     first, second = (GaussNewtonSQP(_box_ls(), -np.ones(4), np.ones(4), compiled=False) for _ in range(2))
     other = GaussNewtonSQP(_box_ls(5), -np.ones(5), np.ones(5), compiled=False)  # another residual
     assert first._rj.fn is second._rj.fn and first._line.fn is second._line.fn and other._rj.fn is not first._rj.fn
@@ -81,6 +85,10 @@ def test_a_second_solver_of_the_same_residual_reuses_its_functions_not_its_buffe
     second.solve(np.zeros(4), -target)  # between two solves of the first: its buffers are its own
     again, _ = first.solve(np.zeros(4), target)
     np.testing.assert_array_equal(alone, again)
+    GaussNewtonSQP(_box_ls(6), -np.ones(6), np.ones(6), compiled=False)  # a third residual: the oldest goes
+    assert len(solver_module._BUILT) == 2
+    rebuilt = GaussNewtonSQP(_box_ls(), -np.ones(4), np.ones(4), compiled=False)
+    np.testing.assert_array_equal(rebuilt.solve(np.zeros(4), target)[0], alone)
 
 
 def test_sqp_reports_nonfinite_parameters():

@@ -42,8 +42,10 @@ class SolveInfo:
 
 
 #: per process, by what a residual computes and how it is built (compiled, expanded): the solver's functions,
-#: each as built, with dense outputs, and the latter's native form (:func:`~octospar.model.codegen.native`)
+#: each as built, with dense outputs, and the latter's native form (:func:`~octospar.model.codegen.native`);
+#: the oldest of more than :data:`KEEP_BUILT` are dropped (an attitude OCP's take about 2.5 MB)
 _BUILT: dict[tuple[str, bool, bool], dict[str, tuple[ca.Function, ca.Function, tuple[ca.Function, bool]]]] = {}
+KEEP_BUILT = 16
 
 
 def _functions(residual: ca.Function, expand: bool) -> dict[str, ca.Function]:
@@ -93,6 +95,8 @@ class GaussNewtonSQP:
         if key not in _BUILT:  # a new flight with new weights (runtime parameters) builds and hashes nothing
             dense = {k: (fn, dense_outputs(fn)) for k, fn in _functions(residual, expand).items()}
             _BUILT[key] = {k: (fn, d, native(d, compiled and k != "qp", "mpc")) for k, (fn, d) in dense.items()}
+            while len(_BUILT) > KEEP_BUILT:  # a study over horizons builds a new solver for each
+                del _BUILT[next(iter(_BUILT))]
         built = _BUILT[key]
         fast = lambda k, shared=None: FastFunction(built[k][1], native_fn=built[k][2], shared=shared)  # noqa: E731
         self._rj = fast("rj")
