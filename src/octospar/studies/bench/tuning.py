@@ -30,7 +30,8 @@ def tuning_case(trials: int = 30, duration_s: float = 20.0, seeds: int = 3, samp
         ``speedups``); ``trial_wall_p50_s`` and ``flight_wall_p50_s``: a trial's own time against its
         flight's simulation time; ``libraries_compiled`` by those trials (0: nothing is compiled for new
         weights); ``ceiling_speedup``: two plain processes flying the same flights at once against one
-        (see :func:`_ceiling`), measured after the repeats.
+        (see :func:`_ceiling`), the median of ``ceilings``, one measured after each repeat; ``of_ceiling``:
+        the median of each repeat's speed-up over its ceiling (what the study got of what the host gave).
     """
     spec = parse_tuning_spec({
         "name": "bench", "controller": "attitude", "base": {"preset": "matched"}, "trials": trials,
@@ -42,12 +43,14 @@ def tuning_case(trials: int = 30, duration_s: float = 20.0, seeds: int = 3, samp
     with tempfile.TemporaryDirectory() as tmp:
         tune(warm, Path(tmp))
     runs: dict[int, list[dict[str, Any]]] = {1: [], 2: []}
+    ceilings = []
     for _ in range(repeats):
         for n in (1, 2):
             with tempfile.TemporaryDirectory() as tmp:
                 info = tune(spec, Path(tmp), workers=n)
             assert info["complete"] == trials, info
             runs[n].append(info)
+        ceilings.append(_ceiling(spec, max(2, trials // 4)))
     for n, infos in runs.items():
         out[f"wall_{n}_s"] = statistics.median(i["wall_time_s"] for i in infos)
         out[f"startup_{n}_s"] = statistics.median(i["startup_s"] for i in infos)
@@ -58,7 +61,9 @@ def tuning_case(trials: int = 30, duration_s: float = 20.0, seeds: int = 3, samp
     out["libraries_compiled"] = sum(sum(i["compiled"]) for infos in runs.values() for i in infos)
     out["speedups"] = [a["wall_time_s"] / b["wall_time_s"] for a, b in zip(runs[1], runs[2], strict=True)]
     out["speedup"] = statistics.median(out["speedups"])
-    out["ceiling_speedup"] = _ceiling(spec, max(2, trials // 4))
+    out["ceilings"] = ceilings
+    out["ceiling_speedup"] = statistics.median(ceilings)
+    out["of_ceiling"] = statistics.median(s / c for s, c in zip(out["speedups"], ceilings, strict=True))
     return out
 
 
