@@ -8,6 +8,8 @@ w = 0, q = q_ref. Bounds from the rotor saturation (E15). The weights are runtim
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import casadi as ca
 import numpy as np
 
@@ -29,6 +31,7 @@ def prediction_step(w, q, tau, T: float, inertia):
     return w + T * angular_acceleration(w, tau, inertia=inertia), q + T * quaternion_rate(q, w)
 
 
+@lru_cache(maxsize=16)  # a config's flights (seeds, campaign runs) share it: building it takes 25-40 ms
 def attitude_residual(s: AttitudeMPCSettings, vehicle: Vehicle, rotor: Rotor) -> ca.Function:
     """The OCP residual (U[3 N_c], p) -> r, ``p`` laid out as :data:`PARAMETERS`."""
     U = ca.SX.sym("U", 3 * s.Nc)

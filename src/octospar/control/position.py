@@ -11,6 +11,8 @@ the horizon, the history is propagated. The weights are runtime parameters.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import casadi as ca
 import numpy as np
 
@@ -35,6 +37,7 @@ def state_weights(s: PositionMPCSettings) -> np.ndarray:
     return np.array([*vel, *pos])
 
 
+@lru_cache(maxsize=16)  # a config's flights (seeds, campaign runs) share it: building it takes 25-40 ms
 def position_residual(s: PositionMPCSettings, vehicle: Vehicle, rotor: Rotor) -> ca.Function:
     """The OCP residual (U[3 N_c], p) -> r, ``p`` laid out as :func:`parameter_layout`."""
     U = ca.SX.sym("U", 3 * s.Nc)
