@@ -91,10 +91,7 @@ def test_vehicle_with_wrong_shapes_is_rejected(tmp_path):
 
 def test_design_out_then_fly_vehicle(tmp_path, cli_json):
     cli_json("design", "--out", str(tmp_path / "v.json"))
-    # the cascade: the pose NMPC builds the designed CAM into its code, which on an empty cache is a
-    # compile of about 3 minutes (the default preset's own is compiled by the spar flights)
-    m = cli_json("fly", "stabilization", "--duration", "0.5", "--vehicle", str(tmp_path / "v.json"), "--preset",
-                 "thesis")  # fmt: skip
+    m = cli_json("fly", "stabilization", "--duration", "0.5", "--vehicle", str(tmp_path / "v.json"))
     assert m["sim_time_s"] == pytest.approx(0.5)
 
 
