@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 import optuna
 from optuna.distributions import BaseDistribution, FloatDistribution, IntDistribution
+from optuna.search_space import intersection_search_space
 from optuna.trial import FrozenTrial, TrialState
 from scipy.linalg import solve_triangular
 from scipy.optimize import minimize
@@ -235,13 +236,9 @@ class EIPlusSampler(optuna.samplers.BaseSampler):
         return np.random.default_rng([self.seed, trial.number])
 
     def infer_relative_search_space(self, study: optuna.Study, trial: FrozenTrial) -> Space:
-        """The numeric parameters every complete trial has, with the same distribution (as Optuna's
-        ``IntersectionSearchSpace``), sorted by name."""
-        done = [t for t in self._trials(study, trial) if t.state == TrialState.COMPLETE]
-        space: Space = dict(done[0].distributions) if done else {}
-        for t in done[1:]:
-            space = {n: d for n, d in space.items() if t.distributions.get(n) == d}
-        return {n: space[n] for n in sorted(space) if isinstance(space[n], (FloatDistribution, IntDistribution))}
+        """The numeric parameters every complete trial has, with the same distribution, sorted by name."""
+        space = intersection_search_space(self._trials(study, trial))
+        return {n: d for n, d in space.items() if isinstance(d, (FloatDistribution, IntDistribution))}
 
     def sample_relative(self, study: optuna.Study, trial: FrozenTrial, search_space: Space) -> dict[str, Any]:
         """The EI-plus proposal once there are ``n_startup_trials`` finished trials; ``{}`` before."""
