@@ -55,24 +55,25 @@ def compiled_count() -> int:
 
 
 def compile_function(fn: ca.Function, kind: str = "functions") -> ca.Function | None:
-    """C-compile ``fn`` with gcc -O3 (cached by the hash of its code); None if no compiler works."""
+    """C-compile ``fn`` with gcc -O3, cached on disk by its name and CasADi's version; None if no compiler works.
+
+    The name must say what ``fn`` computes (:func:`content_named`); the same expression graph then gives
+    the same C code for one CasADi version, so a cached library is loaded without generating its code
+    (for an MPC's linearisation that took a tenth of a second).
+    """
     cc = shutil.which("gcc") or shutil.which("cc")
     if cc is None:
         return None
     # The C file's name prefixes every helper symbol: it must differ between functions, or two
     # loaded libraries would resolve each other's helpers (the dynamic linker takes the first).
     stem = fn.name()
-    with tempfile.TemporaryDirectory() as tmp:
-        gen = ca.CodeGenerator(f"{stem}.c", {"with_header": False})
-        gen.add(fn)
-        gen.generate(tmp + os.sep)
-        code = (Path(tmp) / f"{stem}.c").read_bytes()
-    key = hashlib.sha256(code).hexdigest()[:16]
-    lib = cache_dir(kind) / f"{fn.name()}_{key}.so"
+    lib = cache_dir(kind) / f"{stem}_casadi{ca.CasadiMeta.version()}.so"
     if not lib.exists():
         with tempfile.TemporaryDirectory(dir=lib.parent) as tmp:
+            gen = ca.CodeGenerator(f"{stem}.c", {"with_header": False})
+            gen.add(fn)
+            gen.generate(tmp + os.sep)
             c_file = Path(tmp) / f"{stem}.c"
-            c_file.write_bytes(code)
             out = Path(tmp) / lib.name
             proc = subprocess.run([cc, "-O3", "-fPIC", "-shared", str(c_file), "-o", str(out)],
                                   capture_output=True, text=True)  # fmt: skip
