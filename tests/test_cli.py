@@ -114,7 +114,9 @@ def test_bench_quick_prints_json(cli):
     assert data["design_5_levels"]["candidates"] == 390_625
     assert data["design_7_levels"]["candidates"] == 7**8
     assert data["design_7_levels"]["peak_rss_MB"] > 0
-    assert data["tune_speedup_2_workers"]["trials"] == 4 and data["tune_speedup_2_workers"]["speedup"] > 0
+    tuning = data["tune_speedup_2_workers"]
+    assert tuning["trials"] == 4 and tuning["speedup"] > 0
+    assert tuning["cpu_2_s"] > 0.5 * tuning["cpu_1_s"]  # the workers' CPU is counted, not only the study's
 
 
 def test_every_command_takes_json():

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import resource
 import statistics
 import tempfile
 import time
@@ -31,7 +32,11 @@ def tuning_case(trials: int = 30, duration_s: float = 20.0, seeds: int = 3, samp
         flight's simulation time; ``libraries_compiled`` by those trials (0: nothing is compiled for new
         weights); ``ceiling_speedup``: two plain processes flying the same flights at once against one
         (see :func:`_ceiling`), the median of ``ceilings``, one measured after each repeat; ``of_ceiling``:
-        the median of each repeat's speed-up over its ceiling (what the study got of what the host gave).
+        the median of each repeat's speed-up over its ceiling (what the study got of what the host gave);
+        ``cpu_1_s``, ``cpu_2_s`` [s]: CPU time of this process and its workers during each run (medians),
+        and ``cpu_ratio`` [-], the median of each repeat's ratio: the work that two workers add (Dask, the
+        study process competing with them, the two sharing the host). With both CPUs busy the speed-up
+        is at most 2 / ``cpu_ratio``.
     """
     spec = parse_tuning_spec({
         "name": "bench", "controller": "attitude", "base": {"preset": "matched"}, "trials": trials,
@@ -46,25 +51,35 @@ def tuning_case(trials: int = 30, duration_s: float = 20.0, seeds: int = 3, samp
     ceilings = []
     for _ in range(repeats):
         for n in (1, 2):
+            cpu0 = _cpu_s()
             with tempfile.TemporaryDirectory() as tmp:
                 info = tune(spec, Path(tmp), workers=n)
             assert info["complete"] == trials, info
-            runs[n].append(info)
+            runs[n].append({**info, "cpu_s": _cpu_s() - cpu0})
         ceilings.append(_ceiling(spec, max(2, trials // 4)))
     for n, infos in runs.items():
         out[f"wall_{n}_s"] = statistics.median(i["wall_time_s"] for i in infos)
         out[f"startup_{n}_s"] = statistics.median(i["startup_s"] for i in infos)
         out[f"trials_per_minute_{n}"] = statistics.median(i["trials_per_minute"] for i in infos)
+        out[f"cpu_{n}_s"] = statistics.median(i["cpu_s"] for i in infos)
     first = runs[1][0]
     out["trial_wall_p50_s"] = statistics.median(first["trial_wall_s"])
     out["flight_wall_p50_s"] = statistics.median(first["flight_wall_s"])
     out["libraries_compiled"] = sum(sum(i["compiled"]) for infos in runs.values() for i in infos)
     out["speedups"] = [a["wall_time_s"] / b["wall_time_s"] for a, b in zip(runs[1], runs[2], strict=True)]
     out["speedup"] = statistics.median(out["speedups"])
+    out["cpu_ratio"] = statistics.median(b["cpu_s"] / a["cpu_s"] for a, b in zip(runs[1], runs[2], strict=True))
     out["ceilings"] = ceilings
     out["ceiling_speedup"] = statistics.median(ceilings)
     out["of_ceiling"] = statistics.median(s / c for s, c in zip(out["speedups"], ceilings, strict=True))
     return out
+
+
+def _cpu_s() -> float:
+    """CPU time [s] of this process and of its children that have ended (the cluster's workers, once it
+    has closed)."""
+    own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
 
 
 def _fly_tasks(spec: TuningSpec, n: int) -> float:
