@@ -59,7 +59,7 @@ def compile_function(fn: ca.Function, kind: str = "functions") -> ca.Function | 
 
     The name must say what ``fn`` computes (:func:`content_named`); the same expression graph then gives
     the same C code for one CasADi version, so a cached library is loaded without generating its code
-    (for an MPC's linearisation that took a tenth of a second).
+    (which took 0.12 s of a process's first cascade flight, profiled).
     """
     cc = shutil.which("gcc") or shutil.which("cc")
     if cc is None:
