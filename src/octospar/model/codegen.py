@@ -48,6 +48,14 @@ def cache_dir(kind: str) -> Path:
 
 _COMPILED = [0]
 
+#: gcc passes that take most of the time on a large generated file and gain little on its straight-line
+#: code: the pose NMPC's 3.3 MB linearisation compiled in 41 s without them, 182 s with (-O3), and ran 4 %
+#: slower (1.05 ms against 1.01 ms a call, interleaved medians)
+LEAN_FLAGS = ("-fno-tree-ch", "-fno-tree-vrp", "-fno-thread-jumps", "-fno-gcse", "-fno-gcse-after-reload",
+              "-fno-tree-pre")  # fmt: skip
+#: C files larger than this [bytes] are compiled with :data:`LEAN_FLAGS`
+LARGE_C_BYTES = 1_000_000
+
 
 def compiled_count() -> int:
     """How many libraries this process has compiled with gcc so far (cache misses)."""
@@ -55,7 +63,8 @@ def compiled_count() -> int:
 
 
 def compile_function(fn: ca.Function, kind: str = "functions") -> ca.Function | None:
-    """C-compile ``fn`` with gcc -O3, cached on disk by its name and CasADi's version; None if no compiler works.
+    """C-compile ``fn`` with gcc -O3 (and :data:`LEAN_FLAGS` for a large file), cached on disk by its name and
+    CasADi's version; None if no compiler works.
 
     The name must say what ``fn`` computes (:func:`content_named`); the same expression graph then gives
     the same C code for one CasADi version, so a cached library is loaded without generating its code
@@ -75,7 +84,8 @@ def compile_function(fn: ca.Function, kind: str = "functions") -> ca.Function | 
             gen.generate(tmp + os.sep)
             c_file = Path(tmp) / f"{stem}.c"
             out = Path(tmp) / lib.name
-            proc = subprocess.run([cc, "-O3", "-fPIC", "-shared", str(c_file), "-o", str(out)],
+            lean = LEAN_FLAGS if c_file.stat().st_size > LARGE_C_BYTES else ()
+            proc = subprocess.run([cc, "-O3", *lean, "-fPIC", "-shared", str(c_file), "-o", str(out)],
                                   capture_output=True, text=True)  # fmt: skip
             if proc.returncode != 0:
                 return None
