@@ -62,13 +62,14 @@ def compiled_count() -> int:
     return _COMPILED[0]
 
 
-def compile_function(fn: ca.Function, kind: str = "functions") -> ca.Function | None:
+def _compile(fn: ca.Function, kind: str) -> ca.Function | None:
     """C-compile ``fn`` with gcc -O3 (and :data:`LEAN_FLAGS` for a large file), cached on disk by its name and
     CasADi's version; None if no compiler works.
 
-    The name must say what ``fn`` computes (:func:`content_named`); the same expression graph then gives
-    the same C code for one CasADi version, so a cached library is loaded without generating its code
-    (which took 0.12 s of a process's first cascade flight, profiled).
+    Only :func:`native` calls it, with ``fn`` renamed by :func:`content_named`: the name says what ``fn``
+    computes, and for one CasADi version the same expression graph gives the same C code, so a cached
+    library is loaded without generating its code (which took 0.12 s of a process's first cascade
+    flight, profiled).
     """
     cc = shutil.which("gcc") or shutil.which("cc")
     if cc is None:
@@ -114,7 +115,7 @@ def native(fn: ca.Function, compiled: bool = True, kind: str = "functions") -> t
     named = content_named(fn, fn.name())
     key = (named.name(), kind, compiled)
     if key not in _NATIVE:
-        lib = compile_function(named, kind) if compiled else None
+        lib = _compile(named, kind) if compiled else None
         _NATIVE[key] = (lib, True) if lib is not None else (fn, False)
     return _NATIVE[key]
 
