@@ -1,4 +1,4 @@
-"""Commands on the plant: openloop, ground-effect-demo, bandwidth."""
+"""Commands on the plant: openloop, ground-effect-demo, bandwidth, fault-recovery."""
 
 from __future__ import annotations
 
@@ -134,6 +134,44 @@ def bandwidth(config: ConfigOpt = None, json_out: JsonOpt = False) -> None:
     console.print(f"rotational (roll angle from M_x): {r.rotational_rad_s:.2f} rad/s   (Table 4.2: 29.4)")
     console.print(f"rotational (quaternion q1 from M_x): {r.rotational_quaternion_rad_s:.2f} rad/s   (E7)")
     console.print(f"blade oscillation: {r.blade_rad_s:.2f} rad/s   (Eq. 4.18 prints 4.49, E7)")
+
+
+@app.command("fault-recovery")
+def fault_recovery_cmd(
+    config: ConfigOpt = None,
+    rotor: Annotated[
+        list[int] | None, typer.Option("--rotor", help="Rotor lost (1-based; repeat; default all).")
+    ] = None,
+    detected_after: Annotated[
+        float, typer.Option("--detected-after", help="When the controller knows, after the failure [s].")
+    ] = 0.0,
+    max_rotation: Annotated[
+        float | None, typer.Option("--max-rotation", help="Bound on the rotation from hover [deg]; default none.")
+    ] = None,
+    horizon: Annotated[float, typer.Option("--horizon", help="Horizon, ending at rest [s].")] = 1.2,
+    step: Annotated[float, typer.Option("--step", help="Grid step [s].")] = 0.01,
+    json_out: JsonOpt = False,
+    vehicle: VehicleOpt = None,
+) -> None:
+    """Best recovery an optimiser finds after losing a rotor, known late: an achievable peak (docs/faults.md)."""
+    from octospar.analysis import best_recovery
+
+    cfg = load_config(config)
+    model = vehicle_for(vehicle, cfg)
+    rows = [dataclasses.asdict(best_recovery(cfg, model, r, detected_after_s=detected_after,
+                                           max_rotation_deg=max_rotation, horizon_s=horizon, step_s=step))
+            for r in (rotor or range(1, model.n_rotors + 1))]  # fmt: skip
+    if json_out:
+        emit(rows)
+        return
+    bound = "none" if max_rotation is None else f"{max_rotation:g} deg"
+    console.print(f"known {detected_after:g} s after the failure, rotation bound {bound}; best recovery found:")
+    for b in rows:
+        if b["peak_m"] is None:
+            console.print(f"rotor {b['rotor']}: no recovery found ({b['status']})")
+        else:
+            console.print(f"rotor {b['rotor']}: peak {b['peak_m']:.4f} m at {b['peak_time_s']:.2f} s; rotation "
+                          f"{b['rotation_max_deg']:.1f} deg at most, {b['rotation_end_deg']:.1f} deg at the end")  # fmt: skip
 
 
 def _keep_inputs(out, cfg, model) -> None:
