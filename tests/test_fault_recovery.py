@@ -6,7 +6,7 @@ from octospar.analysis import best_recovery
 from octospar.design import vehicle_of
 from octospar.errors import InputError
 
-COARSE = dict(horizon_s=1.2, step_s=0.02)  # near the 0.01 s grid's answer (0.119 against 0.122 m at 0.1 s)
+COARSE = dict(horizon_s=1.2, step_s=0.02)  # near the 0.01 s grid's answer: rotor 2 at 0.1 s, 0.125 against 0.116 m
 
 
 @pytest.fixture(scope="module")
