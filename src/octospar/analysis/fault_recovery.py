@@ -129,7 +129,7 @@ def best_recovery(config: Config, vehicle: VehicleModel, rotor: int, *, detected
     xs = [np.r_[np.zeros(9), 1.0, 0.0, 0.0, 0.0, hover]]
     for _ in range(k_free):
         xs.append(np.asarray(step(xs[-1], held)).ravel())
-    before = max(float(x[3:6] @ x[3:6]) for x in xs)
+    before = max(float(s[3:6] @ s[3:6]) for s in xs)  # the peak [m^2] while the loss acts alone
     M = N - k_free
     opti = ca.Opti()
     X, U, peak2 = opti.variable(N_STATES + n, M + 1), opti.variable(n, M), opti.variable()  # peak^2 [m^2]
