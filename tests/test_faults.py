@@ -99,27 +99,53 @@ def test_position_dropout_keeps_the_imu_and_dead_reckons_velocity():
     np.testing.assert_allclose(e.p, [0.1, 0.0, 0.0], atol=1e-9)  # the last fix's velocity for 0.1 s
 
 
-def test_detector_reads_changes_against_its_baseline_and_only_losses():
+def _synthetic_detection(gain_of_t, *, rotor=2, seed=0, duration_s=4.0):
+    """Hover level on held commands with the believed vehicle; rotor ``rotor`` (0-based) realises
+    gain_of_t(t) of its force from then on, through the rotors' lag. Returns (detector, first time)."""
+    import math
+
     from octospar.estimation.fault import FaultDetector
-    from octospar.params import FaultDetection
+    from octospar.model.blocks import Estimate, Measurement
 
-    cam = vehicle_of(preset("octospar")).cam
-    forces, level = np.full(8, 3.0), np.array([1.0, 0, 0, 0])
-    lost = -cam[:, 2] * forces[2]  # what rotor 3 takes away when it stops: [inertial force = body, torque]
+    cfg = preset("octospar")
+    v, cam, dt = cfg.vehicle, vehicle_of(cfg).cam, 0.01
+    J, m, level = np.asarray(v.inertia_kg_m2), v.mass_kg, np.array([1.0, 0, 0, 0])
+    det = FaultDetector(cfg.fault_detection, v, cfg.rotor, cam, dt)
+    commands = vehicle_of(cfg).allocate(np.array([0, 0, m * v.gravity_m_s2, 0, 0, 0]))
+    rng, w, f = np.random.default_rng(seed), np.zeros(3), commands.copy()
+    lag = math.exp(-dt / cfg.rotor.time_constant_s)
+    for k in range(round(duration_s / dt)):
+        t = k * dt
+        target = commands.copy()
+        target[rotor] *= gain_of_t(t)
+        f = lag * f + (1 - lag) * target
+        w = w + dt * (cam[3:] @ f) / J
+        a = cam[:3] @ f / m - np.array([0, 0, v.gravity_m_s2])
+        sample = Measurement(t, np.zeros(3), np.zeros(3), a + rng.normal(0, 0.1, 3), w + rng.normal(0, 0.02, 3), level)
+        if det.step(sample, Estimate(t, np.zeros(3), np.zeros(3), level, w), commands) is not None:
+            return det, round(t, 2)
+    return det, None
 
-    def first_detection(wrench_of_t, settings=None):
-        det = FaultDetector(settings or FaultDetection(), cam)
-        for k in range(400):
-            t = 0.01 * k
-            if det.step(t, level, wrench_of_t(t), forces) is not None:
-                return det.rotor, round(t, 2)
-        return None
 
-    step = lambda t: lost * (t >= 2.0)  # noqa: E731
-    assert first_detection(step) == (2, 2.03)  # a loss at 2 s, held 30 ms
-    assert first_detection(lambda t: lost) is None  # carried since before arming: a mismatch, not a fault
-    assert first_detection(lambda t: lost, FaultDetection(baseline_s=None)) == (2, 1.03)  # without the baseline
-    assert first_detection(lambda t: -lost * (t >= 2.0)) is None  # a rotor giving more is not a lost one
+def test_detector_names_a_lost_rotor_within_tens_of_ms_and_its_remaining_force():
+    det, t = _synthetic_detection(lambda t: 0.0 if t >= 2.0 else 1.0)
+    assert det.rotor == 2 and 2.0 < t <= 2.05
+    lost = vehicle_of(preset("octospar")).allocate(np.array([0, 0, 8.26, 0, 0, 0]))[2]
+    truth = lost * np.exp(-(t - 2.0 + 0.01) / preset("octospar").rotor.time_constant_s)
+    assert lost < 0 and det.remaining_N == pytest.approx(truth, abs=0.4)  # a loss of 1-1.5 N so far
+
+
+@pytest.mark.parametrize(
+    ("gain", "why"),
+    [
+        (lambda t: 0.9, "carried since before arming: a mismatch, not a fault"),
+        (lambda t: 1.5 if t >= 2.0 else 1.0, "a rotor giving more is not a lost one"),
+        (lambda t: 1.0, "noise alone, 4 s"),
+        (lambda t: 0.97 if t >= 2.0 else 1.0, "3 % less: within the noise"),
+    ],
+)
+def test_detector_ignores_what_is_no_loss(gain, why):
+    assert _synthetic_detection(gain, seed=1)[1] is None, why
 
 
 def test_mismatch_scales_the_believed_mass_and_inertia(thesis):
@@ -154,6 +180,15 @@ def test_failed_rotor_is_detected_and_flown_without(rotor):
     m = f.metrics
     assert m["fault_time_s"] == 3.0 and m["fault_detected_rotor"] == rotor
     assert m["fault_detection_time_s"] == pytest.approx(found[0]["time_s"] - 3.0)
+
+
+@pytest.mark.slow
+def test_a_failed_rotor_costs_less_than_15_cm():
+    # rotor 2 is one of the four whose loss pitches the vehicle hardest (docs/faults.md); seed 9 is in no campaign
+    cfg = with_fault(preset("octospar"), rotor=2, time_s=4.0, kind="failure")
+    m = fly(cfg, "stabilization", disturbance=10, duration_s=6.0, seed=9).metrics
+    assert m["end_reason"] == "completed" and m["fault_detected_rotor"] == 2
+    assert m["fault_detection_time_s"] <= 0.1 and m["peak_pos_error_after_fault_m"] <= 0.15
 
 
 def test_plant_dead_time_is_the_truth_s():

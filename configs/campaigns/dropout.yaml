@@ -9,4 +9,4 @@ axes:
   sensors.dropout_channels: [all, position]
   loop.state_estimator: [ukf, none]
   seed: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]
-metrics: [distance_m, peak_pos_error_m, peak_q_error]
+metrics: [distance_m, peak_pos_error_m, peak_q_error, fault_detected_rotor]

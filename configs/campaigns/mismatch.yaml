@@ -11,4 +11,4 @@ axes:
   truth.rotor_gain: {uniform: [0.95, 1.05], size: 8}
 samples: 50
 seed: 2026
-metrics: [distance_m, peak_pos_error_m, peak_q_error]
+metrics: [distance_m, peak_pos_error_m, peak_q_error, fault_detected_rotor]

@@ -66,7 +66,7 @@ class CascadeController:
             return attainable_bounds(vehicle, cfg.vehicle.hover_force_N, cfg.allocator)
         return derive_bounds(vehicle.cam, vehicle.K_F_N, cfg.vehicle.hover_force_N, cfg.loop.torque_share)
 
-    def disable_rotor(self, index: int) -> None:
+    def disable_rotor(self, index: int, remaining_N: float = 0.0) -> None:
         """Plan in the boxes of the CAM without rotor ``index`` (0-based) from now on, where the
         remaining rotors have boxes of that kind (else the boxes stay as they were)."""
         try:

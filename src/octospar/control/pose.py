@@ -116,16 +116,18 @@ class PoseController:
         self.pending = [self.command.copy() for _ in range(max(self.delay, 1))]
         self.every, self.tick_s = round(s.sample_time_s / tick_s), tick_s
         unwalled = 0 not in walled_axes(config.blade) and s.Q_p_unwalled is not None
-        self._p = self.layout.pack(sqrt_Q=self._sqrt_Q(unwalled), sqrt_R=math.sqrt(s.R), sqrt_R_d=math.sqrt(s.R_d))
+        self._p = self.layout.pack(
+            sqrt_Q=self._sqrt_Q(unwalled, s.Q_v, s.Q_q), sqrt_R=math.sqrt(s.R), sqrt_R_d=math.sqrt(s.R_d)
+        )
         self.a = math.exp(-s.sample_time_s / config.rotor.time_constant_s)
         self.incidents: list[tuple[float, str, dict]] = []
 
-    def _sqrt_Q(self, unwalled: bool) -> np.ndarray:
+    def _sqrt_Q(self, unwalled: bool, Q_v: float, Q_q: float) -> np.ndarray:
         """Square roots of the state weights [v, p, w, q]; ``unwalled``: x has no walls (the thesis's tube),
         so it gives way to the walled axes, where the tube narrows."""
         s = self.settings
         Q_p = (s.Q_p_unwalled, *s.Q_p[1:]) if unwalled else s.Q_p
-        return np.sqrt(np.r_[np.full(3, s.Q_v), Q_p, np.full(3, s.Q_w), np.full(3, s.Q_q)])
+        return np.sqrt(np.r_[np.full(3, Q_v), Q_p, np.full(3, s.Q_w), np.full(3, Q_q)])
 
     def due(self, tick: int) -> bool:
         """Whether the MPC solves at loop tick ``tick``."""
@@ -162,14 +164,17 @@ class PoseController:
         self.command = u
         return u
 
-    def disable_rotor(self, index: int) -> None:
+    def disable_rotor(self, index: int, remaining_N: float = 0.0) -> None:
         """Plan without rotor ``index`` (0-based) from now on.
 
         Its command is held at zero and the feed-forward is the least-norm allocation of the remaining
         CAM; the other rotors keep their bounds, and x is held at ``Q_p``'s weight even in the tube.
         Without one rotor no level hover keeps every other rotor's sign (SPEC §6): the vehicle holds its
-        position tilted, which the attitude weight (``pose_mpc.Q_q``) allows. The model keeps the full
-        CAM, so the rotor's zero command predicts its missing force.
+        position tilted, which the attitude weight ``Q_q_after_fault`` allows, while ``Q_v_after_fault``
+        damps the drift that the tilting costs; the weights on the feed-forward (which now asks for reversals) and on the rate of change fall to ``R_after_fault``
+        and ``R_d_after_fault``. The model keeps the full CAM: the rotor's force there starts from
+        ``remaining_N`` [N], what it still gives, and decays with its lag under zero commands, as in the
+        plant.
         """
         n = self.vehicle.n_rotors
         gone = np.arange(n) == index
@@ -177,10 +182,13 @@ class PoseController:
         self.horizon.set_bounds(np.where(gone, 0.0, solver.lb[:n]), np.where(gone, 0.0, solver.ub[:n]))
         self.horizon.plan = np.where(np.tile(gone, self.settings.Nc), 0.0, self.horizon.plan)  # also the fallback
         self.P = self.vehicle.without_rotor(index).pinv()
-        self.f_model = np.where(gone, 0.0, self.f_model)
+        self.f_model = np.where(gone, remaining_N, self.f_model)
         self.pending = [np.where(gone, 0.0, u) for u in self.pending]
         self.command = np.where(gone, 0.0, self.command)  # its last command, for the rate penalty
-        self._p = self.layout.pack(self._p, sqrt_Q=self._sqrt_Q(False))  # a crippled vehicle holds x too
+        s = self.settings
+        sqrt_Q = self._sqrt_Q(False, s.Q_v_after_fault, s.Q_q_after_fault)  # x held, too
+        self._p = self.layout.pack(self._p, sqrt_Q=sqrt_Q, sqrt_R=math.sqrt(s.R_after_fault),
+                                   sqrt_R_d=math.sqrt(s.R_d_after_fault))  # fmt: skip
 
     def summary(self) -> dict[str, Any]:
         """Solve statistics and the rotor bounds."""

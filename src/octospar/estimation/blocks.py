@@ -112,6 +112,10 @@ class AKFObserver:
         """Start again at the next call."""
         self.akf = None
 
+    def rotor_lost(self, index: int, remaining_N: float) -> None:
+        """Start again: the filter's force state carried the lost rotor's share."""
+        self.reset()
+
     def step(self, estimate: Estimate, m: Measurement, rotor_forces: np.ndarray) -> np.ndarray:
         """External wrench after this sample [N, N m]."""
         if self.akf is None:
@@ -128,6 +132,9 @@ class NoObserver:
 
     def reset(self) -> None:
         """Nothing to forget."""
+
+    def rotor_lost(self, index: int, remaining_N: float) -> None:
+        """Nothing to correct."""
 
     def step(self, estimate: Estimate, m: Measurement, rotor_forces: np.ndarray) -> np.ndarray:
         """Zero wrench."""

@@ -1,85 +1,177 @@
-"""Detection of a failed or degraded rotor from the disturbance observer's residual.
+"""Detection of a failed or degraded rotor from the IMU: the realised wrench against the commanded one.
 
-When rotor i stops giving (part of) its commanded force f_i, the body wrench falls short by
-V_i f_i, and a full-axis wrench observer sees that shortfall as an external wrench. In body axes,
-scaled so that 1 N and 0.1 N m weigh alike, the residual r is compared with every rotor's
-signature s_i = -V_i f_i: the share of r that s_i explains is cos^2 of their angle (the angle
-below 90 degrees: a rotor that gives more than asked is not a lost one). A rotor is declared faulty
-when |r| exceeds the threshold and one signature explains at least ``min_explained`` of it, the
-same rotor, for ``persistence_s``. The watch starts at ``arm_after_s``: the observer's own
-start-up transient (up to 1.5 N in 0.1 s) is not a fault. r is taken against a slow baseline of
-itself (time constant ``baseline_s``), so that what the observer has carried for seconds (a
-heavier vehicle, rotors a few percent weak, a wind) is not read as a rotor lost now.
+Every sample, the body wrench the IMU shows (m (a + g e_z) + C_d v in body axes, J w' + w x J w with
+w' differenced between samples) is compared with the wrench the rotor commands give through the
+rotors' own lag and dead time and the CAM. When rotor i stops giving (part of) its modelled force
+f_i, the residual r is -V_i of the missing force, with no observer lag in between: 30 ms after a
+failure the missing force moves the vehicle by 1.3-1.7 m/s^2 against an accelerometer noise of
+0.1 m/s^2.
+
+r is taken against a slow baseline of itself (time constant ``baseline_s``), so that what is carried
+for seconds (a heavier vehicle, rotors a few percent weak, a wall's ground effect) is not read as a
+rotor lost now, and divided, entry by entry, by its own running standard deviation (both robust: a
+sample far out moves them by at most 3 sigma). The whitened residual, averaged over ``window_s``, is
+compared with every rotor's whitened signature -V_i f_i: the share of it that s_i explains is cos^2
+of their angle (the angle below 90 degrees: a rotor that gives more than asked is not a lost one). A
+rotor is declared faulty when the residual's norm exceeds ``threshold`` (in standard deviations), one
+signature explains at least ``min_explained`` of it, and explains more than every other signature
+by ``separation``^2 (sigma^2: the log-likelihood ratio of the two, doubled), the same rotor, for
+``persistence_s``. The separation matters for the pairs of rotors whose loss takes away the same
+force (rotors 1 and 6, 2 and 5, 3 and 8, 4 and 7 of the default design, one pushing where the other
+pulls): only their torques, which the random body torques blur, tell them apart.
+The baseline and the spread are learnt from ``arm_after_s`` / 2 on (the attitude estimate's own
+start-up moves the residual by up to 1.8 N in the first 0.2 s), and the watch starts at ``arm_after_s``.
 """
 
 from __future__ import annotations
 
+import collections
+import math
+
 import numpy as np
 
+from octospar.model.blocks import Estimate, Measurement
 from octospar.model.quaternion import rotation_np
-from octospar.params import FaultDetection
+from octospar.params import FaultDetection, Rotor, Vehicle
 
-#: residual scaling: force [N] and torque [N m] entries of equal weight at 1 N and 0.1 N m
-_SCALE = np.array([1.0, 1.0, 1.0, 10.0, 10.0, 10.0])
+
+class WrenchResidual:
+    """The body wrench an IMU sample shows, less the wrench the rotor commands give.
+
+    Parameters
+    ----------
+    vehicle, rotor
+        Believed mass, inertia, drag, gravity; the rotors' time constant and dead time.
+    cam
+        The CAM (6, N) [-, m].
+    dt
+        Sensor period [s].
+    """
+
+    def __init__(self, vehicle: Vehicle, rotor: Rotor, cam: np.ndarray, dt: float):
+        self.m, self.g, self.drag = vehicle.mass_kg, vehicle.gravity_m_s2, vehicle.drag_N_s_m
+        self.J = np.asarray(vehicle.inertia_kg_m2, dtype=float)
+        self.cam, self.dt = np.asarray(cam, dtype=float), dt
+        self.a = math.exp(-dt / rotor.time_constant_s)
+        self.delay = round(rotor.dead_time_s / dt)
+        self.forces: np.ndarray | None = None  #: the rotor forces the commands give now [N]
+        self._queue: collections.deque = collections.deque()
+        self._w: np.ndarray | None = None
+
+    def step(self, m: Measurement, estimate: Estimate, commands: np.ndarray) -> np.ndarray | None:
+        """Residual wrench [body force N, body torque N m] of this sample (None where there is none).
+
+        Parameters
+        ----------
+        m
+            The sample (its a [m/s^2, inertial] and w [rad/s]).
+        estimate
+            The state estimate (its attitude q and velocity v [m/s], for the drag).
+        commands
+            Rotor force commands acting from this sample on [N].
+        """
+        commands = np.asarray(commands, dtype=float)
+        if self.forces is None:
+            self.forces = commands.copy()
+            self._queue.extend([commands.copy()] * self.delay)
+            self._w = m.w.copy() if m.valid else None
+            return None
+        self._queue.append(commands.copy())
+        before = self.forces
+        self.forces = self.a * before + (1 - self.a) * self._queue.popleft()
+        w_prev, self._w = self._w, (m.w.copy() if m.valid else None)
+        if w_prev is None or not m.valid:
+            return None
+        world = self.m * (m.a + np.array([0.0, 0.0, self.g])) + self.drag * estimate.v
+        force = rotation_np(estimate.q).T @ world
+        w = 0.5 * (m.w + w_prev)
+        torque = self.J * (m.w - w_prev) / self.dt + np.cross(w, self.J * w)
+        return np.r_[force - self.cam[:3] @ self.forces, torque - self.cam[3:] @ (0.5 * (before + self.forces))]
 
 
 class FaultDetector:
-    """Watches the observer's wrench and names the faulty rotor once.
+    """Watches the IMU residual and names the faulty rotor once.
 
     Parameters
     ----------
     settings
-        Threshold, explained share, persistence.
+        Threshold, explained share, persistence, baseline, window.
+    vehicle, rotor
+        Believed vehicle and rotor parameters (for :class:`WrenchResidual`).
     cam
         The CAM (6, N) the controller believes [-, m].
+    dt
+        Sensor period [s].
     """
 
-    def __init__(self, settings: FaultDetection, cam: np.ndarray):
+    def __init__(self, settings: FaultDetection, vehicle: Vehicle, rotor: Rotor, cam: np.ndarray, dt: float):
         self.settings = settings
         self.cam = np.asarray(cam, dtype=float)
+        self.residual = WrenchResidual(vehicle, rotor, cam, dt)
         self.rotor: int | None = None  #: the faulty rotor (0-based), once detected
         self.time_s: float | None = None  #: when it was detected [s]
+        self.remaining_N: float | None = None  #: the force the rotor still gave then, estimated [N]
         self._candidate: int | None = None
         self._since = 0.0
-        self._baseline: np.ndarray | None = None
-        self._last_t = 0.0
+        self._mean: np.ndarray | None = None
+        self._var = np.zeros(6)
+        self._count = 0
+        self._recent: collections.deque = collections.deque(maxlen=max(1, round(settings.window_s / dt)))
+        self._dt = dt
 
-    def step(self, t: float, q: np.ndarray, wrench_ext: np.ndarray, rotor_forces: np.ndarray) -> int | None:
-        """The faulty rotor (0-based) at the tick it is detected, else None.
+    def step(self, m: Measurement, estimate: Estimate, commands: np.ndarray) -> int | None:
+        """The faulty rotor (0-based) at the sample it is detected, else None.
 
         Parameters
         ----------
-        t
-            Time [s].
-        q
-            Attitude estimate (w, x, y, z) [-].
-        wrench_ext
-            Observer's external wrench: inertial force [N], body torque [N m].
-        rotor_forces
-            Rotor forces commanded [N].
+        m
+            The sample.
+        estimate
+            The state estimate (attitude, velocity).
+        commands
+            Rotor force commands acting from this sample on [N].
         """
-        if self.rotor is not None or t < self.settings.arm_after_s:
+        r = self.residual.step(m, estimate, commands)
+        if r is None or self.rotor is not None or not np.all(np.isfinite(r)) or m.t < self.settings.arm_after_s / 2:
             return None
-        r = np.r_[rotation_np(q).T @ wrench_ext[:3], wrench_ext[3:]] * _SCALE
-        if self.settings.baseline_s is not None:
-            if self._baseline is None:  # from the first armed tick: what the observer carries by then
-                self._baseline = r.copy()
-            r = r - self._baseline
-            self._baseline += min(1.0, (t - self._last_t) / self.settings.baseline_s) * r
-            self._last_t = t
-        norm2 = float(r @ r)
-        best = None
-        if norm2 > self.settings.threshold**2:
-            sig = -(self.cam * rotor_forces) * _SCALE[:, None]
-            dots, sizes = sig.T @ r, np.einsum("ij,ij->j", sig, sig)
-            share = np.where((sizes > 0) & (dots > 0), dots**2 / np.maximum(sizes * norm2, 1e-300), 0.0)
-            j = int(np.argmax(share))
-            best = j if share[j] >= self.settings.min_explained else None
+        if self._mean is None:
+            self._mean = r.copy()
+        d = r - self._mean
+        sigma = np.sqrt(self._var)
+        self._count += 1
+        alpha = max(1.0 / self._count, self._dt / self.settings.baseline_s)  # a plain mean until it settles
+        bound = 3 * sigma if self._count > 10 else np.abs(d)
+        self._mean += alpha * np.clip(d, -bound, bound)
+        self._var += alpha * (np.minimum(d**2, bound**2 if self._count > 10 else d**2) - self._var)
+        if m.t < self.settings.arm_after_s or np.any(sigma <= 0):
+            return None
+        self._recent.append(d / sigma)
+        z = np.mean(self._recent, axis=0) * math.sqrt(len(self._recent))
+        best = self._best(z, sigma, self.residual.forces)
         if best is None or best != self._candidate:
-            self._candidate, self._since = best, t
+            self._candidate, self._since = best, m.t
             if best is None or self.settings.persistence_s > 0:
                 return None
-        if t - self._since >= self.settings.persistence_s:
-            self.rotor, self.time_s = best, t
+        if m.t - self._since >= self.settings.persistence_s - 1e-9:
+            self.rotor, self.time_s = best, m.t
+            sig = -self.cam[:, best] / sigma
+            missing = float(sig @ (d / sigma)) / float(sig @ sig)  # least squares on the latest sample
+            forces = self.residual.forces
+            assert forces is not None
+            f = forces[best]  # it gives between nothing and its modelled force (which may be negative)
+            self.remaining_N = float(np.clip(f - missing, min(f, 0.0), max(f, 0.0)))
             return best
         return None
+
+    def _best(self, z: np.ndarray, sigma: np.ndarray, forces: np.ndarray | None) -> int | None:
+        """The rotor whose whitened signature explains the whitened residual z, if one does enough."""
+        norm2 = float(z @ z)
+        if forces is None or norm2 <= self.settings.threshold**2:
+            return None
+        sig = -(self.cam * forces) / sigma[:, None]
+        dots, sizes = sig.T @ z, np.einsum("ij,ij->j", sig, sig)
+        fit = np.where((sizes > 0) & (dots > 0), dots**2 / np.maximum(sizes, 1e-300), 0.0)  # explained, sigma^2
+        j, second = np.argsort(fit)[::-1][:2]
+        if fit[j] < self.settings.min_explained * norm2 or fit[j] - fit[second] < self.settings.separation**2:
+            return None
+        return int(j)

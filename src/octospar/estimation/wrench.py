@@ -83,6 +83,14 @@ class WrenchObserver:
         self.f1: np.ndarray | None = None
         self.f2: np.ndarray | None = None
 
+    def rotor_lost(self, index: int, remaining_N: float) -> None:
+        """Rotor ``index`` now gives ``remaining_N`` [N] and decays under its zero commands: the rotor model
+        starts from there. The filters go on; the share of the loss they carried before fades as a
+        random walk (restarting them instead cost a start-up transient of up to 1.5 N)."""
+        if self.f1 is not None and self.f2 is not None:
+            self.f1, self.f2 = self.f1.copy(), self.f2.copy()
+            self.f1[index] = self.f2[index] = remaining_N
+
     def step(self, estimate: Estimate, m: Measurement, rotor_forces: np.ndarray) -> np.ndarray:
         """External wrench after this sample: [F_ext (inertial), tau_ext (body)] [N, N m]."""
         s, v = self.s, self.v

@@ -54,7 +54,9 @@ class ClosedLoop:
         self.vehicle, self.cam = vehicle, vehicle.cam
         fd = config.fault_detection
         self.detector = (
-            FaultDetector(fd, vehicle.cam) if fd.enabled and config.loop.disturbance_estimator == "wrench" else None
+            FaultDetector(fd, config.vehicle, config.rotor, vehicle.cam, 1.0 / config.sensors.rate_hz)
+            if fd.enabled and config.loop.disturbance_estimator == "wrench"
+            else None
         )
         self.estimate = Estimate(0.0, np.zeros(3), np.zeros(3), np.array([1.0, 0, 0, 0]), np.zeros(3))
         self.command: np.ndarray = self.controller.command
@@ -78,6 +80,12 @@ class ClosedLoop:
     def _estimate(self, m: Measurement) -> None:
         body_force = self.command[:3] if self.controller.output == "wrench" else self.cam[:3] @ self.rotors
         est = self.estimator.step(m, body_force)
+        if self.detector is not None:
+            rotor = self.detector.step(m, self.estimate if est is None or not est.finite else est, self.rotors)
+            if rotor is not None:
+                self.events.append(Event(EventKind.FAULT_DETECTED, m.t, {"rotor": rotor + 1}))
+                if self.config.fault_detection.reconfigure:
+                    self._reconfigure(rotor, self.detector.remaining_N or 0.0)
         if est is None:
             return
         if not est.finite:
@@ -89,24 +97,16 @@ class ClosedLoop:
         if not math.isfinite(wrench.sum()):
             wrench = np.zeros(6)
         self.estimate = est.with_wrench(wrench)
-        if self.detector is not None:
-            rotor = self.detector.step(m.t, est.q, wrench, self.rotors)
-            if rotor is not None:
-                self.events.append(Event(EventKind.FAULT_DETECTED, m.t, {"rotor": rotor + 1}))
-                if self.config.fault_detection.reconfigure:
-                    self._reconfigure(rotor)
 
-    def _reconfigure(self, rotor: int) -> None:
+    def _reconfigure(self, rotor: int, remaining_N: float) -> None:
         """Fly on without a faulty rotor (0-based): the controller's bounds and the allocation follow
         the remaining CAM (unless the others alone cannot give every wrench: then detection only)."""
         try:
             reduced = self.vehicle.without_rotor(rotor)
         except InputError:
             return
-        self.controller.disable_rotor(rotor)
-        # what the observer took for an external wrench was the rotor's missing force: with the rotor's
-        # command now zero its model sees the loss itself, so the estimate starts again from zero
-        self.observer.reset()
+        self.controller.disable_rotor(rotor, remaining_N)
+        self.observer.rotor_lost(rotor, remaining_N)
         try:
             self.allocator = build(ALLOCATORS, self.config.loop.allocator, self.config, reduced)
         except InputError:  # the remaining rotors cannot keep the allocator's own margins: least norm

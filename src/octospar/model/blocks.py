@@ -104,6 +104,11 @@ class DisturbanceObserver(Protocol):
         """Forget everything."""
         ...
 
+    def rotor_lost(self, index: int, remaining_N: float) -> None:
+        """Rotor ``index`` (0-based) was found lost: it gives ``remaining_N`` [N] now and its commands are
+        zero from now on (what was taken for an external wrench was partly its missing force)."""
+        ...
+
 
 class Trajectory(Protocol):
     """What to fly, known ahead (Assumption 24)."""
@@ -139,8 +144,9 @@ class Controller(Protocol):
         """Whether :meth:`step` may change the command at loop tick ``tick`` without a new estimate."""
         ...
 
-    def disable_rotor(self, index: int) -> None:
-        """Plan without rotor ``index`` (0-based) from now on (a fault was detected)."""
+    def disable_rotor(self, index: int, remaining_N: float = 0.0) -> None:
+        """Plan without rotor ``index`` (0-based) from now on (a fault was detected); it still gives
+        ``remaining_N`` [N] now, decaying with its lag."""
         ...
 
     def summary(self) -> dict[str, Any]:

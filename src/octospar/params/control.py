@@ -185,6 +185,18 @@ class PoseMPCSettings:
     R: Annotated[float, Field(ge=0, description="weight on each rotor force's deviation from feed-forward")] = 1.0
     R_d: Annotated[float, Field(ge=0, description="weight on each rotor force change")] = 10.0
     max_iter: Annotated[int, Field(ge=1, le=100, description="Gauss-Newton SQP iterations per solve (1: RTI)")] = 1
+    Q_v_after_fault: Annotated[
+        float, Field(ge=0, description="Q_v once a rotor is lost: damps the drift while the vehicle tilts")
+    ] = 1e3
+    Q_q_after_fault: Annotated[
+        float, Field(ge=0, description="Q_q once a rotor is lost: the vehicle must tilt to hover without it")
+    ] = 300.0
+    R_after_fault: Annotated[
+        float, Field(ge=0, description="R once a rotor is lost (its feed-forward then asks for reversals)")
+    ] = 0.1
+    R_d_after_fault: Annotated[
+        float, Field(ge=0, description="R_d once a rotor is lost: the others must take its load quickly")
+    ] = 1.0
 
     @model_validator(mode="after")
     def _horizons(self):

@@ -29,15 +29,16 @@ class Faults:
 
 @dataclass(frozen=True, config=STRICT)
 class FaultDetection:
-    """Detection of a failed or degraded rotor from the wrench observer's residual, and re-allocation.
+    """Detection of a failed or degraded rotor from the IMU, and re-allocation.
 
-    The external wrench that the observer sees, in body axes, is compared with each rotor's
-    signature -V_i f_i (the wrench rotor i would take away if it stopped giving its force f_i).
-    A rotor is declared faulty when the residual exceeds ``threshold`` and that rotor's signature
-    explains it best, by at least ``min_explained``, for ``persistence_s``. With ``reconfigure`` the
-    controller then plans without it; off, the observer goes on compensating the lost force as an
-    external wrench and the vehicle drifts (docs/faults.md has both measured).
-    Needs ``loop.disturbance_estimator: wrench``.
+    Every sample, the body wrench the IMU shows is compared with the wrench the rotor commands give
+    (through the rotors' lag and dead time); the residual, whitened by its own running spread and
+    averaged over ``window_s``, is matched with each rotor's signature -V_i f_i (the wrench rotor i
+    takes away if it stops giving its force f_i). A rotor is declared faulty when the residual
+    exceeds ``threshold`` standard deviations and that rotor's signature explains it best, by at
+    least ``min_explained``, for ``persistence_s``. With ``reconfigure`` the controller then plans
+    without it; off, the observer goes on compensating the lost force as an external wrench and the
+    vehicle drifts (docs/faults.md has both measured). Needs ``loop.disturbance_estimator: wrench``.
     """
 
     enabled: Annotated[bool, Field(description="detect rotor faults (a fault_detected event and metrics)")] = True
@@ -46,16 +47,24 @@ class FaultDetection:
         Field(description="fly on without the detected rotor (off: the observer keeps compensating its loss)"),
     ] = True
     threshold: Annotated[
-        float, Field(gt=0, le=100, description="residual that starts a detection, |[F/1 N, tau/0.1 N m]| [-]")
-    ] = 1.5
+        float, Field(gt=0, le=1000, description="norm of the whitened residual that starts a detection [sigma]")
+    ] = 8.0
     min_explained: Annotated[
         float, Field(gt=0, le=1, description="share of the residual the rotor's signature must explain [-]")
     ] = 0.8
-    persistence_s: Annotated[float, Field(ge=0, le=5, description="how long the match must hold [s]")] = 0.03
+    separation: Annotated[
+        float,
+        Field(
+            ge=0, le=100, description="how much better the rotor's signature must explain it than any other's [sigma]"
+        ),
+    ] = 3.0
+    persistence_s: Annotated[float, Field(ge=0, le=5, description="how long the match must hold [s]")] = 0.01
+    window_s: Annotated[
+        float, Field(gt=0, le=1, description="the whitened residual is averaged over this long [s]")
+    ] = 0.02
     baseline_s: Annotated[
-        float | None,
-        Field(gt=0, le=3600, description="time constant of the residual's baseline [s]; null: no baseline"),
+        float, Field(gt=0, le=3600, description="time constant of the residual's baseline and spread [s]")
     ] = 2.0
     arm_after_s: Annotated[
-        float, Field(ge=0, le=3600, description="watch from this time on: the observer's start-up is no fault [s]")
+        float, Field(ge=0, le=3600, description="watch from this time on: the baseline and spread settle first [s]")
     ] = 1.0
