@@ -99,7 +99,7 @@ def test_position_dropout_keeps_the_imu_and_dead_reckons_velocity():
     np.testing.assert_allclose(e.p, [0.1, 0.0, 0.0], atol=1e-9)  # the last fix's velocity for 0.1 s
 
 
-def _synthetic_detection(gain_of_t, *, rotor=2, seed=0, duration_s=4.0):
+def _synthetic_detection(gain_of_t, *, rotor=2, seed=0, duration_s=4.0, dropout=(0.0, 0.0)):
     """Hover level on held commands with the believed vehicle; rotor ``rotor`` (0-based) realises
     gain_of_t(t) of its force from then on, through the rotors' lag. Returns (detector, first time)."""
     import math
@@ -121,7 +121,8 @@ def _synthetic_detection(gain_of_t, *, rotor=2, seed=0, duration_s=4.0):
         f = lag * f + (1 - lag) * target
         w = w + dt * (cam[3:] @ f) / J
         a = cam[:3] @ f / m - np.array([0, 0, v.gravity_m_s2])
-        sample = Measurement(t, np.zeros(3), np.zeros(3), a + rng.normal(0, 0.1, 3), w + rng.normal(0, 0.02, 3), level)
+        sample = Measurement(t, np.zeros(3), np.zeros(3), a + rng.normal(0, 0.1, 3), w + rng.normal(0, 0.02, 3), level,
+                             valid=not dropout[0] <= t < dropout[1])  # fmt: skip
         if det.step(sample, Estimate(t, np.zeros(3), np.zeros(3), level, w), commands) is not None:
             return det, round(t, 2)
     return det, None
@@ -133,6 +134,13 @@ def test_detector_names_a_lost_rotor_within_tens_of_ms_and_its_remaining_force()
     lost = vehicle_of(preset("octospar")).allocate(np.array([0, 0, 8.26, 0, 0, 0]))[2]
     truth = lost * np.exp(-(t - 2.0 + 0.01) / preset("octospar").rotor.time_constant_s)
     assert lost < 0 and det.remaining_N == pytest.approx(truth, abs=0.4)  # a loss of 1-1.5 N so far
+
+
+def test_detector_waits_after_a_dropout_of_every_sensor():
+    lost = lambda t: 0.0 if t >= 2.5 else 1.0  # noqa: E731
+    # 0.3 s after the drop-out: quiet while the estimates settle, then (arm_after_s later) the loss is named
+    assert _synthetic_detection(lost, dropout=(2.0, 2.2))[1] == 3.2
+    assert _synthetic_detection(lost, dropout=(1.0, 1.2))[1] == _synthetic_detection(lost)[1]  # 1.3 s after: as ever
 
 
 @pytest.mark.parametrize(

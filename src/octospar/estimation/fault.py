@@ -21,6 +21,7 @@ force (rotors 1 and 6, 2 and 5, 3 and 8, 4 and 7 of the default design, one push
 pulls): only their torques, which the random body torques blur, tell them apart.
 The baseline and the spread are learnt from ``arm_after_s`` / 2 on (the attitude estimate's own
 start-up moves the residual by up to 1.8 N in the first 0.2 s), and the watch starts at ``arm_after_s``.
+A drop-out of every sensor starts that clock again: the attitude estimate must find itself anew.
 """
 
 from __future__ import annotations
@@ -118,6 +119,7 @@ class FaultDetector:
         self._count = 0
         self._recent: collections.deque = collections.deque(maxlen=max(1, round(settings.window_s / dt)))
         self._dt = dt
+        self._start = 0.0  # the start, or the end of the last drop-out of the IMU [s]
 
     def step(self, m: Measurement, estimate: Estimate, commands: np.ndarray) -> int | None:
         """The faulty rotor (0-based) at the sample it is detected, else None.
@@ -132,7 +134,10 @@ class FaultDetector:
             Rotor force commands acting from this sample on [N].
         """
         r = self.residual.step(m, estimate, commands)
-        if r is None or self.rotor is not None or not np.all(np.isfinite(r)) or m.t < self.settings.arm_after_s / 2:
+        if not m.valid:
+            self._start = m.t
+        since = m.t - self._start
+        if r is None or self.rotor is not None or not np.all(np.isfinite(r)) or since < self.settings.arm_after_s / 2:
             return None
         if self._mean is None:
             self._mean = r.copy()
@@ -143,7 +148,7 @@ class FaultDetector:
         bound = 3 * sigma if self._count > 10 else np.abs(d)
         self._mean += alpha * np.clip(d, -bound, bound)
         self._var += alpha * (np.minimum(d**2, bound**2 if self._count > 10 else d**2) - self._var)
-        if m.t < self.settings.arm_after_s or np.any(sigma <= 0):
+        if since < self.settings.arm_after_s or np.any(sigma <= 0):
             return None
         self._recent.append(d / sigma)
         z = np.mean(self._recent, axis=0) * math.sqrt(len(self._recent))
