@@ -171,10 +171,10 @@ class PoseController:
         CAM; the other rotors keep their bounds, and x is held at ``Q_p``'s weight even in the tube.
         Without one rotor no level hover keeps every other rotor's sign (SPEC §6): the vehicle holds its
         position tilted, which the attitude weight ``Q_q_after_fault`` allows, while ``Q_v_after_fault``
-        damps the drift that the tilting costs; the weights on the feed-forward (which now asks for reversals) and on the rate of change fall to ``R_after_fault``
-        and ``R_d_after_fault``. The model keeps the full CAM: the rotor's force there starts from
-        ``remaining_N`` [N], what it still gives, and decays with its lag under zero commands, as in the
-        plant.
+        damps the drift that the tilting costs; the weights on the feed-forward (which now asks for
+        reversals) and on the rate of change fall to ``R_after_fault`` and ``R_d_after_fault``. The
+        model keeps the full CAM: the rotor's force there starts from ``remaining_N`` [N], what it
+        still gives, and decays with its lag under zero commands, as in the plant.
         """
         n = self.vehicle.n_rotors
         gone = np.arange(n) == index
