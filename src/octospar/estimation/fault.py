@@ -50,7 +50,8 @@ class WrenchResidual:
     """
 
     def __init__(self, vehicle: Vehicle, rotor: Rotor, cam: np.ndarray, dt: float):
-        self.m, self.g, self.drag = vehicle.mass_kg, vehicle.gravity_m_s2, vehicle.drag_N_s_m
+        self.m, self.drag = vehicle.mass_kg, vehicle.drag_N_s_m
+        self.g = np.array([0.0, 0.0, vehicle.gravity_m_s2])
         self.J = np.asarray(vehicle.inertia_kg_m2, dtype=float)
         self.cam, self.dt = np.asarray(cam, dtype=float), dt
         self.a = math.exp(-dt / rotor.time_constant_s)
@@ -83,7 +84,7 @@ class WrenchResidual:
         w_prev, self._w = self._w, (m.w.copy() if m.valid else None)
         if w_prev is None or not m.valid:
             return None
-        world = self.m * (m.a + np.array([0.0, 0.0, self.g])) + self.drag * estimate.v
+        world = self.m * (m.a + self.g) + self.drag * estimate.v
         force = rotation_np(estimate.q).T @ world
         w = 0.5 * (m.w + w_prev)
         torque = self.J * (m.w - w_prev) / self.dt + np.cross(w, self.J * w)
@@ -111,14 +112,13 @@ class FaultDetector:
         self.residual = WrenchResidual(vehicle, rotor, cam, dt)
         self.rotor: int | None = None  #: the faulty rotor (0-based), once detected
         self.time_s: float | None = None  #: when it was detected [s]
-        self.remaining_N: float | None = None  #: the force the rotor still gave then, estimated [N]
+        self.remaining_N = 0.0  #: the force the rotor still gave then, estimated [N]
         self._candidate: int | None = None
         self._since = 0.0
         self._mean: np.ndarray | None = None
         self._var = np.zeros(6)
         self._count = 0
         self._recent: collections.deque = collections.deque(maxlen=max(1, round(settings.window_s / dt)))
-        self._dt = dt
         self._start = 0.0  # the start, or the end of the last drop-out of the IMU [s]
 
     def step(self, m: Measurement, estimate: Estimate, commands: np.ndarray) -> int | None:
@@ -144,10 +144,10 @@ class FaultDetector:
         d = r - self._mean
         sigma = np.sqrt(self._var)
         self._count += 1
-        alpha = max(1.0 / self._count, self._dt / self.settings.baseline_s)  # a plain mean until it settles
-        bound = 3 * sigma if self._count > 10 else np.abs(d)
+        alpha = max(1.0 / self._count, self.residual.dt / self.settings.baseline_s)  # a plain mean at first
+        bound = 3 * sigma if self._count > 10 else np.abs(d)  # robust once there is a spread to bound by
         self._mean += alpha * np.clip(d, -bound, bound)
-        self._var += alpha * (np.minimum(d**2, bound**2 if self._count > 10 else d**2) - self._var)
+        self._var += alpha * (np.minimum(d**2, bound**2) - self._var)
         if since < self.settings.arm_after_s or np.any(sigma <= 0):
             return None
         self._recent.append(d / sigma)

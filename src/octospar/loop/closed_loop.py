@@ -85,7 +85,7 @@ class ClosedLoop:
             if rotor is not None:
                 self.events.append(Event(EventKind.FAULT_DETECTED, m.t, {"rotor": rotor + 1}))
                 if self.config.fault_detection.reconfigure:
-                    self._reconfigure(rotor, self.detector.remaining_N or 0.0)
+                    self._reconfigure(rotor, self.detector.remaining_N)
         if est is None:
             return
         if not est.finite:
