@@ -57,7 +57,7 @@ def run(quick: bool = False) -> dict[str, Any]:
         "two_process_ceiling": in_subprocess("machine", *((2_000_000, 1) if quick else (20_000_000, 3))),
         "campaign_speedup_2_workers": in_subprocess("campaign", *((4, 1.0) if quick else (32, 10.0))),
         "tune_speedup_2_workers": in_subprocess(
-            "tuning", *((4, 1.0, 1, "random", 1) if quick else (30, 20.0, 3, "random", 3))
+            "tuning", *((4, 1.0, 1, "random", 1) if quick else (30, 20.0, 3, "random", 5))
         ),
     }
     results["mpc_pose"] = results["closed_loop_pose_spar"]["mpc_pose"]

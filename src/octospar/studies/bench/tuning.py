@@ -14,11 +14,12 @@ from octospar.studies.tuning import TuningSpec, parse_tuning_spec, tune
 
 
 def tuning_case(trials: int = 30, duration_s: float = 20.0, seeds: int = 3, sampler: str = "eiplus",
-                repeats: int = 3) -> dict[str, Any]:  # fmt: skip
+                repeats: int = 5) -> dict[str, Any]:  # fmt: skip
     """Wall time of ``trials`` attitude-weight trials (stabilisation x10, ``seeds`` flights of ``duration_s`` [s]
     each, preset ``matched``) on 1 worker (in this process) and on 2 Dask workers, each in a fresh study;
-    one trial warms the cache. The two are run in turn ``repeats`` times, so that a host whose speed drifts
-    (it does, by up to a fifth within a minute) slows both alike; figures are medians over the repeats.
+    one trial warms the cache. The two are run in turn ``repeats`` times, 1 first in even repeats and 2 first
+    in odd ones, so that a host whose speed drifts (it does, by up to a third within a minute) slows both
+    alike; figures are medians over the repeats.
     With ``sampler="random"`` both fly the same trials (its draws do not depend on which trial finished
     first); EI-plus's proposals do (constant liar), and a proposal that crashes early is a cheaper trial,
     so its two runs fly different budgets of work.
@@ -29,10 +30,12 @@ def tuning_case(trials: int = 30, duration_s: float = 20.0, seeds: int = 3, samp
         ``wall_1_s``, ``wall_2_s`` [s] (cluster start included, in ``startup_2_s``), ``trials_per_minute_1``,
         ``trials_per_minute_2`` [1/min], ``speedup`` [-] (the median of each repeat's, listed in
         ``speedups``); ``trial_wall_p50_s`` and ``flight_wall_p50_s``: a trial's own time against its
-        flight's simulation time; ``libraries_compiled`` by those trials (0: nothing is compiled for new
-        weights); ``ceiling_speedup``: two plain processes flying the same flights at once against one
-        (see :func:`_ceiling`), the median of ``ceilings``, one measured after each repeat; ``of_ceiling``:
-        the median of each repeat's speed-up over its ceiling (what the study got of what the host gave);
+        flights' simulation time, on 1 worker (also ``*_1_s``) and on 2 (``*_2_s``); ``work_ratio``: a
+        trial's time on 2 over that on 1 (how much slower each of two workers flies); ``libraries_compiled``
+        by those trials (0: nothing is compiled for new weights); ``ceiling_speedup``: two plain processes
+        flying the same flights at once against one (see :func:`_ceiling`), the median of ``ceilings``,
+        one measured after each repeat; ``of_ceiling``: the median of each repeat's speed-up over its
+        ceiling (what the study got of what the host gave);
         ``cpu_1_s``, ``cpu_2_s`` [s]: CPU time of this process and its workers during each run (medians),
         and ``cpu_ratio`` [-], the median of each repeat's ratio: the work that two workers add (Dask, the
         study process competing with them, the two sharing the host). With both CPUs busy the speed-up
@@ -49,8 +52,8 @@ def tuning_case(trials: int = 30, duration_s: float = 20.0, seeds: int = 3, samp
         tune(warm, Path(tmp))
     runs: dict[int, list[dict[str, Any]]] = {1: [], 2: []}
     ceilings = []
-    for _ in range(repeats):
-        for n in (1, 2):
+    for r in range(repeats):
+        for n in (1, 2) if r % 2 == 0 else (2, 1):
             cpu0 = _cpu_s()
             with tempfile.TemporaryDirectory() as tmp:
                 info = tune(spec, Path(tmp), workers=n)
@@ -62,9 +65,11 @@ def tuning_case(trials: int = 30, duration_s: float = 20.0, seeds: int = 3, samp
         out[f"startup_{n}_s"] = statistics.median(i["startup_s"] for i in infos)
         out[f"trials_per_minute_{n}"] = statistics.median(i["trials_per_minute"] for i in infos)
         out[f"cpu_{n}_s"] = statistics.median(i["cpu_s"] for i in infos)
-    first = runs[1][0]
-    out["trial_wall_p50_s"] = statistics.median(first["trial_wall_s"])
-    out["flight_wall_p50_s"] = statistics.median(first["flight_wall_s"])
+    for n, infos in runs.items():
+        out[f"trial_wall_p50_{n}_s"] = statistics.median(w for i in infos for w in i["trial_wall_s"])
+        out[f"flight_wall_p50_{n}_s"] = statistics.median(w for i in infos for w in i["flight_wall_s"])
+    out["trial_wall_p50_s"], out["flight_wall_p50_s"] = out["trial_wall_p50_1_s"], out["flight_wall_p50_1_s"]
+    out["work_ratio"] = out["trial_wall_p50_2_s"] / out["trial_wall_p50_1_s"]
     out["libraries_compiled"] = sum(sum(i["compiled"]) for infos in runs.values() for i in infos)
     out["speedups"] = [a["wall_time_s"] / b["wall_time_s"] for a, b in zip(runs[1], runs[2], strict=True)]
     out["speedup"] = statistics.median(out["speedups"])

@@ -129,7 +129,12 @@ def dask_client(workers: int | None = None, scheduler: str | None = None) -> Ite
                                 # event loop wakes each 20 ms: both take the GIL from the flight, which ran 12 %
                                 # slower on one worker than in this process and 48 % slower on each of two
                                 "distributed.worker.profile.enabled": False,
-                                "distributed.admin.tick.interval": "1s"}  # fmt: skip
+                                "distributed.admin.tick.interval": "1s",
+                                # the nannies' and workers' memory checks (10 a second each) and their system
+                                # monitors (for dashboards; we start none) took 0.4 s of CPU from the
+                                # flights in a 21 s two-worker study; a runaway worker is still stopped
+                                "distributed.worker.memory.monitor-interval": "1s",
+                                "distributed.admin.system-monitor.interval": "5s"}  # fmt: skip
     if sys.platform == "linux" and MP_METHOD_ENV not in os.environ:
         # forked workers start with octospar imported and its functions built: a spawned one spends its
         # first second importing, which was a fifth of a short campaign's time on two workers
