@@ -29,8 +29,8 @@ def tuning_case(trials: int = 30, duration_s: float = 20.0, seeds: int = 3, samp
     dict
         ``wall_1_s``, ``wall_2_s`` [s] (cluster start included, in ``startup_2_s``), ``trials_per_minute_1``,
         ``trials_per_minute_2`` [1/min], ``speedup`` [-] (the median of each repeat's, listed in
-        ``speedups``); ``trial_wall_p50_s`` and ``flight_wall_p50_s``: a trial's own time against its
-        flights' simulation time, on 1 worker (also ``*_1_s``) and on 2 (``*_2_s``); ``work_ratio``: a
+        ``speedups``); ``trial_wall_p50_N_s`` and ``flight_wall_p50_N_s`` [s]: a trial's own time against
+        its flights' simulation time on N = 1 and 2 workers (medians); ``work_ratio``: a
         trial's time on 2 over that on 1 (how much slower each of two workers flies); ``libraries_compiled``
         by those trials (0: nothing is compiled for new weights); ``ceiling_speedup``: two plain processes
         flying the same flights at once against one (see :func:`_ceiling`), the median of ``ceilings``,
@@ -68,7 +68,6 @@ def tuning_case(trials: int = 30, duration_s: float = 20.0, seeds: int = 3, samp
     for n, infos in runs.items():
         out[f"trial_wall_p50_{n}_s"] = statistics.median(w for i in infos for w in i["trial_wall_s"])
         out[f"flight_wall_p50_{n}_s"] = statistics.median(w for i in infos for w in i["flight_wall_s"])
-    out["trial_wall_p50_s"], out["flight_wall_p50_s"] = out["trial_wall_p50_1_s"], out["flight_wall_p50_1_s"]
     out["work_ratio"] = out["trial_wall_p50_2_s"] / out["trial_wall_p50_1_s"]
     out["libraries_compiled"] = sum(sum(i["compiled"]) for infos in runs.values() for i in infos)
     out["speedups"] = [a["wall_time_s"] / b["wall_time_s"] for a, b in zip(runs[1], runs[2], strict=True)]
