@@ -152,26 +152,26 @@ class FaultDetector:
             return None
         self._recent.append(d / sigma)
         z = np.mean(self._recent, axis=0) * math.sqrt(len(self._recent))
-        best = self._best(z, sigma, self.residual.forces)
-        if best is None or best != self._candidate:
+        forces = self.residual.forces
+        assert forces is not None  # set by the first sample, which gives no residual
+        best = self._best(z, sigma, forces)
+        if best != self._candidate:
             self._candidate, self._since = best, m.t
-            if best is None or self.settings.persistence_s > 0:
-                return None
+        if best is None:
+            return None
         if m.t - self._since >= self.settings.persistence_s - 1e-9:
             self.rotor, self.time_s = best, m.t
             sig = -self.cam[:, best] / sigma
             missing = float(sig @ (d / sigma)) / float(sig @ sig)  # least squares on the latest sample
-            forces = self.residual.forces
-            assert forces is not None
             f = forces[best]  # it gives between nothing and its modelled force (which may be negative)
             self.remaining_N = float(np.clip(f - missing, min(f, 0.0), max(f, 0.0)))
             return best
         return None
 
-    def _best(self, z: np.ndarray, sigma: np.ndarray, forces: np.ndarray | None) -> int | None:
+    def _best(self, z: np.ndarray, sigma: np.ndarray, forces: np.ndarray) -> int | None:
         """The rotor whose whitened signature explains the whitened residual z, if one does enough."""
         norm2 = float(z @ z)
-        if forces is None or norm2 <= self.settings.threshold**2:
+        if norm2 <= self.settings.threshold**2:
             return None
         sig = -(self.cam * forces) / sigma[:, None]
         dots, sizes = sig.T @ z, np.einsum("ij,ij->j", sig, sig)
