@@ -121,6 +121,28 @@ def test_attitude_weights_act_at_run_time():
     assert abs(soft[0]) < 0.5 * abs(firm[0])
 
 
+def test_the_slsqp_baseline_solves_the_nmpcs_problem_to_its_optimum():
+    import time
+
+    from octospar.control.slsqp import FMINCON_DEFAULTS, STRICT, attitude_cost, solve_slsqp
+
+    mpc, inertia = _attitude(), preset("matched").vehicle.inertia_kg_m2
+    p = mpc.parameters(np.array([0.2, -0.1, 0.05]), np.array([np.cos(0.05), np.sin(0.05), 0, 0]))
+    solver = mpc.horizon.solver
+    U = np.random.default_rng(0).uniform(solver.lb, solver.ub)
+    assert attitude_cost(U, p, mpc, inertia) == pytest.approx(solver.cost(U, p), rel=1e-12)  # two implementations
+    u0 = np.zeros_like(solver.lb)
+    _, ours = solver.solve(u0, p)
+    t0 = time.perf_counter()
+    fair = solve_slsqp(mpc, p, u0, inertia)
+    wall = time.perf_counter() - t0
+    strict = solve_slsqp(mpc, p, u0, inertia, STRICT)
+    assert fair.success and fair.iterations <= min(strict.iterations, FMINCON_DEFAULTS.max_iter)
+    assert 0 < fair.seconds < wall  # the scaling's and the result's cost evaluations are outside the timer
+    # another solver, run to machine precision, confirms octospar's optimum; stopping earlier costs it
+    assert strict.cost == pytest.approx(ours.cost, rel=1e-9) and fair.cost >= strict.cost * (1 - 1e-12)
+
+
 def test_position_mpc_climbs_to_a_reference_above():
     cfg = preset("matched")
     hover = np.array([0.0, 0.0, cfg.vehicle.hover_force_N])

@@ -8,7 +8,7 @@ from typing import Any, cast
 
 import numpy as np
 
-from octospar.control.slsqp import solve_slsqp
+from octospar.control.slsqp import FMINCON_DEFAULTS, STRICT, StopRule, solve_slsqp
 from octospar.model.codegen import cache_dir
 from octospar.params import preset
 from octospar.studies.flights import fly
@@ -32,7 +32,8 @@ class RecordingSolver:
 
 def flight_case(preset_name: str, duration_s: float, n_slsqp: int, controller: str | None = None,
                 geometry: str | None = None) -> dict[str, Any]:  # fmt: skip
-    """Worst case x10: MPC p50/p99, real-time factor and (``n_slsqp`` > 0) the SLSQP comparison."""
+    """Worst case x10: MPC p50/p99, real-time factor and (``n_slsqp`` > 0) the SLSQP comparison
+    (:func:`slsqp_comparison` on ``n_slsqp`` of the flight's attitude problems)."""
     cfg = preset(preset_name)
     if controller is not None:
         cfg = dataclasses.replace(cfg, loop=dataclasses.replace(cfg.loop, controller=cast(Any, controller)))
@@ -59,18 +60,64 @@ def flight_case(preset_name: str, duration_s: float, n_slsqp: int, controller: s
     if n_slsqp > 0:
         att, rec = f.loop.controller.att, recorder["att"]
         problems = rec.problems[:: max(1, len(rec.problems) // n_slsqp)][:n_slsqp]
-        ours, theirs, gaps = [], [], []
-        for p, guess in problems:
-            _, info = rec.solver.solve(guess, p)
-            _, cost, t = solve_slsqp(att, p, guess, cfg.vehicle.inertia_kg_m2)
-            ours.append(info.solve_time_s)
-            theirs.append(t)
-            gaps.append((info.cost - cost) / max(abs(cost), 1e-12))
-        out["slsqp_att"] = {"p50_ms": float(np.median(theirs) * 1e3), "problems": len(problems),
-                            "octospar_same_problems_p50_ms": float(np.median(ours) * 1e3),
-                            "median_relative_cost_gap": float(np.median(gaps))}  # fmt: skip
-        out["speedup_vs_slsqp"] = float(np.median(theirs) / np.median(ours))
+        out.update(slsqp_comparison(att, rec.solver, problems, cfg.vehicle.inertia_kg_m2))
     return out
+
+
+def slsqp_comparison(att, solver, problems: list[tuple[np.ndarray, np.ndarray]], inertia) -> dict[str, Any]:
+    """octospar's SQP against SLSQP on the same attitude problems, each solve timed alone.
+
+    SLSQP runs twice per problem: at fmincon's defaults (where the thesis stopped; the headline)
+    and to near machine precision (the baseline before). Beside each time, the cost it reached
+    against octospar's on the same problem.
+
+    Parameters
+    ----------
+    att
+        The attitude NMPC flown (its settings, rotor model and bounds define the problem).
+    solver
+        Its Gauss-Newton SQP (unwrapped), re-run on each problem from the same warm start.
+    problems
+        (parameters, warm start) pairs recorded in flight.
+    inertia
+        Principal inertia (I_xx, I_yy, I_zz) [kg m^2].
+
+    Returns
+    -------
+    dict
+        ``slsqp_att``: ``problems``, ``octospar_p50_ms`` [ms], ``octospar_max_iter`` and per stop rule
+        (``fmincon_defaults``, ``strict``) its ``ftol``, ``max_iter``, ``p50_ms`` [ms], ``iterations_p50``,
+        ``failures`` and ``cost_gap_p50`` / ``cost_gap_max`` [-]: (SLSQP's cost - octospar's) / octospar's
+        (above 0: octospar's plan is the cheaper one); ``speedup_vs_slsqp`` [-] (median SLSQP time at
+        fmincon's defaults over octospar's) with ``cost_gap_vs_slsqp`` [-] (its median gap) beside it,
+        and ``speedup_vs_slsqp_strict`` [-].
+    """
+    ours, costs = [], []
+    for p, guess in problems:
+        _, info = solver.solve(guess, p)
+        ours.append(info.solve_time_s)
+        costs.append(info.cost)
+    out: dict[str, Any] = {"problems": len(problems), "octospar_p50_ms": float(np.median(ours) * 1e3),
+                           "octospar_max_iter": int(att.settings.max_iter)}  # fmt: skip
+    for name, rule in (("fmincon_defaults", FMINCON_DEFAULTS), ("strict", STRICT)):
+        out[name] = _slsqp_runs(att, problems, inertia, rule, costs)
+    ms = out["octospar_p50_ms"]
+    return {
+        "slsqp_att": out,
+        "speedup_vs_slsqp": out["fmincon_defaults"]["p50_ms"] / ms,
+        "cost_gap_vs_slsqp": out["fmincon_defaults"]["cost_gap_p50"],
+        "speedup_vs_slsqp_strict": out["strict"]["p50_ms"] / ms,
+    }
+
+
+def _slsqp_runs(att, problems, inertia, rule: StopRule, ours: list[float]) -> dict[str, Any]:
+    """SLSQP by ``rule`` on each problem: median time [ms] and iterations, failures, cost gap to ``ours``."""
+    runs = [solve_slsqp(att, p, guess, inertia, rule) for p, guess in problems]
+    gaps = [(r.cost - c) / max(abs(c), 1e-12) for r, c in zip(runs, ours, strict=True)]
+    return {"ftol": rule.ftol, "max_iter": rule.max_iter, "p50_ms": float(np.median([r.seconds for r in runs]) * 1e3),
+            "iterations_p50": float(np.median([r.iterations for r in runs])),
+            "failures": sum(not r.success for r in runs),
+            "cost_gap_p50": float(np.median(gaps)), "cost_gap_max": float(np.max(gaps))}  # fmt: skip
 
 
 def _cache_files() -> int:
