@@ -21,7 +21,8 @@ force (rotors 1 and 6, 2 and 5, 3 and 8, 4 and 7 of the default design, one push
 pulls): only their torques, which the random body torques blur, tell them apart.
 The baseline and the spread are learnt from ``arm_after_s`` / 2 on (the attitude estimate's own
 start-up moves the residual by up to 1.8 N in the first 0.2 s), and the watch starts at ``arm_after_s``.
-A drop-out of every sensor starts that clock again: the attitude estimate must find itself anew.
+A drop-out of every sensor starts that clock again (the attitude estimate must find itself anew) and
+empties the window and the candidate: what the detector saw before it counts for nothing after it.
 """
 
 from __future__ import annotations
@@ -134,8 +135,10 @@ class FaultDetector:
             Rotor force commands acting from this sample on [N].
         """
         r = self.residual.step(m, estimate, commands)
-        if not m.valid:
+        if not m.valid:  # re-arm: nothing from before the drop-out may complete a detection after it
             self._start = m.t
+            self._recent.clear()
+            self._candidate = None
         since = m.t - self._start
         if r is None or self.rotor is not None or not np.all(np.isfinite(r)) or since < self.settings.arm_after_s / 2:
             return None
