@@ -85,19 +85,61 @@ def test_survival_against_depth():
 
 
 def test_report_of_a_campaign_with_faults_and_collisions(tmp_path):
-    runs = expand(spec_of(axes={"seed": [0, 1, 2, 3]}))
-    ends = [("completed", 0.4, 1.2), ("collision", 0.1, None), ("completed", 0.5, 0.9), ("divergence", 0.3, 1.1)]
+    runs = expand(spec_of(axes={"seed": [0, 1, 2, 3]}, base={"preset": "thesis", "set": {"faults.rotor": 3}},
+                          outcome="named"))  # fmt: skip
+    # (end, reach, named rotor, detected at): the fault is at 5 s
+    ends = [("completed", 0.4, 3, 6.2), ("collision", 0.1, None, None), ("completed", 0.5, 3, 5.9),
+            ("divergence", 0.3, 3, 6.1)]  # fmt: skip
     results = {r.key: {"success": end == "completed", "error": None, "metrics": {"end_reason": end, "distance_m": d,
-                       "fault_detection_time_s": t}} for r, (end, d, t) in zip(runs, ends)}  # fmt: skip
-    s = summarize(runs, results, ["fault_detection_time_s"])
-    assert s["failure_modes"] == {"collision": 1, "divergence": 1} and s["fault_detection_time_s"] == [1.2, 0.9, 1.1]
+                       "fault_detected_rotor": k, "fault_detected_at_s": t}} for r, (end, d, k, t) in zip(runs, ends)}  # fmt: skip
+    s = summarize(runs, results, ["distance_m"])
+    assert s["failure_modes"] == {"collision": 1, "divergence": 1}
+    assert s["fault_detection_time_s"] == pytest.approx([1.2, 0.9, 1.1])
     assert s["survival"]["fraction"] == pytest.approx([1.0, 0.75, 0.5]) and s["cells"][0]["medians"] == {
-        "fault_detection_time_s": 1.1
+        "distance_m": pytest.approx(0.35)
     }
+    assert s["false_alarms"] == 0 and s["false_alarm_ci95"] == pytest.approx(wilson(0, 4))
     write_campaign_report(tmp_path, "t", s)
     for name in ("summary.md", "report.html", "success_rate.png", "reach.png", "survival.png", "detection_time.png"):
         assert (tmp_path / name).is_file(), name
-    assert "| collision | 1 |" in (tmp_path / "summary.md").read_text()
+    text = (tmp_path / "summary.md").read_text()
+    assert "| collision | 1 |" in text and "false alarm" in text
+
+
+def test_success_needs_the_failed_rotor_named_and_an_early_detection_is_a_false_alarm():
+    """A wrong name, no name and a detection before the fault are failures under ``named``; under ``completed``
+    only the flight counts, and the false alarm is counted either way (never as a negative time)."""
+    base = {"preset": "thesis", "set": {"faults.rotor": 2, "faults.time_s": 5.0}}
+    named = [("completed", 2, 5.04), ("completed", 7, 5.05), ("completed", None, None), ("completed", 2, 4.5),
+             ("collision", 2, 5.03)]  # fmt: skip
+
+    def summary(outcome):
+        runs = expand(spec_of(axes={"seed": [0, 1, 2, 3, 4]}, base=base, outcome=outcome))
+        results = {r.key: {"success": True, "error": None, "metrics": {"end_reason": e, "distance_m": 0.0,
+                           "fault_detected_rotor": k, "fault_detected_at_s": t}} for r, (e, k, t) in zip(runs, named)}  # fmt: skip
+        return summarize(runs, results, [])
+
+    s = summary("named")
+    assert s["successes"] == 1 and s["success_rate"] == pytest.approx(0.2)
+    assert s["failure_modes"] == {"wrong rotor named": 1, "fault not detected": 1, "false alarm": 1, "collision": 1}
+    assert s["false_alarms"] == 1 and s["false_alarm_rate"] == pytest.approx(0.2)
+    assert s["false_alarm_ci95"] == pytest.approx(wilson(1, 5))
+    assert min(s["fault_detection_time_s"]) > 0 and len(s["fault_detection_time_s"]) == 3
+    loose = summary("completed")
+    assert loose["successes"] == 4 and loose["failure_modes"] == {"collision": 1} and loose["false_alarms"] == 1
+
+
+def test_a_fault_free_detection_is_a_false_alarm_and_a_fault_spec_must_say_what_it_tests(tmp_path, cli):
+    runs = expand(spec_of(axes={"seed": [0, 1, 2]}))
+    found = [(None, None), (4, 12.0), (None, None)]
+    results = {r.key: {"success": True, "error": None, "metrics": {"end_reason": "completed", "distance_m": 0.0,
+                       "fault_detected_rotor": k, "fault_detected_at_s": t}} for r, (k, t) in zip(runs, found)}  # fmt: skip
+    s = summarize(runs, results, [])
+    assert s["successes"] == 3 and s["false_alarms"] == 1 and s["cells"][0]["false_alarm_rate"] == pytest.approx(1 / 3)
+    assert s["fault_detection_time_s"] == []
+    path = write_spec(tmp_path, "name: f\nbase: {preset: thesis}\naxes: {faults.rotor: [1, 2]}\n")
+    code, _, err = cli("campaign", str(path), "--out", str(tmp_path / "c"), "--workers", "0")
+    assert code == 2 and err.count("\n") == 1 and "outcome: the runs inject a rotor fault" in err, err
 
 
 @pytest.mark.parametrize(

@@ -8,5 +8,5 @@ flight: {scenario: worst-case, disturbance: 10, geometry: spar, duration_s: 60}
 axes:
   sensors.dropout_channels: [all, position]
   loop.state_estimator: [ukf, none]
-  seed: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]
+  seed: [10000, 10001, 10002, 10003, 10004, 10005, 10006, 10007, 10008, 10009]   # reserved for evaluation
 metrics: [distance_m, peak_pos_error_m, peak_q_error, fault_detected_rotor]

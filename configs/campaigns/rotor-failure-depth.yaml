@@ -7,5 +7,6 @@ base:
 flight: {scenario: worst-case, disturbance: 10, geometry: spar, duration_s: 60}
 axes:
   faults.rotor: [1, 2, 3, 4, 5, 6, 7, 8]
-  seed: [0, 1, 2, 3, 4]
+  seed: [10000, 10001, 10002, 10003, 10004]   # reserved for evaluation: no seed >= 10000 chose anything
 metrics: [distance_m, peak_pos_error_after_fault_m, fault_detection_time_s, fault_detected_rotor]
+outcome: named   # success: the flight completed and the failed rotor was named (at or after the fault)

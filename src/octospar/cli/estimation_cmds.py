@@ -61,14 +61,20 @@ def tune_ukf_cmd(
         list[float] | None, typer.Option("--resolution", help="Spacing of a grid level [decades]; repeat.")
     ] = None,
     workers: Annotated[int | None, typer.Option("--workers", help="Parallel processes.")] = None,
-    seed: Annotated[int, typer.Option("--seed")] = 0,
+    seed: Annotated[
+        int, typer.Option("--seed", min=0, help="Seed of the recorded flight tuned on (below 10,000: reserved).")
+    ] = 0,
     out: Annotated[Path | None, typer.Option("--out", help="Write the tuned config (YAML) here.")] = None,
     json_out: JsonOpt = False,
 ) -> None:
     """Grid-search the UKF's Q/R diagonal (§5.3, App. G.5.3); the result is a config file."""
     from octospar.params import from_dict
+    from octospar.params.seeds import reserved_message
     from octospar.studies.ukf_tuning import tune_ukf
 
+    reserved = reserved_message([seed])
+    if reserved is not None:
+        raise InputError(f"--seed: {reserved}")
     cfg = load_config(config)
     changes = {k: v for k, v in (("levels", levels), ("resolutions", resolutions), ("workers", workers)) if v}
     if changes:

@@ -18,7 +18,7 @@ from octospar.errors import InputError
 from octospar.model.blocks import Estimate, Trajectory
 from octospar.model.quaternion import rotation_np
 from octospar.model.vehicle import VehicleModel
-from octospar.params import Config
+from octospar.params import Belief
 
 
 class CascadeController:
@@ -36,7 +36,7 @@ class CascadeController:
 
     output: Literal["wrench", "rotors"] = "wrench"
 
-    def __init__(self, config: Config, vehicle: VehicleModel, tick_s: float):
+    def __init__(self, config: Belief, vehicle: VehicleModel, tick_s: float):
         v, r = config.vehicle, config.rotor
         self.config, self.vehicle = config, vehicle
         self.bounds = self._bounds(vehicle)

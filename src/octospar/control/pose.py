@@ -28,7 +28,7 @@ from octospar.model.blocks import Estimate, Trajectory
 from octospar.model.layout import VectorLayout
 from octospar.model.quaternion import rotation_np
 from octospar.model.vehicle import VehicleModel
-from octospar.params import Config, PoseMPCSettings
+from octospar.params import Belief, PoseMPCSettings
 
 
 def parameter_layout(s: PoseMPCSettings, n: int, delay: int) -> VectorLayout:
@@ -38,7 +38,7 @@ def parameter_layout(s: PoseMPCSettings, n: int, delay: int) -> VectorLayout:
                          "ref": 6 * s.Np, "u_ff": n * s.Np, "sqrt_Q": 12, "sqrt_R": 1, "sqrt_R_d": 1})  # fmt: skip
 
 
-def _step_function(config: Config, vehicle: VehicleModel, T: float) -> ca.Function:
+def _step_function(config: Belief, vehicle: VehicleModel, T: float) -> ca.Function:
     """One prediction step (x, f, command acting, external wrench) -> (x+, f+): rotor lag, then RK4."""
     n, v = vehicle.n_rotors, config.vehicle
     x, f, act, ext = ca.SX.sym("x", 13), ca.SX.sym("f", n), ca.SX.sym("u", n), ca.SX.sym("ext", 6)
@@ -57,7 +57,7 @@ def _step_function(config: Config, vehicle: VehicleModel, T: float) -> ca.Functi
     return ca.Function("pose_step", [x, f, act, ext], [x + T / 6 * (k1 + 2 * k2 + 2 * k3 + k4), f_next])
 
 
-def pose_residual(s: PoseMPCSettings, config: Config, vehicle: VehicleModel, delay: int) -> ca.Function:
+def pose_residual(s: PoseMPCSettings, config: Belief, vehicle: VehicleModel, delay: int) -> ca.Function:
     """The OCP residual (U[n N_c], p) -> r, as calls to one step function (compiled once, not unrolled)."""
     n = vehicle.n_rotors
     step = _step_function(config, vehicle, s.sample_time_s)
@@ -97,7 +97,7 @@ class PoseController:
 
     output: Literal["wrench", "rotors"] = "rotors"
 
-    def __init__(self, config: Config, vehicle: VehicleModel, tick_s: float):
+    def __init__(self, config: Belief, vehicle: VehicleModel, tick_s: float):
         s = config.pose_mpc
         self.settings, self.vehicle, self.config = s, vehicle, config
         n = vehicle.n_rotors

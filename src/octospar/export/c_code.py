@@ -89,7 +89,7 @@ def _target(controller: str, config: Config, vehicle: VehicleModel) -> _Target:
     demo_doc = f"at rest and level, the reference {DEMO_OFFSET_M[0]:g} m ahead in x"
     if controller == "pose":
         s = cfg.pose_mpc
-        c = PoseController(cfg, vehicle, s.sample_time_s)
+        c = PoseController(cfg.belief(), vehicle, s.sample_time_s)
         hover = c.P @ np.array([0.0, 0.0, cfg.vehicle.hover_force_N, 0.0, 0.0, 0.0])
         demo = c.layout.pack(c._p.copy(), x=np.r_[np.zeros(9), 1.0, 0.0, 0.0, 0.0], f=c.f_model,
                              pending=np.ravel(c.pending), u_last=c.command, ref=_demo_reference(s.Np),
@@ -98,7 +98,7 @@ def _target(controller: str, config: Config, vehicle: VehicleModel) -> _Target:
         return _Target("pose", "full-pose NMPC", c.horizon, c.layout, "pose.parameter_layout", c._p, s.Np,
                        s.sample_time_s, "[N]", f"rotor force commands [N] ({vehicle.n_rotors} rotors)",
                        {"demo_p": _array(demo), "demo_doc": demo_doc, "p_note": note})  # fmt: skip
-    cascade = CascadeController(cfg, vehicle, cfg.attitude_mpc.sample_time_s)
+    cascade = CascadeController(cfg.belief(), vehicle, cfg.attitude_mpc.sample_time_s)
     if controller == "attitude":
         a = cascade.att
         return _Target("attitude", "attitude NMPC", a.horizon, PARAMETERS, "attitude.PARAMETERS", a._p,

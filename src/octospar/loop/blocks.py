@@ -16,7 +16,7 @@ from octospar.control.pose import PoseController
 from octospar.estimation import AKFObserver, MeasuredState, NoObserver, UKFEstimator
 from octospar.estimation.wrench import WrenchObserver
 from octospar.model.vehicle import VehicleModel
-from octospar.params import Config
+from octospar.params import Belief
 
 Factory = Callable[..., Any]
 
@@ -48,7 +48,7 @@ def build(registry: dict[str, Factory], key: str, *args):
     return registry[key](*args)
 
 
-def blocks_for(config: Config, vehicle: VehicleModel, tick_s: float):
+def blocks_for(config: Belief, vehicle: VehicleModel, tick_s: float):
     """(state estimator, observer, controller, allocator) chosen by ``config.loop``."""
     loop, dt = config.loop, 1.0 / config.sensors.rate_hz
     observer = build(DISTURBANCE_OBSERVERS, loop.disturbance_estimator, config, vehicle, dt)

@@ -22,11 +22,11 @@ from octospar.loop.blocks import ALLOCATORS, blocks_for, build
 from octospar.loop.recorder import Recorder
 from octospar.model.blocks import Estimate, Measurement, Trajectory
 from octospar.model.vehicle import VehicleModel
-from octospar.params import Config
+from octospar.params import Belief, Config
 from octospar.sim.events import Event, EventKind
 
 
-def loop_tick(config: Config) -> float:
+def loop_tick(config: Belief | Config) -> float:
     """The tick that all rates divide: gcd of the sensor period and the controller's MPC periods [s]."""
     periods = ([config.pose_mpc.sample_time_s] if config.loop.controller == "pose" else
                [config.attitude_mpc.sample_time_s, config.position_mpc.sample_time_s])  # fmt: skip
@@ -40,14 +40,16 @@ class ClosedLoop:
     Parameters
     ----------
     config
-        All settings; ``config.loop`` chooses the blocks.
+        What the loop may know (a :class:`~octospar.params.Belief`; a full config is reduced to its
+        belief first, so no block sees ``truth`` or ``faults``); ``config.loop`` chooses the blocks.
     vehicle
         The vehicle as the controller believes it.
     trajectory
         What to fly.
     """
 
-    def __init__(self, config: Config, vehicle: VehicleModel, trajectory: Trajectory):
+    def __init__(self, config: Belief | Config, vehicle: VehicleModel, trajectory: Trajectory):
+        config = config.belief() if isinstance(config, Config) else config  # the blocks never see the world
         self.config, self.trajectory = config, trajectory
         self.tick_s = loop_tick(config)
         self.estimator, self.observer, self.controller, self.allocator = blocks_for(config, vehicle, self.tick_s)

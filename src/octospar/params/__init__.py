@@ -20,7 +20,7 @@ from octospar.params.design import (
 from octospar.params.environment import Blade, Disturbance, GroundEffect, Sensors, Simulation, Truth
 from octospar.params.estimation import AKFSettings, UKFSettings, UKFTuning, WrenchObserverSettings
 from octospar.params.faults import FaultDetection, Faults
-from octospar.params.settings import Config, Rotor, Vehicle
+from octospar.params.settings import Belief, Config, Rotor, Vehicle
 
 __all__ = [
     "AllocatorSettings",
@@ -35,6 +35,7 @@ __all__ = [
     "UKFSettings",
     "UKFTuning",
     "WrenchObserverSettings",
+    "Belief",
     "Blade",
     "Disturbance",
     "GroundEffect",

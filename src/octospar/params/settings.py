@@ -9,6 +9,8 @@ builds the named presets from them.
 
 from __future__ import annotations
 
+from dataclasses import dataclass as stdlib_dataclass
+from dataclasses import fields
 from typing import Annotated
 
 import numpy as np
@@ -158,3 +160,45 @@ class Config:
         if self.faults.rotor is not None and self.faults.rotor > self.vehicle.n_rotors:
             raise ValueError(f"faults.rotor is {self.faults.rotor} but the vehicle has {self.vehicle.n_rotors} rotors")
         return self
+
+    def belief(self) -> Belief:
+        """This config without what only the plant may see (``truth``, ``faults``): what the loop is built from."""
+        return Belief(**{f.name: getattr(self, f.name) for f in fields(Belief)})
+
+
+#: the sections of a :class:`Config` that the plant alone may see (the world, not what the loop believes)
+WORLD_ONLY: tuple[str, ...] = ("truth", "faults")
+
+
+@stdlib_dataclass(frozen=True, slots=True)
+class Belief:
+    """What the closed loop's blocks may know: a :class:`Config` without ``truth`` and ``faults``.
+
+    The estimators, observers, controllers and allocators are built from a belief, so a block that
+    reads the plant's true parameters or the injected faults fails at type-check (mypy: no such
+    attribute) and at construction (``AttributeError``: the class has slots and no such fields).
+    Make one with :meth:`Config.belief`.
+    """
+
+    vehicle: Vehicle
+    rotor: Rotor
+    design: DesignSettings
+    feasibility: FeasibilitySettings
+    rotor_selection: RotorSelection
+    sizing: SizingSettings
+    blade: Blade
+    ground_effect: GroundEffect
+    disturbance: Disturbance
+    sensors: Sensors
+    simulation: Simulation
+    ukf: UKFSettings
+    akf: AKFSettings
+    wrench_observer: WrenchObserverSettings
+    ukf_tuning: UKFTuning
+    attitude_mpc: AttitudeMPCSettings
+    position_mpc: PositionMPCSettings
+    reference: ReferenceSettings
+    pose_mpc: PoseMPCSettings
+    loop: LoopSettings
+    allocator: AllocatorSettings
+    fault_detection: FaultDetection

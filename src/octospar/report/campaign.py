@@ -74,30 +74,45 @@ def _fmt(v: Any, spec: str = ".3g") -> str:
     return "-" if v is None else format(v, spec)
 
 
+#: what a success is, by outcome rule (:mod:`octospar.studies.campaign.outcome`)
+RULES = {"completed": "completed their flight",
+         "named": "completed their flight and, where a rotor failed, named that rotor"}  # fmt: skip
+
+
+def _interval(ci: list[float]) -> str:
+    return f"{ci[0]:.3f} to {ci[1]:.3f}"
+
+
 def summary_markdown(name: str, s: dict[str, Any], figures: list[str]) -> str:
-    """The campaign's ``summary.md``: overall result, per-cell table, failure modes, figures."""
+    """The campaign's ``summary.md``: overall result, false alarms, per-cell table, failure modes, figures."""
     lo, hi = s["ci95"]
+    alarms = s.get("false_alarms", 0)
     lines = [f"# Campaign `{name}`", "",
              f"{s['finished']} of {s['runs']} runs finished ({s['failed']} failed to fly); **{s['successes']}** "
-             f"completed their flight: success rate {_fmt(s['success_rate'], '.1%')} (Wilson 95 % {lo:.1%} to {hi:.1%}).",
+             f"{RULES[s.get('outcome', 'completed')]}: success rate {_fmt(s['success_rate'], '.1%')} "
+             f"(Wilson 95 % {lo:.1%} to {hi:.1%}).", "",
+             f"False alarms (a rotor named before any fault): **{alarms}**, rate "
+             f"{_fmt(s.get('false_alarm_rate'), '.1%')} (Wilson 95 % {_interval(s.get('false_alarm_ci95', [0, 1]))}).",
              "", "## Cells", ""]  # fmt: skip
     metrics = list(s["cells"][0]["medians"]) if s["cells"] else []
-    head = ["cell", "runs", "done", "success", "95 % CI", "reach p5 [m]", "p25", "p50", "p75", "p95"]
+    head = ["cell", "runs", "done", "success", "95 % CI", "false alarms", "95 % CI", "reach p5 [m]", "p25", "p50",
+            "p75", "p95"]  # fmt: skip
     lines += [
         "| " + " | ".join(head + [f"median {m}" for m in metrics]) + " |",
         "|" + "---|" * (len(head) + len(metrics)),
     ]
     for c in s["cells"]:
         p = c["reach_percentiles"] or {}
-        row = [c["label"], str(c["runs"]), str(c["finished"]), _fmt(c["success_rate"], ".1%"),
-               f"{c['ci95'][0]:.3f} to {c['ci95'][1]:.3f}", *(_fmt(p.get(f"p{q}")) for q in (5, 25, 50, 75, 95)),
+        row = [c["label"], str(c["runs"]), str(c["finished"]), _fmt(c["success_rate"], ".1%"), _interval(c["ci95"]),
+               str(c.get("false_alarms", 0)), _interval(c.get("false_alarm_ci95", [0, 1])),
+               *(_fmt(p.get(f"p{q}")) for q in (5, 25, 50, 75, 95)),
                *(_fmt(c["medians"][m]) for m in metrics)]  # fmt: skip
         lines.append("| " + " | ".join(row) + " |")
     lines += ["", "## Failure modes", ""]
     if s["failure_modes"]:
         lines += ["| cause | runs |", "|---|---|"] + [f"| {k} | {n} |" for k, n in s["failure_modes"].items()]
     else:
-        lines.append("Every finished run completed its flight.")
+        lines.append("Every finished run succeeded.")
     surv = s["survival"]
     lines += ["", "## Survival against depth", "", "Kaplan-Meier: a flight that ended early (collision, divergence, ...) "
               "ends at its reach; a completed one is censored there.", ""]  # fmt: skip
@@ -110,7 +125,8 @@ def summary_markdown(name: str, s: dict[str, Any], figures: list[str]) -> str:
         lines += [f"| ... | (the figure has all {len(steps)} steps) |"] if len(steps) > 40 else []
     det = s["fault_detection_time_s"]
     if det:
-        lines += ["", f"Fault detected in {len(det)} runs; median {statistics.median(det):.3f} s."]
+        lines += ["", f"Fault detected at or after the fault in {len(det)} runs; median {statistics.median(det):.3f} s "
+                  "after it."]  # fmt: skip
     lines += ["", "## Figures", ""] + [f"![{f.removesuffix('.png')}]({f})" for f in figures]
     lines += ["", "Results: `results.sqlite` (one row per run key); spec: `spec.yaml`.", ""]
     return "\n".join(lines)

@@ -154,6 +154,7 @@ class FlightMetrics:
     fault_time_s: float | None = None
     fault_detection_time_s: float | None = None
     fault_detected_rotor: int | None = None
+    fault_detected_at_s: float | None = None
     peak_pos_error_after_fault_m: float | None = None
     scenario: str = ""
     disturbance: float = 0.0
@@ -220,7 +221,10 @@ def flight_metrics(cfg: Config, r: SimResult, reference: Reference, loop: Closed
         geometry=cfg.blade.geometry,
         events=[e.to_dict() for e in r.events],
         fault_time_s=fault.time_s if fault else None,
-        fault_detection_time_s=found.time_s - fault.time_s if fault and found else None,
+        fault_detection_time_s=found.time_s - fault.time_s
+        if fault and found and found.time_s >= fault.time_s
+        else None,
+        fault_detected_at_s=found.time_s if found else None,
         fault_detected_rotor=int(found.data["rotor"]) if found else None,
         peak_pos_error_after_fault_m=float(err_after.max()) if err_after is not None and err_after.size else None,
     )

@@ -46,7 +46,7 @@ def export_c_case(preset_name: str = "thesis", calls: int = 2000) -> dict[str, A
             raise RuntimeError("the exported C needs `make` and `cc` on PATH")
         proc = subprocess.run([str(result.example), "--bench", str(calls)], capture_output=True, text=True, check=True)
         c = json.loads(proc.stdout.strip().splitlines()[-1])
-    att = CascadeController(cfg, vehicle_of(cfg), cfg.attitude_mpc.sample_time_s).att
+    att = CascadeController(cfg.belief(), vehicle_of(cfg), cfg.attitude_mpc.sample_time_s).att
     plant = attitude_plant(cfg)
     times = np.empty(calls)
     w, q = np.zeros(3), np.zeros(4)

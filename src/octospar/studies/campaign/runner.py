@@ -22,12 +22,13 @@ from typing import Any
 from octospar.errors import InputError
 from octospar.params import from_dict
 from octospar.studies.campaign import store
+from octospar.studies.campaign.outcome import judge
 from octospar.studies.campaign.runs import Run
 from octospar.studies.flights import fly
 
 #: metrics every run keeps besides the spec's own
 ALWAYS_KEPT = ("end_reason", "collided", "collision_time_s", "distance_m", "sim_time_s", "wall_time_s",
-               "fault_detection_time_s")  # fmt: skip
+               "fault_time_s", "fault_detection_time_s", "fault_detected_rotor", "fault_detected_at_s")  # fmt: skip
 RESULTS = "results.sqlite"
 #: how long ``--scheduler`` waits for the scheduler [s]
 CONNECT_TIMEOUT_S = 5.0
@@ -42,8 +43,8 @@ def describe(exc: BaseException) -> str:
 
 def result_row(run: Run, *, metrics: dict[str, Any] | None = None, error: str | None = None,
                wall_s: float = 0.0) -> dict[str, Any]:  # fmt: skip
-    """The ``results`` row of a run; success = no error and the flight ended ``completed``."""
-    success = error is None and metrics is not None and metrics.get("end_reason") == "completed"
+    """The ``results`` row of a run; success as the run's outcome rule judges it (:func:`~.outcome.judge`)."""
+    success = judge(run.config, run.outcome, metrics, error).success
     return {"key": run.key, "run_index": run.index, "cell": run.cell, "draws": run.draws, "seed": run.seed,
             "success": int(success), "error": error, "metrics": metrics, "wall_s": wall_s,
             "worker": f"{socket.gethostname()}:{os.getpid()}", "finished_at": time.time()}  # fmt: skip

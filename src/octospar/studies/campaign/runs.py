@@ -23,6 +23,7 @@ from pydantic import ValidationError
 
 from octospar.errors import InputError
 from octospar.params.config import PRESETS, from_dict, to_dict
+from octospar.studies.campaign.outcome import fault_of
 from octospar.studies.campaign.spec import CampaignSpec, Draw, FlightSpec, read_yaml
 
 #: axes that are not config paths: the flight's seed, its parameters and the base preset
@@ -45,6 +46,8 @@ class Run:
         ``scenario``, ``disturbance`` [-], ``geometry``, ``duration_s`` [s].
     config
         The full config dict (base, overrides and axis values applied; validated).
+    outcome
+        What the run must do to succeed (:mod:`~octospar.studies.campaign.outcome`); not part of the key.
     """
 
     index: int
@@ -54,6 +57,7 @@ class Run:
     seed: int
     flight: dict[str, Any]
     config: dict[str, Any]
+    outcome: str = "completed"
 
 
 def canonical(obj: Any) -> str:
@@ -199,7 +203,7 @@ def expand(spec: CampaignSpec, base_dir: Path = Path("."), source: str = "spec")
     ------
     InputError
         An empty grid, a bad distribution, an unknown config path or a value out of range, each
-        naming its axis; a missing base config file.
+        naming its axis; a missing base config file; runs with a rotor fault and no ``outcome``.
     """
     grid, random = _axes(spec, source)
     base_preset, layers = base_layers(spec, base_dir, source)
@@ -216,10 +220,14 @@ def expand(spec: CampaignSpec, base_dir: Path = Path("."), source: str = "spec")
                 else:
                     seed = int(seed_value)
                 flight, config = _resolve(spec, {**cell, **drawn}, base_preset, layers, source)
-                run = Run(len(runs), run_key(config, flight, seed), cell, drawn, seed, flight, config)
+                run = Run(len(runs), run_key(config, flight, seed), cell, drawn, seed, flight, config,
+                          spec.outcome or "completed")  # fmt: skip
                 if run.key in seen:
                     raise InputError(f"{source}: axes: runs {seen[run.key]} and {run.index} are the same flight "
                                      f"({canonical({**cell, **drawn, 'seed': seed})})")  # fmt: skip
                 seen[run.key] = run.index
                 runs.append(run)
+    if spec.outcome is None and any(fault_of(r.config)[0] is not None for r in runs):
+        raise InputError(f"{source}: outcome: the runs inject a rotor fault; state what they test: "
+                         "named (completed and the failed rotor named) or completed")  # fmt: skip
     return runs

@@ -12,6 +12,7 @@
     samples: 50
     seed: 7
     metrics: [peak_pos_error_m]
+    outcome: named                                       # completed and the right rotor named
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationErr
 
 from octospar.errors import InputError, read_input
 from octospar.params.config import describe_validation_error, reject_nan
+from octospar.studies.campaign.outcome import OutcomeRule
 from octospar.studies.flights import SCENARIOS
 
 _STRICT = ConfigDict(extra="forbid", allow_inf_nan=False, populate_by_name=True)
@@ -95,6 +97,13 @@ class CampaignSpec(BaseModel):
     samples: Annotated[int, Field(ge=1, le=100_000, description="random draws per cell")] = 1
     seed: Annotated[int, Field(ge=0, description="seed of the draws' numpy Generator")] = 0
     metrics: list[str] = []
+    outcome: Annotated[
+        OutcomeRule | None,
+        Field(
+            description="what a run must do to succeed: complete its flight, or (runs with a rotor fault) "
+            "complete and name the failed rotor; required when the runs inject faults"
+        ),
+    ] = None
 
 
 def parse_spec(data: Any, source: str = "spec") -> CampaignSpec:

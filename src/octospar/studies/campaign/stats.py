@@ -1,6 +1,8 @@
 """Statistics of a campaign: success rates with Wilson intervals, reach, survival against depth, failure modes.
 
-A run succeeds when it did not fail and its flight ended ``completed``. Survival against depth is
+A run succeeds as its campaign's outcome rule says (:mod:`~octospar.studies.campaign.outcome`): its
+flight completed, and with ``outcome: named`` the failed rotor was named. Every cell also counts the
+runs whose fault detector named a rotor before the fault (or without one): false alarms. Survival against depth is
 the Kaplan-Meier estimate over the flown runs: a run that did not complete ends at its reach
 (``distance_m``, the deepest y it got to, where it collided or diverged); one that completed is
 censored there (it survived to its max depth). Runs that failed without a flight are left out.
@@ -15,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from octospar.studies.campaign.outcome import judge
 from octospar.studies.campaign.runs import Run, canonical
 
 #: two-sided 95 % normal quantile
@@ -56,16 +59,14 @@ class Outcome:
     success: bool
     error: str | None
     metrics: dict[str, Any]
+    cause: str = ""
+    false_alarm: bool | None = None
+    detection_time_s: float | None = None
 
     @property
     def reach_m(self) -> float | None:
         """Deepest y reached [m] (None when the run failed without a flight)."""
         return _number(self.metrics.get("distance_m"))
-
-    @property
-    def cause(self) -> str:
-        """``completed``, the flight's end reason, or the failure reason of a failed run."""
-        return self.error if self.error is not None else str(self.metrics.get("end_reason"))
 
 
 def _number(value: Any) -> float | None:
@@ -74,12 +75,15 @@ def _number(value: Any) -> float | None:
 
 
 def outcomes(runs: list[Run], results: dict[str, dict[str, Any]]) -> list[Outcome]:
-    """The outcomes of the runs that have a result, in run order."""
+    """The outcomes of the runs that have a result, in run order, judged by each run's outcome rule
+    (so rows stored under an older rule are judged by today's)."""
     out = []
     for r in runs:
         if r.key in results:
             row = results[r.key]
-            out.append(Outcome(r.key, r.cell, bool(row["success"]), row["error"], row["metrics"] or {}))
+            v = judge(r.config, r.outcome, row["metrics"], row["error"])
+            out.append(Outcome(r.key, r.cell, v.success, row["error"], row["metrics"] or {}, v.cause, v.false_alarm,
+                               v.detection_time_s))  # fmt: skip
     return out
 
 
@@ -104,8 +108,12 @@ def _medians(outs: list[Outcome], metrics: list[str]) -> dict[str, float | None]
 
 def _rate(outs: list[Outcome]) -> dict[str, Any]:
     k, n = sum(o.success for o in outs), len(outs)
+    flown = [o for o in outs if o.false_alarm is not None]
+    alarms = sum(bool(o.false_alarm) for o in flown)
     return {"finished": n, "successes": k, "failed": sum(o.error is not None for o in outs),
-            "success_rate": k / n if n else None, "ci95": list(wilson(k, n))}  # fmt: skip
+            "success_rate": k / n if n else None, "ci95": list(wilson(k, n)),
+            "false_alarms": alarms, "false_alarm_rate": alarms / len(flown) if flown else None,
+            "false_alarm_ci95": list(wilson(alarms, len(flown)))}  # fmt: skip
 
 
 def survival(outs: list[Outcome]) -> dict[str, list[float]]:
@@ -116,7 +124,7 @@ def survival(outs: list[Outcome]) -> dict[str, list[float]]:
     dict
         ``depth_m`` [m] and ``fraction`` [-]: steps of the curve, starting at (0, 1).
     """
-    flown = sorted((o.reach_m, o.success) for o in outs if o.reach_m is not None)
+    flown = sorted((o.reach_m, o.metrics.get("end_reason") == "completed") for o in outs if o.reach_m is not None)
     depth, fraction, s, at_risk, i = [0.0], [1.0], 1.0, len(flown), 0
     while i < len(flown):
         d, ended, censored = flown[i][0], 0, 0
@@ -145,10 +153,12 @@ def summarize(runs: list[Run], results: dict[str, dict[str, Any]], metrics: list
     Returns
     -------
     dict
-        ``runs``, ``finished``, ``successes``, ``failed``, ``success_rate``, ``ci95``, ``cells`` (each
+        ``runs``, ``outcome`` (the rule the runs are judged by), ``finished``, ``successes``, ``failed``, ``success_rate``, ``ci95``, ``cells`` (each
         with ``params``, ``runs``, the same rates, ``reach_percentiles`` {p5..p95} [m] and
-        ``medians``), ``survival``, ``failure_modes`` (cause: count) and ``fault_detection_time_s``
-        (detection times [s] of the runs that have one).
+        ``medians``), ``false_alarms``, ``false_alarm_rate`` and ``false_alarm_ci95`` (overall and per
+        cell: runs whose detector named a rotor before any fault, among the runs that flew),
+        ``survival``, ``failure_modes`` (cause: count) and ``fault_detection_time_s`` (fault to
+        detection [s], detections at or after the fault only).
     """
     outs = outcomes(runs, results)
     cells: dict[str, dict[str, Any]] = {}
@@ -162,9 +172,10 @@ def summarize(runs: list[Run], results: dict[str, dict[str, Any]], metrics: list
         reach = [v for o in os_ if (v := o.reach_m) is not None]
         c.update(_rate(os_), label=cell_label(c["params"]), reach_percentiles=_percentiles(reach),
                  medians=_medians(os_, metrics))  # fmt: skip
-    detection = [v for o in outs if (v := _number(o.metrics.get("fault_detection_time_s"))) is not None]
+    detection = [o.detection_time_s for o in outs if o.detection_time_s is not None]
     return {
         "runs": len(runs),
+        "outcome": runs[0].outcome if runs else "completed",
         **_rate(outs),
         "reach_percentiles": _percentiles([v for o in outs if (v := o.reach_m) is not None]),
         "cells": list(cells.values()),

@@ -28,6 +28,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from octospar.errors import InputError
 from octospar.params.config import describe_validation_error, reject_nan
+from octospar.params.seeds import reserved_message
 from octospar.studies.campaign.spec import BaseSpec, ScenarioName, read_yaml
 
 _STRICT = ConfigDict(extra="forbid", allow_inf_nan=False)
@@ -69,6 +70,9 @@ class ObjectiveSpec(BaseModel):
 
     @model_validator(mode="after")
     def _targets_per_disturbance(self) -> ObjectiveSpec:
+        reserved = reserved_message(self.seeds)
+        if reserved is not None:
+            raise ValueError(f"seeds: {reserved}")
         if self.targets is not None and len(self.targets) != len(self.disturbance):
             raise ValueError(f"targets: give one [position, quaternion] pair per disturbance ({len(self.disturbance)})")
         return self
