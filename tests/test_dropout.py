@@ -3,6 +3,7 @@
 import dataclasses
 
 import numpy as np
+import pytest
 
 from octospar.design import vehicle_of
 from octospar.estimation.fault import FaultDetector
@@ -54,3 +55,74 @@ def test_a_candidate_from_before_a_dropout_is_not_confirmed_by_one_sample_after_
     assert _watch(before | {79}, (0.5, 0.6)) is None  # one sample does not complete the old candidate
     # a signature that persists after the drop-out is named, 50 ms after it begins
     assert _watch(before | set(range(79, 90)), (0.5, 0.6)) == (2, 0.84)
+
+
+def test_the_reference_waits_in_ramp_time_while_the_blade_keeps_real_time():
+    from octospar.environment import centre_line
+    from octospar.loop import Reference
+    from octospar.studies.flights import scenario_config
+
+    cfg = scenario_config(preset("octospar"), "worst-case", disturbance=10.0, geometry="spar")
+    ref = Reference(cfg.blade, 1.0, 1.0, follow="centre_line")
+    waited = ref.waiting(3.0).waiting(3.0, 3.5).waiting(8.0, 9.0)
+    t = np.array([0.5, 2.0, 3.0, 3.2, 3.5, 5.0, 8.5, 10.0])
+    np.testing.assert_allclose(waited.ramp_time(t), [0.5, 2.0, 3.0, 3.0, 3.0, 4.5, 7.5, 8.5])
+    p = waited.position(t)
+    np.testing.assert_allclose(p[:, 1], [0.0, 1.0, 2.0, 2.0, 2.0, 3.5, 6.5, 7.5])  # resumes from where it stopped
+    cx, cz = centre_line(cfg.blade, p[2:, 1], t[2:])  # the blade's own motion goes on in real time
+    np.testing.assert_allclose(p[2:, 0], cx, atol=1e-12)
+    np.testing.assert_allclose(p[2:, 2], cz, atol=1e-12)
+    open_wait = ref.waiting(3.0)  # waiting still: the preview does not advance either
+    np.testing.assert_allclose(open_wait.preview(3.2, 5, 0.1)[:, 4], 2.0)
+    np.testing.assert_array_equal(ref.waiting(3.0, 3.0).position(t), ref.position(t))
+
+
+def _dropout_flight(mode: str, scenario: str, *, preset_name="matched", disturbance=0.0, seed=10000,
+                    duration_s=2.6, **sensors):  # fmt: skip
+    """A short flight of the cascade (preset ``matched``) with a drop-out of every sensor."""
+    from octospar.studies.flights import fly
+
+    cfg = preset(preset_name)
+    cfg = dataclasses.replace(cfg, sensors=dataclasses.replace(cfg.sensors, **sensors),
+                              loop=dataclasses.replace(cfg.loop, dropout_mode=mode))  # fmt: skip
+    return cfg, fly(cfg, scenario, disturbance=disturbance, seed=seed, duration_s=duration_s)
+
+
+def test_through_a_dropout_the_loop_flies_on_its_model_and_the_reference_waits():
+    from octospar.environment import oscillation
+    from octospar.model.layout import STATE
+
+    errors = {}
+    for mode in ("predict", "hold"):
+        cfg, f = _dropout_flight(mode, "normal", dropout=(2.0, 0.5))  # 1.5 m/s along the blade, no random torques
+        r, t = f.result, f.result.t
+        gap = (t >= 2.0) & (t < 2.5)
+        est_t, est_p = r.extra["est_t"], r.extra["est_pq"][:, :3]
+        in_gap = (est_t >= 2.0) & (est_t < 2.5)
+        truth = r.x[np.rint(est_t[in_gap] / cfg.simulation.dt_s).astype(int), STATE.slice("p")]
+        errors[mode] = float(np.max(np.linalg.norm(est_p[in_gap] - truth, axis=1)))
+        y = r.extra["ref_p"][:, 1]
+        if mode == "predict":
+            assert f.reference.pauses == ((2.0, 2.5),)
+            np.testing.assert_allclose(y[gap], 1.5)  # the ramp waits at 1.5 m...
+            assert y[-1] == pytest.approx(1.5 * (t[-1] - 1.0 - 0.5))  # ...and goes on from there
+            x, _ = oscillation(f.reference.blade, 1.5, t[gap])  # while the blade moves on
+            np.testing.assert_allclose(r.extra["ref_p"][gap, 0], x, atol=1e-12)
+        else:
+            assert f.reference.pauses == () and y[-1] == pytest.approx(1.5 * (t[-1] - 1.0))
+    # the model and the loop's own commands: within the last measured velocity's noise times 0.5 s
+    assert errors["predict"] < 0.04 and errors["hold"] > 3 * errors["predict"]
+
+
+def test_a_dropout_of_half_a_second_that_the_old_mode_did_not_survive():
+    # stabilisation x10 with the cascade: holding the last rates, the attitude estimate runs off
+    for mode, end in (("predict", "completed"), ("hold", "collision")):
+        _, f = _dropout_flight(mode, "stabilization", disturbance=10.0, seed=10002, duration_s=6.5,
+                               dropout_period_s=5.0, dropout_length_s=0.5)  # fmt: skip
+        assert f.metrics["end_reason"] == end, mode
+
+
+def test_without_a_dropout_both_modes_fly_the_same():
+    a = _dropout_flight("predict", "normal", disturbance=10.0, duration_s=1.5)[1].result
+    b = _dropout_flight("hold", "normal", disturbance=10.0, duration_s=1.5)[1].result
+    np.testing.assert_array_equal(a.x, b.x)

@@ -9,15 +9,24 @@ UKF grid search), so both drive the filters the same way:
   updates when the sample is valid;
 * the AKF starts at the same sample from the measured z' and z and the rotor commands, then
   predicts and (when valid) updates every sample with the UKF's q and z and the measured z'.
+
+:class:`ModelPrediction` is what the loop flies on while no sensor delivers (``loop.dropout_mode:
+predict``): the one rigid-body model, believed, on the loop's own rotor commands.
 """
 
 from __future__ import annotations
 
+import collections
+import math
+
+import casadi as ca
 import numpy as np
 
 from octospar.estimation.akf import AKF
 from octospar.estimation.ukf import UKF
 from octospar.model.blocks import Estimate, Measurement
+from octospar.model.codegen import FastFunction
+from octospar.model.rigid_body import rhs
 from octospar.model.vehicle import VehicleModel
 from octospar.params import AKFSettings, Rotor, UKFSettings, Vehicle
 
@@ -139,3 +148,102 @@ class NoObserver:
     def step(self, estimate: Estimate, m: Measurement, rotor_forces: np.ndarray) -> np.ndarray:
         """Zero wrench."""
         return np.zeros(6)
+
+
+class RotorResponse:
+    """The rotor forces that commands give through the rotors' lag and dead time, sample by sample.
+
+    Parameters
+    ----------
+    rotor
+        Believed time constant and dead time.
+    dt
+        Sample period [s].
+    """
+
+    def __init__(self, rotor: Rotor, dt: float):
+        self.a = math.exp(-dt / rotor.time_constant_s)
+        self.delay = round(rotor.dead_time_s / dt)
+        self.forces: np.ndarray | None = None  #: the rotor forces now [N]
+        self._queue: collections.deque = collections.deque()
+
+    def step(self, commands: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+        """The forces at the last sample and at this one [N] (None at the first call, which starts the
+        model at ``commands``).
+
+        Parameters
+        ----------
+        commands
+            Rotor force commands acting from this sample on [N].
+        """
+        commands = np.asarray(commands, dtype=float)
+        if self.forces is None:
+            self.forces = commands.copy()
+            self._queue.extend([commands.copy()] * self.delay)
+            return None
+        self._queue.append(commands.copy())
+        before = self.forces
+        self.forces = self.a * before + (1 - self.a) * self._queue.popleft()
+        return before, self.forces
+
+
+def _rigid_body_step(vehicle: Vehicle, cam: np.ndarray, dt: float) -> ca.Function:
+    """(x, rotor forces at the start and the end, external wrench) -> x after ``dt`` [s]: RK4 on
+    :func:`~octospar.model.rigid_body.rhs`, the forces linear in between."""
+    n = cam.shape[1]
+    x, f0, f1, ext = ca.SX.sym("x", 13), ca.SX.sym("f0", n), ca.SX.sym("f1", n), ca.SX.sym("ext", 6)
+    kw = dict(mass=vehicle.mass_kg, inertia=vehicle.inertia_kg_m2, drag=vehicle.drag_N_s_m,
+              gravity=vehicle.gravity_m_s2)  # fmt: skip
+
+    def deriv(state, f):
+        w = ca.mtimes(ca.DM(cam), f)
+        return rhs(state, w[:3], w[3:] + ext[3:], force_world_extra=ext[:3], **kw)
+
+    mid = 0.5 * (f0 + f1)
+    k1 = deriv(x, f0)
+    k2 = deriv(x + dt / 2 * k1, mid)
+    k3 = deriv(x + dt / 2 * k2, mid)
+    k4 = deriv(x + dt * k3, f1)
+    return ca.Function("dropout_step", [x, f0, f1, ext], [x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)])
+
+
+class ModelPrediction:
+    """The believed rigid body flown on the loop's own rotor commands, for when nothing is measured.
+
+    Parameters
+    ----------
+    vehicle, rotor
+        Believed mass, inertia, drag, gravity; the rotors' time constant and dead time.
+    cam
+        The CAM (6, N) [-, m].
+    dt
+        Sensor period [s].
+    """
+
+    def __init__(self, vehicle: Vehicle, rotor: Rotor, cam: np.ndarray, dt: float):
+        self.rotors = RotorResponse(rotor, dt)
+        self._step = FastFunction(_rigid_body_step(vehicle, np.asarray(cam, dtype=float), dt), compiled=False)
+
+    def step(self, t: float, commands: np.ndarray, last: Estimate | None) -> Estimate | None:
+        """``last`` one sensor period on, at ``t`` [s] (None without ``last``); every sample, so that the
+        rotor model follows the commands.
+
+        Parameters
+        ----------
+        t
+            Time of this sample [s].
+        commands
+            Rotor force commands acting from this sample on [N].
+        last
+            The estimate of the sample before [m, m/s, -, rad/s]: its external force [N] is held, its
+            external torque taken as zero (what the observer sees there is mostly the random body
+            torques, new every 10 ms: held, the controller kept fighting a torque that was gone).
+        """
+        forces = self.rotors.step(commands)
+        if last is None or forces is None:
+            return None
+        ext = np.r_[last.wrench_ext[:3], np.zeros(3)]
+        x = np.r_[last.v, last.p, last.w, last.q]
+        x = np.array(self._step(x, forces[0], forces[1], ext)[0])
+        q = x[9:] / np.linalg.norm(x[9:])
+        return Estimate(t, x[3:6], x[:3], q, x[6:9], ext)

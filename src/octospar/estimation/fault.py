@@ -32,6 +32,7 @@ import math
 
 import numpy as np
 
+from octospar.estimation.blocks import RotorResponse
 from octospar.model.blocks import Estimate, Measurement
 from octospar.model.quaternion import rotation_np
 from octospar.params import FaultDetection, Rotor, Vehicle
@@ -55,11 +56,13 @@ class WrenchResidual:
         self.g = np.array([0.0, 0.0, vehicle.gravity_m_s2])
         self.J = np.asarray(vehicle.inertia_kg_m2, dtype=float)
         self.cam, self.dt = np.asarray(cam, dtype=float), dt
-        self.a = math.exp(-dt / rotor.time_constant_s)
-        self.delay = round(rotor.dead_time_s / dt)
-        self.forces: np.ndarray | None = None  #: the rotor forces the commands give now [N]
-        self._queue: collections.deque = collections.deque()
+        self.rotors = RotorResponse(rotor, dt)
         self._w: np.ndarray | None = None
+
+    @property
+    def forces(self) -> np.ndarray | None:
+        """The rotor forces the commands give now [N] (None before the first sample)."""
+        return self.rotors.forces
 
     def step(self, m: Measurement, estimate: Estimate, commands: np.ndarray) -> np.ndarray | None:
         """Residual wrench [body force N, body torque N m] of this sample (None where there is none).
@@ -73,23 +76,16 @@ class WrenchResidual:
         commands
             Rotor force commands acting from this sample on [N].
         """
-        commands = np.asarray(commands, dtype=float)
-        if self.forces is None:
-            self.forces = commands.copy()
-            self._queue.extend([commands.copy()] * self.delay)
-            self._w = m.w.copy() if m.valid else None
-            return None
-        self._queue.append(commands.copy())
-        before = self.forces
-        self.forces = self.a * before + (1 - self.a) * self._queue.popleft()
+        step = self.rotors.step(commands)
         w_prev, self._w = self._w, (m.w.copy() if m.valid else None)
-        if w_prev is None or not m.valid:
+        if step is None or w_prev is None or not m.valid:
             return None
+        before, forces = step
         world = self.m * (m.a + self.g) + self.drag * estimate.v
         force = rotation_np(estimate.q).T @ world
         w = 0.5 * (m.w + w_prev)
         torque = self.J * (m.w - w_prev) / self.dt + np.cross(w, self.J * w)
-        return np.r_[force - self.cam[:3] @ self.forces, torque - self.cam[3:] @ (0.5 * (before + self.forces))]
+        return np.r_[force - self.cam[:3] @ forces, torque - self.cam[3:] @ (0.5 * (before + forces))]
 
 
 class FaultDetector:

@@ -7,6 +7,12 @@ allocated to the rotors. ``loop.computation_delay_s`` models the solve time: a c
 that long (rounded up to whole ticks) after the estimate it was computed from. With the
 full-axis wrench observer a fault detector watches its residual; when it names a failed rotor,
 the controller and the allocator fly on without it (``fault_detection``, docs/faults.md).
+
+While no sensor delivers (``loop.dropout_mode: predict``), the controller is handed the believed
+model's prediction from the last estimate on the loop's own rotor commands (the external force
+held, the external torque zero), and the reference's ramp waits (:attr:`ClosedLoop.trajectory`
+keeps the waits, so the reference flown can be read after the flight); when measurements return,
+the state estimator and the disturbance observer start again from them (docs/faults.md).
 """
 
 from __future__ import annotations
@@ -17,9 +23,11 @@ import math
 import numpy as np
 
 from octospar.errors import InputError
+from octospar.estimation.blocks import ModelPrediction
 from octospar.estimation.fault import FaultDetector
 from octospar.loop.blocks import ALLOCATORS, blocks_for, build
 from octospar.loop.recorder import Recorder
+from octospar.loop.reference import Reference
 from octospar.model.blocks import Estimate, Measurement, Trajectory
 from octospar.model.vehicle import VehicleModel
 from octospar.params import Belief, Config
@@ -68,6 +76,13 @@ class ClosedLoop:
         self.events: list[Event] = []
         self.recorder = Recorder()
         self._short = False
+        self.predictor = (
+            ModelPrediction(config.vehicle, config.rotor, vehicle.cam, 1.0 / config.sensors.rate_hz)
+            if config.loop.dropout_mode == "predict"
+            else None
+        )
+        self.degraded_since: float | None = None  #: start of the drop-out flown on the model [s]
+        self._measured = False  # an estimate from measurements exists to predict from
 
     def _unattainable(self) -> int:
         return int(getattr(self.allocator, "unattainable", 0))
@@ -81,7 +96,9 @@ class ClosedLoop:
 
     def _estimate(self, m: Measurement) -> None:
         body_force = self.command[:3] if self.controller.output == "wrench" else self.cam[:3] @ self.rotors
-        est = self.estimator.step(m, body_force)
+        predicted = self._predict(m)
+        est = self.estimator.step(m, body_force) if predicted is None else predicted
+        self._measured = self._measured or (predicted is None and est is not None and est.finite)
         if self.detector is not None:
             rotor = self.detector.step(m, self.estimate if est is None or not est.finite else est, self.rotors)
             if rotor is not None:
@@ -95,10 +112,32 @@ class ClosedLoop:
             self.estimator.reset()  # restart from the next valid measurement
             self.observer.reset()
             return
+        if predicted is not None:
+            self.estimate = predicted
+            return
         wrench = self.observer.step(est, m, self.rotors)
         if not math.isfinite(wrench.sum()):
             wrench = np.zeros(6)
         self.estimate = est.with_wrench(wrench)
+
+    def _predict(self, m: Measurement) -> Estimate | None:
+        """The model's prediction while nothing is measured (None otherwise): the ramp waits meanwhile,
+        and the state estimator and the observer start again from the first measurement after."""
+        if self.predictor is None:
+            return None
+        degraded = not m.valid and self._measured
+        predicted = self.predictor.step(m.t, self.rotors, self.estimate if degraded else None)
+        if degraded and self.degraded_since is None:  # the drop-out begins: the ramp waits from here on
+            self.degraded_since = m.t
+            self.estimator.reset()
+            self.observer.reset()
+            if isinstance(self.trajectory, Reference):
+                self.trajectory = self.trajectory.waiting(m.t)
+        elif not degraded and self.degraded_since is not None:  # it ends: the ramp goes on from where it was
+            if isinstance(self.trajectory, Reference):
+                self.trajectory = self.trajectory.waiting(self.degraded_since, m.t)
+            self.degraded_since = None
+        return predicted
 
     def _reconfigure(self, rotor: int, remaining_N: float) -> None:
         """Fly on without a faulty rotor (0-based): the controller's bounds and the allocation follow

@@ -9,6 +9,10 @@ As in App. G.2 the reference is zero until ``t_wait``; then y_ref = v_y (t - t_w
   in the spar, Table B.1's section centres plus the deflection, the line the walls are built
   around. In the thesis's tube both are the same.
 
+``pauses``: the ramp waits inside each (start, end) [s] (end ``inf``: it waits from start on), as the
+loop makes it wait while no sensor delivers; the ramp's own time is t less the time waited before t, and
+the blade keeps real time (x, z follow it at the waited y and the real t, since the walls move with it).
+
 ``velocity``: ``zero`` as App. G.2 flies it, or ``trajectory``, the reference's own velocity.
 The trajectory is known ahead (Assumption 24), so velocity and acceleration are available over
 any preview; they are central differences of the position over +-50 ms, which smooths the kinks
@@ -18,6 +22,7 @@ within 0.4 % of the exact derivatives of the blade's 0.7 Hz oscillation.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Literal
 
@@ -38,11 +43,24 @@ class Reference:
     t_wait_s: float = 1.0
     follow: Literal["deflection", "centre_line"] = "deflection"
     velocity_mode: Literal["zero", "trajectory"] = "zero"
+    pauses: tuple[tuple[float, float], ...] = ()
+
+    def ramp_time(self, t) -> np.ndarray:
+        """The ramp's own time at time(s) t: t less the time waited in :attr:`pauses` before t [s]."""
+        t = np.asarray(t, dtype=float)
+        waited = sum((np.clip(t - start, 0.0, end - start) for start, end in self.pauses), np.zeros_like(t))
+        return t - waited
+
+    def waiting(self, start_s: float, end_s: float = np.inf) -> Reference:
+        """This reference, waiting from ``start_s`` until ``end_s`` [s] too (a later wait from the same
+        start replaces the open one)."""
+        kept = tuple(w for w in self.pauses if w[0] != start_s)
+        return dataclasses.replace(self, pauses=(*kept, (float(start_s), float(end_s))))
 
     def position(self, t) -> np.ndarray:
         """[x, y, z]_ref at time(s) t, shape (..., 3) [m]."""
         t = np.asarray(t, dtype=float)
-        y = self.speed_y_m_s * np.maximum(t - self.t_wait_s, 0.0)
+        y = self.speed_y_m_s * np.maximum(self.ramp_time(t) - self.t_wait_s, 0.0)
         x, z = oscillation(self.blade, y, t) if self.follow == "deflection" else centre_line(self.blade, y, t)
         moving = t >= self.t_wait_s
         return np.stack([np.where(moving, x, 0.0), y, np.where(moving, z, 0.0)], axis=-1)

@@ -114,6 +114,13 @@ class LoopSettings:
     computation_delay_s: Annotated[
         float, Field(ge=0, le=1, description="modelled solve time: a command acts this long after its inputs [s]")
     ] = 0.0
+    dropout_mode: Annotated[
+        Literal["predict", "hold"],
+        Field(
+            description="while no sensor delivers: predict (the believed model on the loop's own commands, the "
+            "ramp waits) or hold (the estimators go on with the last measured v and w, the ramp goes on)"
+        ),
+    ] = "predict"
 
 
 @dataclass(frozen=True, config=STRICT)

@@ -112,6 +112,8 @@ def fly(config: Config, name: str, *, disturbance: float = 10.0, geometry: str |
     result = sim.run(duration_s, initial=InitialState.hover_at(), controller=loop, seed=seed,
                      progress=progress, control_period_s=loop.tick_s)  # fmt: skip
     wall = time.perf_counter() - wall0
+    assert isinstance(loop.trajectory, Reference)  # the reference as flown: its ramp waited through drop-outs
+    reference = loop.trajectory
     result.events = sorted(result.events + loop.events, key=lambda e: e.time_s)
     result.extra.update(**loop.recorder.arrays(), ref_p=reference.position(result.t))
     summary = flight_metrics(cfg, result, reference, loop)
