@@ -153,17 +153,22 @@ def test_the_direct_posterior_is_sklearns_without_the_noise(ard):
 
 
 def test_eiplus_finds_the_minimum_and_is_reproducible():
-    runs = []
-    for seed in (3, 3, 4, 5):
-        study = optuna.create_study(sampler=EIPlusSampler(seed, n_startup_trials=5))
-        study.optimize(_quadratic, n_trials=20)
-        runs.append(study)
-    assert [t.params for t in runs[0].trials] == [t.params for t in runs[1].trials]
-    assert [t.params for t in runs[0].trials] != [t.params for t in runs[2].trials]
-    random_best = [optuna.create_study(sampler=optuna.samplers.RandomSampler(s)) for s in range(3)]
-    for s in random_best:
+    def study(sampler):
+        s = optuna.create_study(sampler=sampler)
         s.optimize(_quadratic, n_trials=20)
-    assert np.median([r.best_value for r in runs]) < 0.01 < 0.02 < np.median([s.best_value for s in random_best])
+        return s
+
+    seeds = (3, 4, 5)
+    runs = [study(EIPlusSampler(seed, n_startup_trials=5)) for seed in seeds]
+    again = study(EIPlusSampler(3, n_startup_trials=5))
+    assert [t.params for t in again.trials] == [t.params for t in runs[0].trials]
+    assert [t.params for t in runs[0].trials] != [t.params for t in runs[1].trials]
+    # _quadratic's minimum is 0 (x = 10^2.5, y = 0.3, n = 6). Within 0.01 of it takes n = 6 (1 in 8) and a disc of
+    # radius 0.1 in the (log10 x, y) box of area 4: 20 uniform draws land there with a probability of 2 %
+    chance = 1 - (1 - math.pi * 0.1**2 / 4 / 8) ** 20
+    assert 0.015 < chance < 0.025
+    assert sum(r.best_value < 0.01 for r in runs) >= 2  # 2 of 3 by chance: 3 chance^2 = 0.1 %
+    assert all(study(optuna.samplers.RandomSampler(seed)).best_value > 0.01 for seed in seeds)  # random: as chance says
     assert "eiplus" in runs[0].trials[-1].user_attrs and runs[0].trials[0].user_attrs == {}
 
 
