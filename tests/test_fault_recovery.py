@@ -1,5 +1,8 @@
 """The best recovery from a rotor failure: an optimal control problem on the one model."""
 
+import math
+
+import numpy as np
 import pytest
 
 from octospar.analysis import best_recovery
@@ -14,12 +17,30 @@ def vehicle(thesis):
     return vehicle_of(thesis)
 
 
+def _drift_m(cfg, vehicle, rotor: int, t: float) -> float:
+    """How far [m] the loss alone pushes the hovering vehicle in ``t`` [s], in closed form: the lost rotor's force
+    decays as exp(-t / tau), so the force missing along its CAM column is f_hover (1 - exp(-t / tau)); integrated
+    twice. Level and without drag (against solve_ivp on the full model: 1.3 % short at 0.06 s)."""
+    hover = vehicle.allocate(np.array([0.0, 0.0, cfg.vehicle.hover_force_N, 0.0, 0.0, 0.0]))[rotor - 1]
+    tau = cfg.rotor.time_constant_s
+    accel = float(np.linalg.norm(vehicle.cam[:3, rotor - 1])) * abs(hover) / cfg.vehicle.mass_kg
+    return accel * (t**2 / 2 - tau * t + tau**2 * (1 - math.exp(-t / tau)))
+
+
 def test_a_controller_told_at_once_could_hold_position_and_later_cannot(thesis, vehicle):
     at_once = best_recovery(thesis, vehicle, 2, detected_after_s=0.0, max_rotation_deg=20.0, **COARSE)
     late = best_recovery(thesis, vehicle, 2, detected_after_s=0.05, max_rotation_deg=20.0, **COARSE)
-    # the others follow the decaying force with the same lag: only the tilt they need costs anything
-    assert at_once.peak_m < 0.005 and at_once.rotation_max_deg <= 20.0 + 1e-6
-    assert late.peak_m > 2 * at_once.peak_m  # 70 ms on the hover commands: the loss pushes it away
+    # told 50 ms late, its commands act a dead time later (on the grid: 0.06 s); until then the loss acts alone
+    step = COARSE["step_s"]
+    acts_s = math.floor((0.05 + thesis.rotor.dead_time_s) / step + 1e-9) * step
+    unavoidable = _drift_m(thesis, vehicle, 2, acts_s)  # 1.6 mm
+    # told at once, the others follow the decaying force with the same lag: it stays inside what the late one
+    # cannot avoid; the late one goes beyond it (the momentum gained must be undone)
+    assert at_once.peak_m < unavoidable < late.peak_m
+    # and both recover: each peak is short of where the loss alone would have taken the vehicle by then
+    assert at_once.peak_m < _drift_m(thesis, vehicle, 2, at_once.peak_time_s)
+    assert late.peak_m < _drift_m(thesis, vehicle, 2, late.peak_time_s)
+    assert at_once.rotation_max_deg <= 20.0 + 1e-6
     assert 0.07 < late.peak_time_s < 1.2 and late.rotation_end_deg <= 20.0 + 1e-6
 
 
