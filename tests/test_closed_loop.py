@@ -1,8 +1,10 @@
 import dataclasses
+import json
 
 import numpy as np
 import pytest
 
+from octospar.analysis import bandwidths
 from octospar.control.solver import SolveInfo
 from octospar.design import vehicle_of
 from octospar.loop import ClosedLoop, Reference
@@ -34,8 +36,16 @@ def test_the_loop_closes_position_and_attitude_errors_shrink():
     err_p = np.linalg.norm(r.x[:, 3:6], axis=1)
     err_q = np.abs(r.x[:, 11])
     assert err_p[-1] < 0.3 * err_p[0]
-    # Table 7.3 on the correctly scaled model corrects attitude slowly (time constant ~30 s, see docs)
-    assert err_q[-1] < 0.95 * err_q[0]
+    # The attitude error falls to a tenth no sooner than physics allows (nothing acts for a dead time, then at most
+    # K_F sum|V_pitch| of torque turns J_yy) and within the translation's time scale, 1 / (Table 4.2's bandwidth):
+    # the inner loop of a cascade must be faster than the outer. Then it stays there.
+    cfg, vehicle = preset(), vehicle_of(preset())
+    alpha = vehicle.K_F_N * np.abs(vehicle.cam[4]).sum() / cfg.vehicle.inertia_kg_m2[1]  # [rad/s^2]
+    turn = 2 * np.arcsin(err_q[0]) - 2 * np.arcsin(0.1 * err_q[0])  # [rad]
+    fastest = cfg.rotor.dead_time_s + np.sqrt(2 * turn / alpha)  # 0.04 s
+    outer = 1 / bandwidths(cfg).translational_rad_s  # 0.62 s
+    tenth = r.t[np.argmax(err_q < 0.1 * err_q[0])]
+    assert fastest < tenth < outer and err_q[r.t >= outer].max() < 0.1 * err_q[0]
     assert not r.events
 
 
@@ -142,8 +152,21 @@ def test_fly_json(cli_json, tmp_path):
     for k in ("p50_ms", "p99_ms", "max_ms", "calls", "failures"):
         assert k in out["mpc_pose"]  # the default preset flies the pose NMPC
     assert out["mpc_att"] == {} and out["mpc_pos"] == {}
-    assert out["distance_m"] > 0.5  # the ramp started after 1 s
-    assert (tmp_path / "run" / "metrics.json").exists()
+    assert out["scenario"] == "worst-case" and out["seed"] == 3 and out["end_reason"] == "completed"
+    # the figures against the saved time series, recomputed here
+    ts = np.load(tmp_path / "run" / "timeseries.npz")
+    assert out["sim_time_s"] == ts["t"][-1] == pytest.approx(2.0)
+    assert out["distance_m"] == ts["y"].max() > 0.5  # the ramp started after 1 s
+    assert abs(out["distance_m"] - ts["ref_p"][:, 1].max()) <= out["peak_pos_error_m"]  # and it follows the ramp
+    q = np.stack([ts[k] for k in ("q0", "q1", "q2", "q3")], axis=1)
+    q_err = np.sign(q[:, :1]) * q - np.array([1.0, 0, 0, 0])
+    assert out["peak_q_error"] == pytest.approx(np.abs(q_err).max(), rel=1e-12)
+    assert out["sse"] == pytest.approx(np.sum(q_err**2), rel=1e-12)
+    assert 0 < out["rms_pos_error_m"] <= out["peak_pos_error_m"]
+    assert out["realtime_factor"] == pytest.approx(out["sim_time_s"] / out["wall_time_s"], rel=1e-9)
+    pose_s = preset("octospar").pose_mpc.sample_time_s
+    assert out["mpc_pose"]["calls"] == pytest.approx(out["sim_time_s"] / pose_s, abs=1)
+    assert json.loads((tmp_path / "run" / "metrics.json").read_text())["sse"] == out["sse"]
     assert (tmp_path / "run" / "worst-case_x10_positions.png").exists()
 
 
