@@ -156,6 +156,13 @@ def test_estimate_cli(cli, cli_json):
     for key in ("rmse_meas_p_m", "rmse_est_p_m", "rmse_meas_q", "rmse_est_q", "akf_rmse_N", "nis_mean", "nis_band",
                 "nan_count"):  # fmt: skip
         assert key in out
+    sensors = preset().sensors
+    assert out["samples"] == 2 * sensors.rate_hz and out["nan_count"] == 0
+    # the measurement errors are the sensors' white noise (Table 3.5): RMS over 3 axes (4 components) of 200
+    # samples, to within 4 standard errors of an RMS of 600 (800) normals, 12 %
+    assert out["rmse_meas_p_m"] == pytest.approx(np.sqrt(3 * sensors.var_position_m2), rel=0.12)
+    assert out["rmse_meas_q"] == pytest.approx(np.sqrt(4 * sensors.var_quaternion), rel=0.12)
+    assert out["rmse_est_q"] < 0.5 * out["rmse_meas_q"]  # the UKF filters the quaternion
     code, _, err = cli("estimate", "--duration", "2", "--dropout", "1.5", "1")
     assert code == 2 and "--dropout: the window 1.5..2.5 s ends after the run" in err and err.count("\n") == 1
 
@@ -170,15 +177,38 @@ def test_non_positive_covariance_in_config(tmp_path, cli):
     assert code == 2 and "akf.M.1: Input should be greater than 0" in err
 
 
+def test_the_ukf_grid_search_is_judged_on_a_run_it_was_not_tuned_on():
+    from octospar.errors import InputError
+    from octospar.params import from_dict, to_dict
+    from octospar.studies.ukf_tuning import tune_ukf
+
+    base = to_dict(preset())
+    grid = {"parameters": ["R_T", "R_R"], "levels": 3, "resolutions": [1.0], "duration_s": 2.0, "workers": 1}
+    cfg = from_dict({**base, "ukf_tuning": {**base["ukf_tuning"], **grid}}, source="test")
+    r = tune_ukf(cfg, seed=0)
+    assert (r.seed, r.held_out_seed, r.evaluations) == (0, 10_000, 9)
+    run = setup_config(cfg)
+    held = fly_setup(run, 2.0, 10_000)
+    assert r.held_out_sse == pytest.approx(run_estimators(run, held, r.settings, with_akf=False).sse(), rel=1e-12)
+    assert r.held_out_baseline_sse == pytest.approx(run_estimators(run, held, with_akf=False).sse(), rel=1e-12)
+    assert r.held_out_sse < r.held_out_baseline_sse and r.held_out_sse != r.sse  # another run, still better
+    with pytest.raises(InputError, match="reserved for evaluation"):
+        tune_ukf(cfg, seed=10_000)
+    with pytest.raises(InputError, match="held_out_seed: must differ"):
+        tune_ukf(cfg, seed=3, held_out_seed=3)
+
+
 @pytest.mark.slow
 def test_tune_ukf_improves_on_table_5_2_and_writes_a_config(tmp_path, cli, cli_json):
     path = tmp_path / "tuned.yaml"
     r = cli_json("tune-ukf", "--levels", "3", "--resolution", "1", "--resolution", "0.25", "--workers", "2",
                  "--out", str(path))  # fmt: skip
     assert r["evaluations"] == 2 * 3**4
-    assert r["sse"] < r["sse_with_config_ukf"]
     tuned = cli_json("estimate", "--config", str(path))
-    assert tuned["sse"] == pytest.approx(r["sse"], rel=1e-9)
+    assert tuned["sse"] == pytest.approx(r["sse"], rel=1e-9)  # the file is what was tuned (on seed 0)
+    # judged on a run it was not tuned on: a reserved evaluation seed
+    held_out = cli_json("estimate", "--config", str(path), "--seed", "10000")
+    assert held_out["sse"] < cli_json("estimate", "--seed", "10000")["sse"]
     code, _, err = cli("tune-ukf", "--levels", "2", "--out", str(path))
     assert code == 2 and "exists" in err
 
