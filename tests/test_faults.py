@@ -190,13 +190,31 @@ def test_failed_rotor_is_detected_and_flown_without(rotor):
     assert m["fault_detection_time_s"] == pytest.approx(found[0]["time_s"] - 3.0)
 
 
+#: reserved evaluation seeds (>= 10,000) above those the campaigns fly (10,000-10,019); checked below
+FAILURE_SEEDS = (10_100, 10_101, 10_102)
+
+
+def test_the_failure_seeds_are_in_no_campaign():
+    from pathlib import Path
+
+    from octospar.params.seeds import is_reserved
+    from octospar.studies.campaign import expand, load_spec
+
+    folder = Path(__file__).parents[1] / "configs" / "campaigns"
+    flown = {r.seed for p in folder.glob("*.yaml") for r in expand(load_spec(p), folder, str(p))}
+    assert flown and all(is_reserved(s) for s in FAILURE_SEEDS) and not flown & set(FAILURE_SEEDS)
+
+
 @pytest.mark.slow
-def test_a_failed_rotor_costs_less_than_15_cm():
-    # rotor 2 is one of the four whose loss pitches the vehicle hardest (docs/faults.md); seed 9 is in no campaign
+@pytest.mark.parametrize("seed", FAILURE_SEEDS)
+def test_a_failed_rotor_costs_less_than_20_cm(seed):
+    # Rotor 2 is one of the four whose loss pitches the vehicle hardest (docs/faults.md). The bound lies between
+    # today's spread on these rotors (0.08-0.16 m over seeds 0-19 and 10,000-10,015) and the 0.32-0.41 m medians of
+    # the detector before (named after 0.12-0.15 s): it fails on a return to late detection, not on a seed's spread.
     cfg = with_fault(preset("octospar"), rotor=2, time_s=4.0, kind="failure")
-    m = fly(cfg, "stabilization", disturbance=10, duration_s=6.0, seed=9).metrics
+    m = fly(cfg, "stabilization", disturbance=10, duration_s=6.0, seed=seed).metrics
     assert m["end_reason"] == "completed" and m["fault_detected_rotor"] == 2
-    assert m["fault_detection_time_s"] <= 0.1 and m["peak_pos_error_after_fault_m"] <= 0.15
+    assert m["fault_detection_time_s"] <= 0.1 and m["peak_pos_error_after_fault_m"] <= 0.2
 
 
 def test_plant_dead_time_is_the_truth_s():
