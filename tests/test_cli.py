@@ -119,6 +119,37 @@ def test_bench_quick_prints_json(cli):
     assert tuning["cpu_2_s"] > 0.5 * tuning["cpu_1_s"]  # the workers' CPU is counted, not only the study's
 
 
+def test_bench_config_is_timed_not_only_validated(tmp_path, cli, monkeypatch):
+    from octospar.studies import bench
+
+    calls = []
+    monkeypatch.setattr(bench, "in_subprocess", lambda case, *args: calls.append((case, args)) or {"case": case})
+    path = tmp_path / "mine.yaml"
+    path.write_text("design:\n  levels: 6\n")
+    code, out, err = cli("bench", "--config", str(path), "--quick")
+    assert code == 0, err
+    data = json.loads(out)
+    assert data["config"] == str(path.resolve()) and data["closed_loop"] == {"case": "flight"}
+    assert {case for case, _ in calls} == {"design", "plant", "estimation", "flight"}
+    assert all(str(path.resolve()) in args for _, args in calls)  # every case is given the file
+    assert [args[0] for case, args in calls if case == "design"] == [6]  # at the file's own levels
+    # and a case flies it: the file's 20 ms attitude period, not the preset's 15 ms, in 0.6 s
+    from octospar.studies.bench.closed_loop import flight_case
+
+    path.write_text("attitude_mpc:\n  sample_time_s: 0.02\n")
+    assert flight_case(str(path), 0.6, 0)["mpc_att"]["calls"] == 30
+
+
+def test_bench_bad_config_is_one_line_and_runs_nothing(tmp_path, cli, monkeypatch):
+    from octospar.studies import bench
+
+    monkeypatch.setattr(bench, "in_subprocess", lambda *a: pytest.fail("a case ran"))
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("rotor:\n  K_F_N: -3\n")
+    code, out, err = cli("bench", "--config", str(bad))
+    assert code == 2 and out == "" and err.count("\n") == 1 and "rotor.K_F_N" in err
+
+
 def test_every_command_takes_json():
     import typer
 

@@ -179,7 +179,10 @@ def mission(
 
 @app.command()
 def bench(
-    config: ConfigOpt = None,
+    config: Annotated[
+        Path | None,
+        typer.Option("--config", help="Time this config file instead of the presets (design, plant, filters, flight)."),
+    ] = None,
     quick: Annotated[bool, typer.Option("--quick", help="One repeat per case; skip the slowest case.")] = False,
     json_out: JsonOpt = True,
 ) -> None:
@@ -187,5 +190,5 @@ def bench(
     from octospar.studies import bench as _bench
 
     if config:
-        load_config(config)
-    emit(_bench.run(quick=quick))
+        load_config(config)  # a bad file is one line and status 2 before any case starts
+    emit(_bench.run(quick=quick, config=config))

@@ -3,6 +3,7 @@
 Each case is a function in one of this package's modules; :func:`run` calls every case in a
 fresh Python process pinned to one BLAS thread (``python -m octospar.studies.bench CASE ARGS``),
 so its peak resident memory (``ru_maxrss``) is its own. Times are medians over repeats.
+:func:`run_config` times a config file of one's own in the cases that time one config.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ import platform
 import subprocess
 import sys
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 from octospar.studies.bench import campaign, closed_loop, design, estimation, export_c, machine, plant, tuning
@@ -38,11 +40,25 @@ def in_subprocess(case: str, *args: Any) -> dict[str, Any]:
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
-def run(quick: bool = False) -> dict[str, Any]:
-    """Run the benchmarks; ``quick`` runs each case once and skips the slowest ones."""
+def _machine() -> dict[str, Any]:
+    return {"python": platform.python_version(), "cpus": os.cpu_count(), "threads": 1}
+
+
+def run(quick: bool = False, config: str | Path | None = None) -> dict[str, Any]:
+    """Run the benchmarks; ``quick`` runs each case once and skips the slowest ones.
+
+    Parameters
+    ----------
+    quick
+        One repeat per case, short flights, the slowest cases left out.
+    config
+        A config file: time it instead of the presets (:func:`run_config`).
+    """
+    if config is not None:
+        return run_config(config, quick)
     r5, r7 = (1, 1) if quick else (15, 5)
     results: dict[str, Any] = {
-        "machine": {"python": platform.python_version(), "cpus": os.cpu_count(), "threads": 1},
+        "machine": _machine(),
         "design_5_levels": in_subprocess("design", 5, True, r5),
         "design_7_levels": in_subprocess("design", 7, True, r7),
         "design_5_levels_exhaustive": in_subprocess("design", 5, False, r5 if quick else 5),
@@ -66,3 +82,30 @@ def run(quick: bool = False) -> dict[str, Any]:
         results["plant_60s_casadi_vm"] = in_subprocess("plant", False, 3)
         results["tune_speedup_2_workers_eiplus"] = in_subprocess("tuning", 30, 20.0, 3, "eiplus", 1)
     return results
+
+
+def run_config(config: str | Path, quick: bool = False) -> dict[str, Any]:
+    """The cases that time one config, on the config file ``config``: its design search (at its own
+    ``design.levels`` and ``prefilter``), the plant, the filters, and the worst case x10 in closed loop
+    (with the SLSQP comparison when it flies the cascade). The preset comparisons, the C export, the
+    campaign, tuning and two-process cases time fixed presets and are left out.
+
+    Parameters
+    ----------
+    config
+        Path of a YAML config file (merged over its ``preset:``, ``thesis`` by default).
+    quick
+        One repeat per case and short flights.
+    """
+    from octospar.params import load_config
+
+    source = str(Path(config).resolve())
+    design = load_config(source).design
+    return {
+        "machine": _machine(),
+        "config": source,
+        "design": in_subprocess("design", design.levels, design.prefilter, 1 if quick else 5, source),
+        "plant_60s_compiled": in_subprocess("plant", True, 1 if quick else 5, source),
+        "estimation": in_subprocess("estimation", 500 if quick else 10000, source),
+        "closed_loop": in_subprocess("flight", source, 3.0 if quick else 60.0, 5 if quick else 50),
+    }

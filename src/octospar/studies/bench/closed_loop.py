@@ -11,6 +11,7 @@ import numpy as np
 from octospar.control.slsqp import FMINCON_DEFAULTS, STRICT, StopRule, solve_slsqp
 from octospar.model.codegen import cache_dir
 from octospar.params import preset
+from octospar.studies.bench.source import config_of
 from octospar.studies.flights import fly
 
 
@@ -32,12 +33,14 @@ class RecordingSolver:
 
 def flight_case(preset_name: str, duration_s: float, n_slsqp: int, controller: str | None = None,
                 geometry: str | None = None) -> dict[str, Any]:  # fmt: skip
-    """Worst case x10: MPC p50/p99, real-time factor and (``n_slsqp`` > 0) the SLSQP comparison
-    (:func:`slsqp_comparison` on ``n_slsqp`` of the flight's attitude problems)."""
-    cfg = preset(preset_name)
+    """Worst case x10 on ``preset_name`` (a preset or a config file): MPC p50/p99, real-time factor and
+    (``n_slsqp`` > 0, a cascade's attitude NMPC) the SLSQP comparison (:func:`slsqp_comparison` on
+    ``n_slsqp`` of the flight's attitude problems)."""
+    cfg = config_of(preset_name)
     if controller is not None:
         cfg = dataclasses.replace(cfg, loop=dataclasses.replace(cfg.loop, controller=cast(Any, controller)))
     fly(cfg, "worst-case", disturbance=10, duration_s=1.0, geometry=geometry)  # build and compile once
+    n_slsqp = n_slsqp if cfg.loop.controller == "cascade" else 0  # the pose NMPC has no attitude OCP
     recorder: dict[str, RecordingSolver] = {}
 
     def instrument(loop) -> None:

@@ -9,12 +9,13 @@ import time
 from typing import Any
 
 from octospar.design import search
-from octospar.params import preset
+from octospar.studies.bench.source import config_of
 
 
-def search_case(levels: int, prefilter: bool, repeats: int) -> dict[str, Any]:
-    """Median time of the search at ``levels`` levels, its counts and the peak memory."""
-    cfg = preset("thesis")
+def search_case(levels: int, prefilter: bool, repeats: int, config: str = "thesis") -> dict[str, Any]:
+    """Median time [s] of the search at ``levels`` levels on ``config`` (a preset or a config file,
+    :func:`~octospar.studies.bench.source.config_of`), its counts and the peak memory [MB]."""
+    cfg = config_of(config)
     settings = dataclasses.replace(cfg.design, levels=levels, prefilter=prefilter)
     times = []
     for _ in range(repeats):

@@ -9,12 +9,12 @@ import numpy as np
 
 from octospar.design import vehicle_of
 from octospar.estimation import AKF, UKF
-from octospar.params import preset
+from octospar.studies.bench.source import config_of
 
 
-def filters_case(n: int) -> dict[str, Any]:
-    """Median step times [us] over ``n`` steps."""
-    cfg = preset("thesis")
+def filters_case(n: int, config: str = "thesis") -> dict[str, Any]:
+    """Median step times [us] over ``n`` steps of the filters of ``config`` (a preset or a config file)."""
+    cfg = config_of(config)
     vehicle = vehicle_of(cfg)
     rng = np.random.default_rng(0)
     out = {}

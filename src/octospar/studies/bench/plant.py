@@ -7,17 +7,17 @@ import statistics
 from typing import Any
 
 from octospar.design import vehicle_of
-from octospar.params import preset
 from octospar.sim.openloop import run_openloop
+from octospar.studies.bench.source import config_of
 
 
-def plant_case(compiled: bool, repeats: int) -> dict[str, Any]:
-    """Rotor model, random torques (x1) and ground effect on.
+def plant_case(compiled: bool, repeats: int, config: str = "thesis") -> dict[str, Any]:
+    """Rotor model, random torques (x1) and ground effect on, on ``config`` (a preset or a config file).
 
     Walls are off and the ground-effect factor capped so that the tumbling open-loop vehicle
     flies the whole minute (the cost of a step does not depend on these values).
     """
-    cfg = preset("thesis")
+    cfg = config_of(config)
     cfg = dataclasses.replace(
         cfg,
         simulation=dataclasses.replace(cfg.simulation, compiled=compiled, collisions=False),
