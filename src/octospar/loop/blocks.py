@@ -1,18 +1,21 @@
 """The registry of loop blocks: one config key per implementation.
 
-A new estimator, observer, controller or allocator is one module with its class, one entry
-here and its name in the ``loop`` section's choices (:class:`~octospar.params.LoopSettings`).
+A new built-in estimator, observer, controller or allocator is one module with its class, one entry
+here and its name in the ``loop`` section's choices (:class:`~octospar.params.LoopSettings`). A block
+of one's own needs neither: pass it (or its factory) to the loop (``octospar.fly(..., controller=...)``).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import inspect
+from collections.abc import Callable, Mapping
 from typing import Any
 
 from octospar.control.allocation import Allocator
 from octospar.control.cascade import CascadeController
 from octospar.control.constrained import ConstrainedAllocator
 from octospar.control.pose import PoseController
+from octospar.errors import InputError
 from octospar.estimation import AKFObserver, MeasuredState, NoObserver, UKFEstimator
 from octospar.estimation.wrench import WrenchObserver
 from octospar.model.vehicle import VehicleModel
@@ -43,16 +46,47 @@ ALLOCATORS: dict[str, Factory] = {
 }
 
 
-def build(registry: dict[str, Factory], key: str, *args):
-    """The block registered under ``key``."""
-    return registry[key](*args)
+#: the slots a block of one's own can fill, and the registry of each slot's built-in blocks
+SLOTS: dict[str, dict[str, Factory]] = {"estimator": STATE_ESTIMATORS, "observer": DISTURBANCE_OBSERVERS,
+                                        "controller": CONTROLLERS, "allocator": ALLOCATORS}  # fmt: skip
 
 
-def blocks_for(config: Belief, vehicle: VehicleModel, tick_s: float):
-    """(state estimator, observer, controller, allocator) chosen by ``config.loop``."""
+def is_factory(block: Any) -> bool:
+    """Whether ``block`` is a factory to call (a class or a function), not a block object itself."""
+    return isinstance(block, type) or inspect.isfunction(block) or inspect.ismethod(block)
+
+
+def build(registry: dict[str, Factory], key: Any, *args):
+    """The block registered under ``key``; a factory of one's own is called with ``args``, an object kept."""
+    if isinstance(key, str):
+        return registry[key](*args)
+    return key(*args) if is_factory(key) else key
+
+
+def blocks_for(config: Belief, vehicle: VehicleModel, tick_s: float, own: Mapping[str, Any] | None = None):
+    """(state estimator, observer, controller, allocator) chosen by ``config.loop``, or given in ``own``.
+
+    Parameters
+    ----------
+    own
+        Blocks of one's own by slot (``estimator``, ``observer``, ``controller``, ``allocator``): an
+        object with the slot's protocol (:mod:`octospar.model.blocks`) or a factory called as the
+        built-ins are: ``(belief, vehicle, dt_s)``, ``(belief, vehicle, dt_s)``, ``(belief, vehicle,
+        tick_s)``, ``(belief, vehicle)``.
+
+    Raises
+    ------
+    InputError
+        An unknown slot.
+    """
+    own = dict(own or {})
+    unknown = sorted(set(own) - set(SLOTS))
+    if unknown:
+        raise InputError(f"unknown block slot {unknown[0]!r}; choose from {', '.join(SLOTS)}")
     loop, dt = config.loop, 1.0 / config.sensors.rate_hz
-    observer = build(DISTURBANCE_OBSERVERS, loop.disturbance_estimator, config, vehicle, dt)
-    if loop.state_estimator == "none":  # the AKF needs the UKF's estimate (as in the thesis's loop)
+    observer = build(DISTURBANCE_OBSERVERS, own.get("observer", loop.disturbance_estimator), config, vehicle, dt)
+    if loop.state_estimator == "none" and "observer" not in own:  # the AKF needs the UKF's estimate (as in the thesis)
         observer = NoObserver()
-    return (build(STATE_ESTIMATORS, loop.state_estimator, config, vehicle, dt), observer,
-            build(CONTROLLERS, loop.controller, config, vehicle, tick_s), build(ALLOCATORS, loop.allocator, config, vehicle))  # fmt: skip
+    return (build(STATE_ESTIMATORS, own.get("estimator", loop.state_estimator), config, vehicle, dt), observer,
+            build(CONTROLLERS, own.get("controller", loop.controller), config, vehicle, tick_s),
+            build(ALLOCATORS, own.get("allocator", loop.allocator), config, vehicle))  # fmt: skip

@@ -19,6 +19,8 @@ from __future__ import annotations
 
 import collections
 import math
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 
@@ -54,13 +56,21 @@ class ClosedLoop:
         The vehicle as the controller believes it.
     trajectory
         What to fly.
+    blocks
+        Blocks of one's own by slot (``estimator``, ``observer``, ``controller``, ``allocator``), objects
+        or factories (:func:`~octospar.loop.blocks.blocks_for`); the others come from ``config.loop``.
+        After a detected rotor fault an allocator factory is called again on the remaining rotors; an
+        allocator object is kept as it is.
     """
 
-    def __init__(self, config: Belief | Config, vehicle: VehicleModel, trajectory: Trajectory):
+    def __init__(self, config: Belief | Config, vehicle: VehicleModel, trajectory: Trajectory,
+                 blocks: Mapping[str, Any] | None = None):  # fmt: skip
         config = config.belief() if isinstance(config, Config) else config  # the blocks never see the world
         self.config, self.trajectory = config, trajectory
         self.tick_s = loop_tick(config)
-        self.estimator, self.observer, self.controller, self.allocator = blocks_for(config, vehicle, self.tick_s)
+        self.own = dict(blocks or {})
+        self.estimator, self.observer, self.controller, self.allocator = blocks_for(config, vehicle, self.tick_s,
+                                                                                    self.own)  # fmt: skip
         self.vehicle, self.cam = vehicle, vehicle.cam
         fd = config.fault_detection
         self.detector = (
@@ -149,7 +159,8 @@ class ClosedLoop:
         self.controller.disable_rotor(rotor, remaining_N)
         self.observer.rotor_lost(rotor, remaining_N)
         try:
-            self.allocator = build(ALLOCATORS, self.config.loop.allocator, self.config, reduced)
+            self.allocator = build(ALLOCATORS, self.own.get("allocator", self.config.loop.allocator), self.config,
+                                   reduced)  # fmt: skip
         except InputError:  # the remaining rotors cannot keep the allocator's own margins: least norm
             self.allocator = build(ALLOCATORS, "pinv", self.config, reduced)
 

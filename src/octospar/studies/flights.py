@@ -75,7 +75,9 @@ def scenario_config(config: Config, name: str, *, disturbance: float, geometry: 
 
 @dataclass
 class Flight:
-    """A closed-loop flight: its result, its loop (blocks, recorder), reference and metrics."""
+    """A closed-loop flight: its result, its loop (blocks, recorder), reference and metrics, and what
+    flew it (the config as given, the vehicle, the flight time), so that :meth:`save` can write a folder
+    that ``octospar replay`` and ``octospar refly`` read."""
 
     scenario: str
     result: SimResult
@@ -83,11 +85,28 @@ class Flight:
     reference: Reference
     metrics: dict
     summary: FlightMetrics
+    config: Config | None = None
+    vehicle: VehicleModel | None = None
+    duration_s: float = 0.0
+
+    def save(self, folder: str | Path, *, formats: tuple[str, ...] = ("npz",)) -> Path:
+        """Write the flight's time series, metrics, config, vehicle and settings into ``folder``; returns it.
+
+        Parameters
+        ----------
+        formats
+            Time-series formats: any of ``npz`` (what replay and refly read), ``csv``, ``mat``.
+        """
+        if self.config is None or self.vehicle is None:
+            raise ValueError("this Flight does not know its config and vehicle (fly it with octospar.fly)")
+        folder = Path(folder)
+        save_flight(self, folder, self.config, self.vehicle, duration_s=self.duration_s, formats=formats)
+        return folder
 
 
 def fly(config: Config, name: str, *, disturbance: float = 10.0, geometry: str | None = None, seed: int = 0,
         duration_s: float = 60.0, progress=None, vehicle: VehicleModel | None = None,
-        instrument=None) -> Flight:  # fmt: skip
+        instrument=None, blocks: dict[str, Any] | None = None) -> Flight:  # fmt: skip
     """Fly a scenario in closed loop and compute its metrics.
 
     Parameters
@@ -96,6 +115,8 @@ def fly(config: Config, name: str, *, disturbance: float = 10.0, geometry: str |
         The vehicle flown; by default the one the design stage finds for ``config``.
     instrument
         Optional callable(loop) run before the flight (e.g. to wrap a solver and record its problems).
+    blocks
+        Blocks of one's own by slot (:class:`~octospar.loop.ClosedLoop`'s ``blocks``).
     """
     if duration_s <= 0:
         raise InputError(f"must be > 0 s (got {duration_s:g})", "duration_s")
@@ -104,7 +125,7 @@ def fly(config: Config, name: str, *, disturbance: float = 10.0, geometry: str |
     r = cfg.reference
     reference = Reference(cfg.blade, s.speed_y_m_s, r.start_time_s, r.follow, r.velocity)
     vehicle = vehicle_of(cfg) if vehicle is None else vehicle
-    loop = ClosedLoop(cfg, vehicle, reference)
+    loop = ClosedLoop(cfg, vehicle, reference, blocks)
     if instrument is not None:
         instrument(loop)
     sim = Simulator(cfg, vehicle)
@@ -121,7 +142,32 @@ def fly(config: Config, name: str, *, disturbance: float = 10.0, geometry: str |
     summary.wall_time_s = wall
     summary.realtime_factor = float(result.t[-1] / wall) if wall > 0 else None
     summary.thesis = s.thesis.get(int(disturbance))
-    return Flight(name, result, loop, reference, summary.to_dict(), summary)
+    summary.own_blocks = {slot: _qualified(b) for slot, b in (blocks or {}).items()}
+    return Flight(name, result, loop, reference, summary.to_dict(), summary, config, vehicle, duration_s)
+
+
+def _qualified(block: Any) -> str:
+    """``module.QualName`` of a block of one's own (of its class, for an object)."""
+    kind = block if isinstance(block, type) or callable(block) and hasattr(block, "__qualname__") else type(block)
+    return f"{kind.__module__}.{kind.__qualname__}"
+
+
+def _own_blocks(names: dict[str, str], folder: Path) -> dict[str, Any]:
+    """The blocks of one's own a saved flight names, imported again (``module.QualName``)."""
+    import importlib
+
+    out = {}
+    for slot, name in names.items():
+        module, _, qualname = name.rpartition(".")
+        try:
+            obj: Any = importlib.import_module(module)
+            for part in qualname.split("."):
+                obj = getattr(obj, part)
+        except (ImportError, AttributeError):
+            raise InputError(f"{folder}: flown with a {slot} of one's own, {name}, which cannot be imported here; "
+                             f"refly it from Python with octospar.fly(..., {slot}=...)") from None  # fmt: skip
+        out[slot] = obj
+    return out
 
 
 @dataclass
@@ -164,6 +210,7 @@ class FlightMetrics:
     wall_time_s: float = 0.0
     realtime_factor: float | None = None
     thesis: dict | None = None
+    own_blocks: dict = dataclasses.field(default_factory=dict)
 
     def to_dict(self) -> dict:
         """JSON-ready metrics (the keys of ``metrics.json``)."""
@@ -243,7 +290,7 @@ def save_flight(flight: Flight, folder: Path, config: Config, vehicle: VehicleMo
     paths = flight.result.save(folder, formats=formats, every=every)
     m = flight.summary
     spec = {"scenario": m.scenario, "disturbance": m.disturbance, "geometry": m.geometry, "seed": m.seed,
-            "duration_s": duration_s}  # fmt: skip
+            "duration_s": duration_s, "own_blocks": m.own_blocks}  # fmt: skip
     for name, text in (("metrics.json", json.dumps(flight.metrics, indent=2, default=float)),
                        ("config.yaml", to_yaml(config)), ("flight.json", json.dumps(spec, indent=2))):  # fmt: skip
         (folder / name).write_text(text, encoding="utf-8")
@@ -254,7 +301,8 @@ def save_flight(flight: Flight, folder: Path, config: Config, vehicle: VehicleMo
 
 def read_flight_folder(folder: Path) -> tuple[Config, VehicleModel, str, dict[str, Any]]:
     """What a saved flight was flown with: the config, the vehicle, the scenario and :func:`fly`'s
-    keyword arguments (disturbance, geometry, seed, duration_s).
+    keyword arguments (disturbance, geometry, seed, duration_s; ``own_blocks``, the ``module.QualName`` of
+    each block of one's own it was flown with, where there were any).
 
     Raises
     ------
@@ -270,8 +318,11 @@ def read_flight_folder(folder: Path) -> tuple[Config, VehicleModel, str, dict[st
         args: dict[str, Any] = dict(disturbance=float(spec["disturbance"]), geometry=str(spec["geometry"]),
                                     seed=int(spec["seed"]), duration_s=float(spec["duration_s"]))  # fmt: skip
         scenario = str(spec["scenario"])
+        own = {str(k): str(v) for k, v in dict(spec.get("own_blocks") or {}).items()}
     except (ValueError, KeyError, TypeError) as exc:
         raise InputError(f"{folder / 'flight.json'}: malformed ({exc})") from None
+    if own:
+        args["own_blocks"] = own
     return load_config(folder / "config.yaml"), VehicleModel.load(folder / "vehicle.json"), scenario, args
 
 
@@ -284,4 +335,6 @@ def refly(folder: Path, progress=None) -> Flight:
         A file is missing or malformed.
     """
     cfg, vehicle, scenario, args = read_flight_folder(folder)
-    return fly(cfg, scenario, vehicle=vehicle, progress=progress, **args)
+    own = args.pop("own_blocks", None)
+    blocks = _own_blocks(own, Path(folder)) if own else None
+    return fly(cfg, scenario, vehicle=vehicle, progress=progress, blocks=blocks, **args)
