@@ -169,7 +169,7 @@ class PoseController:
 
         Its command is held at zero and the feed-forward is the least-norm allocation of the remaining
         CAM; the other rotors keep their bounds, and x is held at ``Q_p``'s weight even in the tube.
-        Without one rotor no level hover keeps every other rotor's sign (SPEC §6): the vehicle holds its
+        Without one rotor no level hover keeps every other rotor's sign (``docs/faults.md``): the vehicle holds its
         position tilted, which the attitude weight ``Q_q_after_fault`` allows, while ``Q_v_after_fault``
         damps the drift that the tilting costs; the weights on the feed-forward (which now asks for
         reversals) and on the rate of change fall to ``R_after_fault`` and ``R_d_after_fault``. The

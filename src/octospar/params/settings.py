@@ -3,8 +3,9 @@
 Every class is a frozen dataclass validated by pydantic, so the same object is both the
 typed parameter record the code passes around and the schema a YAML config file is
 checked against (unknown keys, out-of-range values and NaN are rejected, naming the
-field). Defaults are the thesis's values (SPEC.md §2); :mod:`octospar.params.presets`
-builds the named presets from them.
+field). Defaults are the thesis's values (its tables and App. G; where those disagree,
+``docs/errata.md`` says which one is used); :mod:`octospar.params.config` builds the named presets
+from them.
 """
 
 from __future__ import annotations
@@ -31,7 +32,7 @@ from octospar.params.environment import Blade, Disturbance, GroundEffect, Sensor
 from octospar.params.estimation import AKFSettings, UKFSettings, UKFTuning, WrenchObserverSettings
 from octospar.params.faults import FaultDetection, Faults
 
-#: Rotor position sign pattern S of the thesis (SPEC.md §2); P_hat = S / sqrt(3).
+#: Rotor position sign pattern S of the thesis, App. G.3 completed (E1); P_hat = S / sqrt(3).
 THESIS_SIGNS: tuple[tuple[int, ...], ...] = (
     (1, -1, 1, -1, 1, -1, 1, -1),
     (1, 1, 1, 1, -1, -1, -1, -1),
