@@ -4,12 +4,12 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: run test bench install clean
+.PHONY: run test bench docs install clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test]'
+	$(BIN)/python -m pip install --quiet -e '.[test,docs]'
 	touch $(STAMP)
 
 install: $(STAMP)
@@ -25,6 +25,11 @@ test: $(STAMP)
 
 bench: $(STAMP)
 	@$(BIN)/octospar bench
+
+# The documentation site, offline, into build/docs (open build/docs/index.html); a warning fails it.
+docs: $(STAMP)
+	$(BIN)/python -m sphinx -b html -W --keep-going -q docs build/docs
+	@echo "site: build/docs/index.html"
 
 clean:
 	rm -rf $(VENV) build src/*.egg-info .pytest_cache
