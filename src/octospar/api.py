@@ -102,7 +102,9 @@ def fly(config: ConfigLike = None, scenario: str = "stabilization", *, geometry:
     scenario
         ``stabilization``, ``normal`` or ``worst-case``.
     geometry
-        ``thesis`` (the thesis's tube) or ``spar`` (the NREL 5-MW box spar); default the config's.
+        A built-in: ``thesis`` (the thesis's tube), ``spar`` (the NREL 5-MW box spar), ``duct`` (a still
+        1.0 m x 0.8 m rectangular duct) or ``pipe`` (a still circular pipe of 0.8 m); or the path of a
+        geometry file (``docs/guides/own-blade.md``); default the config's.
     disturbance
         Multiplier of the random body torques' variance (Table 7.7: 10 or 30) [-].
     seed

@@ -11,6 +11,7 @@ import typer
 from octospar.cli.app import ConfigOpt, JsonOpt, VehicleOpt, app, console, emit, vehicle_for
 from octospar.errors import InputError
 from octospar.params import load_config
+from octospar.params.environment import GEOMETRY_HELP
 
 
 @app.command()
@@ -18,7 +19,7 @@ def fly(
     scenario: Annotated[str, typer.Argument(help="stabilization, normal or worst-case")],
     config: ConfigOpt = None,
     disturbance: Annotated[float, typer.Option("--disturbance", help="Torque variance multiplier.")] = 10.0,
-    geometry: Annotated[str | None, typer.Option("--geometry", help="thesis or spar")] = None,
+    geometry: Annotated[str | None, typer.Option("--geometry", help=GEOMETRY_HELP)] = None,
     seed: Annotated[int, typer.Option("--seed")] = 0,
     duration: Annotated[float, typer.Option("--duration", help="Flight time [s].")] = 60.0,
     json_out: JsonOpt = False,

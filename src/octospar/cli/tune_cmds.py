@@ -9,6 +9,7 @@ import typer
 
 from octospar.cli.app import JsonOpt, app, console, emit, finite
 from octospar.errors import InputError
+from octospar.params.environment import GEOMETRY_HELP
 
 
 def _seeds(text: str | None, option: str) -> list[int] | None:
@@ -34,7 +35,7 @@ def tune(
     trials: Annotated[int | None, typer.Option("--trials", min=1, help="Closed loop: trials to fly.")] = None,
     training: Annotated[int | None, typer.Option("--training", min=2, help="Surrogate: training flights.")] = None,
     objective: Annotated[str | None, typer.Option("--objective", help="eq7.6, eq7.12, peak or reach.")] = None,
-    geometry: Annotated[str | None, typer.Option("--geometry", help="thesis or spar.")] = None,
+    geometry: Annotated[str | None, typer.Option("--geometry", help=GEOMETRY_HELP)] = None,
     seeds: Annotated[str | None, typer.Option("--seeds", help="Flight seeds of every trial, e.g. 0,1,2.")] = None,
     validate: Annotated[
         str | None, typer.Option("--validate", help="Fly the best config on these held-out seeds, e.g. 7,8,9.")

@@ -1,14 +1,10 @@
-"""The blade interior: oscillating centre line, walls and collisions (§1.2, §2.2, E10, Tables B.1-B.2).
+"""The blade interior: the moving centre line, walls and collisions (§1.2, §2.2, E10, Tables B.1-B.2).
 
-Two geometries:
-
-* ``thesis``: the linear tube of Eq. 3.41-3.42, walls at z = c_z +- (0.615 - 0.012 y) about the
-  moving centre line, a point vehicle, walls in z only (as the thesis flies);
-* ``spar``: the square box spar of Table B.2 (side H_cs(y), linear between sections), centred
-  on Table B.1's section centres (relative to the first section) plus the oscillation, with
-  the vehicle's radius; walls in x and z.
-
-The centre-line functions take ``sin`` so they build CasADi expressions as well as numbers.
+The walls are the flown geometry's (:func:`~octospar.environment.geometries.geometry_of`: the
+thesis's tube, the spar, a duct, a pipe or one's own), about a centre line that the blade's
+oscillation moves. Where the geometry does not take the vehicle as a point, its radius
+``vehicle_radius_m`` counts. The centre-line functions take ``sin``, so they build CasADi expressions
+as well as numbers.
 """
 
 from __future__ import annotations
@@ -18,7 +14,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from octospar.environment.spar import SECTION_X_M, SECTION_Z_M, SPAR_HEIGHT_M, SPAR_LENGTH_M
+from octospar.environment.geometries import geometry_of
 from octospar.params import Blade
 
 
@@ -33,35 +29,32 @@ def oscillation(blade: Blade, y, t, sin=np.sin):
 
 
 def centre_line(blade: Blade, y, t):
-    """Centre (x, z) of the cross-section at depth y and time t, numeric [m]."""
+    """Centre (x, z) of the cross-section at depth y [m] and time t [s], numeric [m]."""
+    g = geometry_of(blade)
     dx, dz = oscillation(blade, y, t)
-    if blade.geometry == "spar":
-        dx = dx + np.interp(y, SPAR_LENGTH_M, SECTION_X_M) - SECTION_X_M[0]
-        dz = dz + np.interp(y, SPAR_LENGTH_M, SECTION_Z_M) - SECTION_Z_M[0]
-    return dx, dz
+    return g.centre(dx, y, 0), g.centre(dz, y, 2)
+
+
+def vehicle_radius(blade: Blade) -> float:
+    """The radius that meets the walls [m]: 0 where the geometry takes the vehicle as a point."""
+    return 0.0 if geometry_of(blade).point_vehicle else blade.vehicle_radius_m
 
 
 def half_width(blade: Blade, y):
-    """Distance from the centre line to a wall at depth y [m] (<= 0 where the tube has closed)."""
-    if blade.geometry == "spar":
-        return np.interp(y, SPAR_LENGTH_M, SPAR_HEIGHT_M) / 2
-    return blade.wall_offset_m - blade.wall_slope * np.asarray(y)
+    """Distance from the centre line to the nearest wall at depth y [m] (<= 0 where it has closed)."""
+    hx, hz = geometry_of(blade).half_sizes(y)
+    return hz if hx is None else np.minimum(hx, hz)
 
 
 def walled_axes(blade: Blade) -> tuple[int, ...]:
-    """Inertial axes (0: x, 2: z) with a wall on either side: z in the thesis's tube, x and z in the spar."""
-    return (0, 2) if blade.geometry == "spar" else (2,)
+    """Inertial axes (0: x, 2: z) with a wall on either side: z in the thesis's tube, x and z elsewhere."""
+    return geometry_of(blade).walled_axes
 
 
 def centre_expr(blade: Blade, y, t, axis: int):
     """Symbolic (CasADi) centre-line coordinate along inertial axis 0 (x) or 2 (z) [m]."""
-    i = axis // 2  # the (x, z) pair's index
-    d = oscillation(blade, y, t, sin=ca.sin)[i]
-    if blade.geometry == "spar":
-        yc = ca.fmin(ca.fmax(y, SPAR_LENGTH_M[0]), SPAR_LENGTH_M[-1])
-        table = (SECTION_X_M, SECTION_Z_M)[i]
-        d = d + ca.pw_lin(yc, SPAR_LENGTH_M, table) - table[0]
-    return d
+    d = oscillation(blade, y, t, sin=ca.sin)[axis // 2]
+    return geometry_of(blade).centre(d, y, axis, sym=True)
 
 
 def clearance_expr(blade: Blade, x, y, z, t):
@@ -69,18 +62,9 @@ def clearance_expr(blade: Blade, x, y, z, t):
 
     A cheap screen inside the compiled plant; :func:`find_collision` decides the exact sample.
     """
-    h = half_width_expr(blade, y)
-    radius = blade.vehicle_radius_m if blade.geometry == "spar" else 0.0
-    gaps = [h - ca.fabs((x, y, z)[axis] - centre_expr(blade, y, t, axis)) - radius for axis in walled_axes(blade)]
-    return gaps[0] if len(gaps) == 1 else ca.fmin(*gaps)
-
-
-def half_width_expr(blade: Blade, y):
-    """Symbolic (CasADi) :func:`half_width` [m]."""
-    if blade.geometry == "spar":
-        yc = ca.fmin(ca.fmax(y, SPAR_LENGTH_M[0]), SPAR_LENGTH_M[-1])
-        return ca.pw_lin(yc, SPAR_LENGTH_M, SPAR_HEIGHT_M) / 2
-    return blade.wall_offset_m - blade.wall_slope * y
+    g = geometry_of(blade)
+    ex, ez = x - centre_expr(blade, y, t, 0), z - centre_expr(blade, y, t, 2)
+    return g.clearance_expr(ex, ez, y, vehicle_radius(blade))
 
 
 @dataclass(frozen=True)
@@ -104,17 +88,11 @@ def clearances(blade: Blade, t: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.
     Returns
     -------
     dict
-        ``ceiling`` and ``floor`` (both geometries), ``wall +x`` and ``wall -x`` (spar only).
+        ``ceiling`` and ``floor``, and ``wall +x`` and ``wall -x`` where the geometry has walls in x
+        (a circle's wall is named by the quadrant nearest the vehicle, +inf under the other names).
     """
     cx, cz = centre_line(blade, y, t)
-    h = half_width(blade, y)
-    radius = blade.vehicle_radius_m if blade.geometry == "spar" else 0.0
-    ez = z - cz
-    gaps = {"ceiling": h - ez - radius, "floor": h + ez - radius}
-    if blade.geometry == "spar":
-        ex = x - cx
-        gaps.update({"wall +x": h - ex - radius, "wall -x": h + ex - radius})
-    return gaps
+    return geometry_of(blade).gaps(x - cx, z - cz, y, vehicle_radius(blade))
 
 
 def find_collision(blade: Blade, t: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.ndarray) -> Collision | None:

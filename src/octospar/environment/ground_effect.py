@@ -10,8 +10,9 @@ Two models (``ground_effect.model``):
 
 * ``centre``, the thesis's: the global-z component of the rotor resultant, with the distances
   from the vehicle's centre to the floor and the ceiling (a point vehicle, as in the tube);
-* ``rotors``, for a body of finite size (the spar): every rotor disc against every wall (the
-  spar's four), with the distance from that disc's centre to the wall. The rotor force's
+* ``rotors``, for a body of finite size (the spar, a duct, a pipe): every rotor disc against every
+  wall (a rectangle's four; in a circle, the wall nearest the disc along its radial direction),
+  with the distance from that disc's centre to the wall. The rotor force's
   component along the wall's inward normal is scaled by Eq. 3.46 when it points away from the
   wall (the wake blows onto it) and by Eq. 3.47 when it points towards it (the rotor draws its
   inflow from beside it); the extra forces act at the discs, so they also give a torque.
@@ -19,7 +20,7 @@ Two models (``ground_effect.model``):
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import casadi as ca
 
@@ -55,7 +56,7 @@ def extra_force_z(thrust_z, d_floor, d_ceiling, ge: GroundEffect):
 
 
 def rotor_wall_wrench(rotation, forces, rotor_positions, rotor_directions,
-                      walls: Sequence[tuple[tuple[float, ...], ca.SX]], ge: GroundEffect):  # fmt: skip
+                      walls: Sequence[tuple[tuple[float, ...], ca.SX]] | Callable, ge: GroundEffect):  # fmt: skip
     """Extra force (inertial frame) and torque (body frame) of the ``rotors`` model.
 
     Parameters
@@ -68,7 +69,9 @@ def rotor_wall_wrench(rotation, forces, rotor_positions, rotor_directions,
         (3, N) disc centres [m] and unit thrust directions in the body frame.
     walls
         Per wall: its inward unit normal n (inertial) and the signed distance of the centre of mass
-        from it along n [m], as an expression; a disc's distance adds n . (R r_i).
+        from it along n [m], as an expression; a disc's distance adds n . (R r_i). Or a function of a
+        disc's offset R r_i (inertial) giving that disc's walls, each (n, distance of the disc)
+        (:meth:`~octospar.environment.geometry.Geometry.disc_walls`).
     ge
         Model parameters.
 
@@ -85,12 +88,15 @@ def rotor_wall_wrench(rotation, forces, rotor_positions, rotor_directions,
         thrust = ca.mtimes(rotation, ca.DM(rotor_directions[:, i])) * forces[i]
         offset = ca.mtimes(rotation, r_i)
         extra = ca.SX.zeros(3)
-        for normal, distance in walls:
-            n = ca.DM(normal)
-            d = distance + ca.dot(n, offset)
+        for n, d in walls(offset) if callable(walls) else _fixed(walls, offset):
             along = ca.dot(n, thrust)  # > 0: pushes away from the wall, its wake blows onto it
             k = _capped(ca.if_else(along > 0, _ground(d, ge), _ceiling(d, ge)), ge)
             extra += (k - 1) * along * n
         force += extra
         torque += ca.cross(r_i, ca.mtimes(rotation.T, extra))
     return force, torque
+
+
+def _fixed(walls, offset) -> list:
+    """(n, distance of the disc) of walls given by their normals and the centre's distances."""
+    return [(ca.DM(normal), distance + ca.dot(ca.DM(normal), offset)) for normal, distance in walls]

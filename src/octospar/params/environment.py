@@ -2,21 +2,87 @@
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
-from pydantic import Field
+from pydantic import Field, model_serializer, model_validator
 from pydantic.dataclasses import dataclass
 
 from octospar.params._types import STRICT, NonNeg, Pos
 
+#: the built-in geometries (:mod:`octospar.environment.geometries` builds them): the thesis's tube,
+#: the NREL 5-MW box spar, a straight rectangular duct and a circular pipe (the lab set-ups of §8)
+GEOMETRIES = ("thesis", "spar", "duct", "pipe")
+#: what a geometry option takes (the command line's help)
+GEOMETRY_HELP = f"A built-in geometry ({', '.join(GEOMETRIES)}) or a geometry file (.yaml); default the config's."
+
+Size = Annotated[float | None, Field(ge=0, le=50)]
+
+
+@dataclass(frozen=True, config=STRICT)
+class Section:
+    """One cross-section of a geometry of one's own: its depth, its size and its centre.
+
+    A ``rectangle``'s section gives ``height_m`` and ``width_m``, a ``circle``'s ``diameter_m``.
+    """
+
+    depth_m: Annotated[float, Field(ge=0, le=1000, description="depth y along the blade [m]")]
+    height_m: Annotated[Size, Field(description="rectangle: inner height, along z [m]")] = None
+    width_m: Annotated[Size, Field(description="rectangle: inner width, along x [m]")] = None
+    diameter_m: Annotated[Size, Field(description="circle: inner diameter [m]")] = None
+    centre_x_m: Annotated[float, Field(ge=-100, le=100, description="centre x [m] (only changes count)")] = 0.0
+    centre_z_m: Annotated[float, Field(ge=-100, le=100, description="centre z [m] (only changes count)")] = 0.0
+
+
+@dataclass(frozen=True, config=STRICT)
+class Motion:
+    """The blade's motion where a geometry sets its own (null fields: the scenario's)."""
+
+    deflection_x_m: Annotated[float | None, Field(ge=-50, le=50, description="tip deflection x_def [m]")] = None
+    deflection_z_m: Annotated[float | None, Field(ge=-50, le=50, description="tip deflection z_def [m]")] = None
+    frequency_hz: Annotated[float | None, Field(ge=0, le=100, description="oscillation frequency [Hz]")] = None
+
+
+def section_problem(shape: str, sections: tuple[Section, ...]) -> tuple[int | None, str] | None:
+    """What is wrong with the ``sections`` of a ``shape``, or None.
+
+    Returns
+    -------
+    tuple or None
+        The index of the bad section (None: the list as a whole) and ``field: what is wrong``.
+    """
+    if len(sections) < 2:
+        return None, f"give at least two sections, the first and the last (got {len(sections)})"
+    own = ("diameter_m",) if shape == "circle" else ("height_m", "width_m")
+    other = ("height_m", "width_m") if shape == "circle" else ("diameter_m",)
+    for i, s in enumerate(sections):
+        for name in own:
+            if getattr(s, name) is None:
+                return i, f"{name}: a {shape}'s section needs it"
+        for name in other:
+            if getattr(s, name) is not None:
+                return i, f"{name}: a {shape}'s section takes {' and '.join(own)} only"
+        if i and s.depth_m <= sections[i - 1].depth_m:
+            return i, f"depth_m: depths must increase (got {s.depth_m:g} after {sections[i - 1].depth_m:g})"
+    return None
+
 
 @dataclass(frozen=True, config=STRICT)
 class Blade:
-    """The blade interior the vehicle flies in (§1.2, §2.2, Eq. 3.41-3.42, Tables B.1-B.2, E10)."""
+    """The blade interior the vehicle flies in (§1.2, §2.2, Eq. 3.41-3.42, Tables B.1-B.2, E10).
+
+    ``geometry`` names a built-in geometry (:data:`GEOMETRIES`), or a geometry of one's own whose
+    ``shape``, ``sections`` and ``motion`` the config then carries (a geometry file's content, so that a
+    saved flight flies again from its folder alone).
+    """
 
     geometry: Annotated[
-        Literal["thesis", "spar"],
-        Field(description="thesis: linear walls in z, point vehicle; spar: square box spar of Table B.2"),
+        str,
+        Field(
+            pattern=r"^[A-Za-z0-9][A-Za-z0-9._-]*$",
+            max_length=80,
+            description="thesis: linear walls in z, point vehicle; spar: square box spar of Table B.2; duct: "
+            "1.0 m x 0.8 m, pipe: 0.8 m diameter (both 20 m, still); or a geometry of one's own (shape, sections)",
+        ),
     ] = "thesis"
     length_m: Annotated[float, Field(gt=0, le=300, description="blade length L [m] (NREL 5-MW)")] = 61.5
     deflection_x_m: Annotated[float, Field(ge=-50, le=50, description="tip deflection out of plane x_def [m]")] = 6.0
@@ -29,7 +95,45 @@ class Blade:
     phase_time_s: Annotated[float, Field(ge=0, description="time at which the oscillation phase is zero [s]")] = 1.0
     wall_offset_m: Annotated[float, Field(gt=0, le=10, description="thesis walls z = +-(offset - slope*y) [m]")] = 0.615
     wall_slope: Annotated[float, Field(ge=0, le=1, description="thesis wall slope [m/m] (Eq. 3.41-3.42)")] = 0.012
-    vehicle_radius_m: Annotated[float, Field(ge=0, le=5, description="vehicle radius in the spar, D_max/2 [m]")] = 0.25
+    vehicle_radius_m: Annotated[
+        float, Field(ge=0, le=5, description="vehicle radius, D_max/2, where the vehicle is not a point [m]")
+    ] = 0.25
+    shape: Annotated[
+        Literal["rectangle", "circle"] | None, Field(description="a geometry of one's own: its cross-section")
+    ] = None
+    sections: Annotated[
+        tuple[Section, ...] | None, Field(description="a geometry of one's own: its sections, depths increasing")
+    ] = None
+    motion: Annotated[
+        Motion | None, Field(description="a geometry of one's own: the blade motion it sets (null: the scenario's)")
+    ] = None
+
+    @model_validator(mode="after")
+    def _own_geometry(self):
+        if self.sections is None:
+            if self.geometry not in GEOMETRIES:
+                raise ValueError(f"geometry: must be one of {', '.join(GEOMETRIES)} or come with its shape and "
+                                 f"sections (got {self.geometry!r})")  # fmt: skip
+            if self.shape is not None or self.motion is not None:
+                raise ValueError("shape, motion: only with the sections of a geometry of one's own")
+            return self
+        if self.geometry in GEOMETRIES:
+            raise ValueError(
+                f"geometry: {self.geometry!r} is a built-in's name; name a geometry of one's own otherwise"
+            )
+        if self.shape is None:
+            raise ValueError("shape: a geometry of one's own needs one (rectangle or circle)")
+        problem = section_problem(self.shape, self.sections)
+        if problem is not None:
+            index, what = problem
+            raise ValueError(f"sections: {what}" if index is None else f"sections.{index}.{what}")
+        return self
+
+    @model_serializer(mode="wrap")
+    def _without_unused(self, handler) -> dict[str, Any]:
+        """A built-in geometry's blade is written without the empty fields of one's own geometry."""
+        out = handler(self)
+        return {k: v for k, v in out.items() if v is not None or k not in ("shape", "sections", "motion")}
 
 
 @dataclass(frozen=True, config=STRICT)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from octospar.environment.geometries import depth_note
 from octospar.report.figures import _save, plt
 from octospar.studies.flights import Flight
 
@@ -80,9 +81,4 @@ def reproduction_table(rows: list[dict]) -> str:
 
 def depth_caption(rows: list[dict]) -> str:
     """Which geometry the table's depths belong to, and where they are measured from (E27)."""
-    where = {
-        "thesis": "geometry `thesis`: the tube of Eq. 3.41-3.42, depth y from where the flight starts, which "
-        "the tube's formula puts at the first spar section, 10.6 m from the root (E27)",
-        "spar": "geometry `spar`: Tables B.1-B.2, depth y from the blade root",
-    }
-    return "Depths: " + "; ".join(where.get(g, g) for g in sorted({m["geometry"] for m in rows})) + "."
+    return "Depths: " + "; ".join(depth_note(g) for g in sorted({m["geometry"] for m in rows})) + "."

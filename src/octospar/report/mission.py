@@ -18,6 +18,7 @@ from plotly.offline import get_plotlyjs
 
 from octospar import __version__
 from octospar.design import vehicle_of
+from octospar.environment import use_geometry
 from octospar.params import Config, to_dict, to_yaml
 from octospar.report import figures
 from octospar.report.html import write_report
@@ -110,18 +111,18 @@ def run_mission(config: Config, out_root: Path, *, preset_name: str = "thesis", 
     if flights:
         from octospar.report.flight_figures import reproduction_table
 
-        sets = [(preset_name, config, "thesis"), *(compare or [])]
+        home = "thesis"  # the six flights of §7.4 fly the thesis's tube
+        sets = [(preset_name, config, home), *(compare or [])]
         (folder / PLOTLY_JS).write_text(get_plotlyjs(), encoding="utf-8")
         parts = []
         for k, (label, cfg, geometry) in enumerate(sets):
             share = (lambda f, k=k: progress((k + f) / len(sets))) if progress else None
-            key = "flights" if k == 0 else f"flights_{label}" + ("" if geometry == "thesis" else f"_{geometry}")
+            name = use_geometry(cfg.blade, geometry).geometry  # a geometry file's own name
+            key = "flights" if k == 0 else f"flights_{label}" + ("" if geometry == home else f"_{name}")
             prefix = "" if k == 0 else key.removeprefix("flights_") + "_"
             rows = run_flights(cfg, folder, flight_duration_s, share, label=prefix, geometry=geometry)
             results[key] = rows
-            parts.append(
-                f"### Preset `{label}`, geometry `{geometry}`: octospar (thesis)\n\n{reproduction_table(rows)}"
-            )
+            parts.append(f"### Preset `{label}`, geometry `{name}`: octospar (thesis)\n\n{reproduction_table(rows)}")
         table = "\n\n".join(parts)
         (folder / "reproduction.md").write_text(f"# Six thesis flights per preset and geometry\n\n{table}\n")
     (folder / "results.json").write_text(json.dumps(results, indent=2, default=float), encoding="utf-8")

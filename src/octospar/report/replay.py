@@ -1,7 +1,7 @@
 """``octospar replay``: a flight inside the blade as one HTML file that opens offline (plotly).
 
-The 3D view follows the vehicle: the blade's walls near it (the tube's floor and ceiling, or the
-spar's four walls with the vehicle's radius), moving with the blade; the vehicle's body with its
+The 3D view follows the vehicle: the blade's walls near it, as the flown geometry outlines them
+(the tube's floor and ceiling, a rectangle's four walls, a circle's tube surface), moving with the blade; the vehicle's body with its
 rotor arms and thrust arrows (length and colour: the rotor's force and its sign); the reference
 and the flown path. Beside it, the position error, the wall clearance and the rotor forces, with
 a cursor that follows the time slider, and the flight's events marked in both.
@@ -17,7 +17,7 @@ import numpy as np
 import plotly.io as pio
 from plotly.utils import PlotlyJSONEncoder
 
-from octospar.environment import centre_line, clearances, half_width
+from octospar.environment import centre_line, clearances, geometry_of
 from octospar.model.quaternion import rotation_np
 from octospar.report.run_folder import FlightRecord, load_flight
 from octospar.sensors.noise import dropout_windows
@@ -34,18 +34,14 @@ def _r(a) -> list:
 def _walls(rec: FlightRecord, y_v: float, t: float, span_m: float) -> np.ndarray:
     """Vertices (3, panels * 2 * _STATIONS) of the walls within ``span_m`` of depth y_v at time t [m].
 
-    Each panel is a strip along y: the tube's floor and ceiling, and for the spar its two side walls.
+    Each panel is a strip along y of the geometry's outline (:meth:`~octospar.environment.Geometry.outline`).
     """
     blade = rec.config.blade
     ys = np.linspace(y_v - span_m, y_v + span_m, _STATIONS)
     cx, cz = centre_line(blade, ys, t)
-    h = np.maximum(half_width(blade, ys), 0.0)
-    side = h if blade.geometry == "spar" else h + 0.4  # the tube has no x walls: show a strip of floor
-    lo_x, hi_x, lo_z, hi_z = cx - side, cx + side, cz - h, cz + h
-    panels = [(lo_x, hi_x, lo_z, lo_z), (lo_x, hi_x, hi_z, hi_z)]  # floor, ceiling: (x edge 1, 2, z edge 1, 2)
-    if blade.geometry == "spar":
-        panels += [(lo_x, lo_x, lo_z, hi_z), (hi_x, hi_x, lo_z, hi_z)]
-    return np.hstack([np.vstack([np.r_[x1, x2], np.r_[ys, ys], np.r_[z1, z2]]) for x1, x2, z1, z2 in panels])
+    panels = geometry_of(blade).outline(ys)  # (x edge 1, 2, z edge 1, 2) about the centre line
+    return np.hstack([np.vstack([np.r_[cx + x1, cx + x2], np.r_[ys, ys], np.r_[cz + z1, cz + z2]])
+                      for x1, x2, z1, z2 in panels])  # fmt: skip
 
 
 def _wall_triangles(n_panels: int) -> dict[str, list[int]]:
@@ -79,6 +75,12 @@ def _body(rec: FlightRecord, k: int, arrow_m_per_N: float) -> tuple[np.ndarray, 
     return segments(np.broadcast_to(c, hubs.shape), hubs), hubs, segments(hubs, tips)
 
 
+def _sizes(rec: FlightRecord, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(x, z) distances from the centre line to the walls [m]; x as z where there are no x walls."""
+    hx, hz = geometry_of(rec.config.blade).half_sizes(y)
+    return (hz if hx is None else hx), hz
+
+
 def _series(rec: FlightRecord) -> dict[str, np.ndarray]:
     gaps = clearances(rec.config.blade, rec.t, rec.p[:, 0], rec.p[:, 1], rec.p[:, 2])
     return {"error": np.linalg.norm(rec.p - rec.ref_p, axis=1), "clearance": np.min(np.vstack(list(gaps.values())), 0)}
@@ -110,7 +112,7 @@ def replay_figure(rec: FlightRecord, fps: float = 10.0, span_m: float = 2.0, max
     K_F = rec.vehicle.K_F_N
     arrow = 0.3 / K_F  # a rotor at full force: a 0.3 m arrow
     series = _series(rec)
-    half = max(float(np.max(half_width(rec.config.blade, p[:, 1]))), 0.3) + 0.35
+    half = max(float(np.max(np.maximum(*_sizes(rec, p[:, 1])))), 0.3) + 0.35
     ranges = lambda k: {"x": [p[k, 0] - half, p[k, 0] + half], "y": [p[k, 1] - span_m, p[k, 1] + span_m],
                         "z": [p[k, 2] - half, p[k, 2] + half]}  # fmt: skip
 
@@ -124,7 +126,7 @@ def replay_figure(rec: FlightRecord, fps: float = 10.0, span_m: float = 2.0, max
 
     lims = [(0.0, float(series["error"].max()) * 1.05 + 1e-3), (min(0.0, float(series["clearance"].min())),
             float(series["clearance"].max()) * 1.05 + 1e-3), (-K_F, K_F)]  # fmt: skip
-    n_panels = 4 if rec.config.blade.geometry == "spar" else 2
+    n_panels = len(geometry_of(rec.config.blade).outline(0.0))
     cursor = {"mode": "lines", "line": {"color": "black", "width": 1}, "showlegend": False, "hoverinfo": "skip"}
     style: list[dict[str, Any]] = [
         {"name": "walls", "color": "#8a9bb0", "opacity": 0.35, "flatshading": True, "hoverinfo": "skip",

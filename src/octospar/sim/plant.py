@@ -15,7 +15,8 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from octospar.environment.blade import centre_expr, clearance_expr, half_width_expr, walled_axes
+from octospar.environment.blade import centre_expr, clearance_expr
+from octospar.environment.geometries import geometry_of
 from octospar.environment.ground_effect import extra_force_z, rotor_wall_wrench
 from octospar.model import N_STATES, rhs
 from octospar.model.codegen import FastFunction
@@ -61,9 +62,10 @@ def true_parameters(config: Config) -> tuple[Vehicle, Rotor, np.ndarray | None]:
 
 
 def wall_model(config: Config) -> str:
-    """``centre`` or ``rotors``: the ground-effect model the plant flies (``auto`` resolved by the geometry)."""
+    """``centre`` or ``rotors``: the ground-effect model the plant flies (``auto``: ``centre`` where the
+    geometry takes the vehicle as a point, as the thesis's tube does, ``rotors`` elsewhere)."""
     model = config.ground_effect.model
-    return model if model != "auto" else ("rotors" if config.blade.geometry == "spar" else "centre")
+    return model if model != "auto" else ("centre" if geometry_of(config.blade).point_vehicle else "rotors")
 
 
 def build_step(config: Config, vehicle: VehicleModel) -> ca.Function:
@@ -88,22 +90,20 @@ def build_step(config: Config, vehicle: VehicleModel) -> ca.Function:
 
     per_rotor = wall_model(config) == "rotors"
     thrusts = f if gain is None else f * ca.DM(gain)
+    geometry = geometry_of(config.blade)
 
     def deriv(s, time):
         rot = rotation(s[Q])
         thrust_z = ca.mtimes(rot, wrench[:3])[2]
-        h = half_width_expr(config.blade, s[4])
-        dz = s[5] - centre_expr(config.blade, s[4], time, 2)
+        ex = s[3] - centre_expr(config.blade, s[4], time, 0)
+        ez = s[5] - centre_expr(config.blade, s[4], time, 2)
         if per_rotor:
-            walls = []
-            for axis in walled_axes(config.blade):  # the wall at -h (normal +e) and the one at +h (normal -e)
-                d = s[3 + axis] - centre_expr(config.blade, s[4], time, axis)
-                e = tuple(float(i == axis) for i in range(3))
-                walls += [(e, h + d), (tuple(-c for c in e), h - d)]
+            walls = geometry.disc_walls(ex, ez, s[4])
             extra, torque = rotor_wall_wrench(rot, thrusts, vehicle.positions_m, vehicle.directions, walls,
                                               config.ground_effect)  # fmt: skip
         else:
-            extra = ca.vertcat(0, 0, extra_force_z(thrust_z, h + dz, h - dz, config.ground_effect))
+            d_floor, d_ceiling = geometry.vertical_gaps(ex, ez, s[4])
+            extra = ca.vertcat(0, 0, extra_force_z(thrust_z, d_floor, d_ceiling, config.ground_effect))
             torque = 0
         xdot = rhs(s, wrench[:3], wrench[3:] + tau_d + torque, force_world_extra=extra, **params)
         return xdot, extra[2], thrust_z

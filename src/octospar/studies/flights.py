@@ -2,8 +2,9 @@
 
 Scenarios: ``stabilization`` (hover at the origin), ``normal`` (wind 5 m/s: 1.0 m / -0.3 m of
 deflection, 0.3495 Hz, 1.5 m/s into the blade) and ``worst-case`` (wind 12 m/s: 6 m / -0.8 m,
-0.699 Hz, 1 m/s), each with the random torques x10 or x30 (Table 7.7) and geometry ``thesis`` or
-``spar``. Ground/ceiling effect is on in all of them.
+0.699 Hz, 1 m/s), each with the random torques x10 or x30 (Table 7.7), in a geometry: ``thesis``,
+``spar``, ``duct``, ``pipe`` or a geometry file (:mod:`octospar.environment.geometries`). Ground/ceiling
+effect is on in all of them.
 """
 
 from __future__ import annotations
@@ -13,12 +14,12 @@ import json
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal, cast
+from typing import Any
 
 import numpy as np
 
 from octospar.design import vehicle_of
-from octospar.environment import centre_line
+from octospar.environment import carry_geometry, centre_line, geometry_of, use_geometry
 from octospar.errors import InputError
 from octospar.loop import ClosedLoop, Reference
 from octospar.model.layout import STATE
@@ -53,18 +54,22 @@ SCENARIOS = {
 }  # fmt: skip
 
 
-def scenario_config(config: Config, name: str, *, disturbance: float, geometry: str | None = None) -> Config:
-    """``config`` with the scenario's blade, the torque multiplier and the ground effect on."""
+def scenario_config(config: Config, name: str, *, disturbance: float, geometry: str | Path | None = None) -> Config:
+    """``config`` with the scenario's blade, the torque multiplier and the ground effect on.
+
+    ``geometry`` is a built-in's name, a geometry file or None (the config's); where the geometry sets
+    the blade's motion (a still lab pipe), that replaces the scenario's.
+    """
     if name not in SCENARIOS:
         raise InputError(f"unknown scenario {name!r}; choose one of: {', '.join(SCENARIOS)}")
     if disturbance < 0:
         raise InputError(f"must be >= 0 (got {disturbance:g})", "disturbance")
-    if geometry not in (None, "thesis", "spar"):
-        raise InputError(f"must be thesis or spar (got {geometry!r})", "geometry")
     s = SCENARIOS[name]
-    geometry_name = cast(Literal["thesis", "spar"], geometry or config.blade.geometry)  # checked above
-    blade = dataclasses.replace(config.blade, deflection_x_m=s.deflection_x_m, deflection_z_m=s.deflection_z_m,
-                                frequency_hz=s.frequency_hz, geometry=geometry_name)  # fmt: skip
+    blade = use_geometry(config.blade, geometry)
+    own = geometry_of(blade).motion
+    motion = {k: getattr(s, k) if own is None or getattr(own, k) is None else getattr(own, k)
+              for k in ("deflection_x_m", "deflection_z_m", "frequency_hz")}  # fmt: skip
+    blade = dataclasses.replace(blade, **motion)
     return dataclasses.replace(
         config,
         blade=blade,
@@ -287,6 +292,8 @@ def save_flight(flight: Flight, folder: Path, config: Config, vehicle: VehicleMo
                 formats: tuple[str, ...] = ("npz", "csv", "mat"), every: int = 1) -> list[Path]:  # fmt: skip
     """Write a flight's time series, metrics, and the config, vehicle and settings that re-fly it."""
     folder = Path(folder)
+    # the geometry as flown goes into config.yaml (a geometry file's sections too): the folder flies without it
+    config = dataclasses.replace(config, blade=carry_geometry(config.blade, flight.reference.blade))
     paths = flight.result.save(folder, formats=formats, every=every)
     m = flight.summary
     spec = {"scenario": m.scenario, "disturbance": m.disturbance, "geometry": m.geometry, "seed": m.seed,
