@@ -204,6 +204,21 @@ def test_bad_geometry_file_on_the_command_line(tmp_path, cli):
     assert code == 2 and "--geometry: must be one of thesis, spar, duct, pipe or a geometry file" in err
 
 
+def test_campaign_and_tuning_specs_take_a_geometry_file_beside_them(tmp_path):
+    from octospar.studies.campaign.runs import expand
+    from octospar.studies.campaign.spec import parse_spec
+    from octospar.studies.tuning.spec import load_tuning_spec
+
+    shutil.copy(PIPE, tmp_path / "pipe.yaml")
+    spec = parse_spec({"name": "p", "flight": {"geometry": "pipe.yaml", "duration_s": 1}, "axes": {"seed": [0]}})
+    (run,) = expand(spec, tmp_path)
+    assert run.flight["geometry"] == "lab-pipe" and run.config["blade"]["sections"][1]["depth_m"] == 20.0
+    (tmp_path / "t.yaml").write_text("objective: {geometry: pipe.yaml}\n")
+    assert load_tuning_spec(tmp_path / "t.yaml").objective.geometry == str(tmp_path / "pipe.yaml")
+    with pytest.raises(InputError, match="flight.geometry: must be one of thesis, spar, duct, pipe or a geometry"):
+        parse_spec({"name": "p", "flight": {"geometry": "tube"}})
+
+
 def test_built_ins_are_the_registry_and_no_code_tests_a_geometry_name():
     assert GEOMETRIES == ("thesis", "spar", "duct", "pipe")
     pipe, duct = geometry_of(Blade(geometry="pipe")), geometry_of(Blade(geometry="duct"))

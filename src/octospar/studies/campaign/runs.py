@@ -24,7 +24,7 @@ from pydantic import ValidationError
 from octospar.errors import InputError
 from octospar.params.config import PRESETS, from_dict, to_dict
 from octospar.studies.campaign.outcome import fault_of
-from octospar.studies.campaign.spec import CampaignSpec, Draw, FlightSpec, read_yaml
+from octospar.studies.campaign.spec import CampaignSpec, Draw, FlightSpec, geometry_layer, read_yaml
 
 #: axes that are not config paths: the flight's seed, its parameters and the base preset
 SPECIAL = ("seed", "scenario", "disturbance", "geometry", "preset")
@@ -170,8 +170,9 @@ def layered_config(preset_name: str, layers: list[tuple[str, dict[str, Any]]], s
 
 
 def _resolve(spec: CampaignSpec, values: dict[str, Any], preset_name: str, layers: list[tuple[str, dict[str, Any]]],
-             source: str) -> tuple[dict[str, Any], dict[str, Any]]:  # fmt: skip
-    """The flight parameters and the full config of one combination of axis values."""
+             source: str, base_dir: Path = Path(".")) -> tuple[dict[str, Any], dict[str, Any]]:  # fmt: skip
+    """The flight parameters and the full config of one combination of axis values (a geometry file's
+    geometry carried in the config, so the run's key is its content's)."""
     flight, layers = spec.flight.model_dump(), list(layers)
     for axis, value in values.items():
         if axis == "preset":
@@ -186,6 +187,9 @@ def _resolve(spec: CampaignSpec, values: dict[str, Any], preset_name: str, layer
         err = exc.errors()[0]
         msg = err["msg"].removeprefix("Value error, ")
         raise InputError(f"{source}: axes.{err['loc'][0]}: {msg} (got {err['input']!r})") from None
+    flight, own = geometry_layer(flight, base_dir)
+    if own is not None:
+        layers.append((f"{source}: geometry {values.get('geometry', spec.flight.geometry)}", own))
     return flight, layered_config(preset_name, layers, f"{source}: axes.preset" if "preset" in values else source)
 
 
@@ -219,7 +223,7 @@ def expand(spec: CampaignSpec, base_dir: Path = Path("."), source: str = "spec")
                     seed = int(np.random.SeedSequence([spec.seed, s]).generate_state(1)[0] >> 1)
                 else:
                     seed = int(seed_value)
-                flight, config = _resolve(spec, {**cell, **drawn}, base_preset, layers, source)
+                flight, config = _resolve(spec, {**cell, **drawn}, base_preset, layers, source, base_dir)
                 run = Run(len(runs), run_key(config, flight, seed), cell, drawn, seed, flight, config,
                           spec.outcome or "completed")  # fmt: skip
                 if run.key in seen:

@@ -4,7 +4,7 @@
 
     name: rotor-failure
     base: {preset: octospar, set: {faults.rotor: 1}}     # or {config: file.yaml} (relative to the spec)
-    flight: {scenario: stabilization, disturbance: 10, geometry: thesis, duration_s: 20}
+    flight: {scenario: stabilization, disturbance: 10, geometry: thesis, duration_s: 20}  # or a geometry file
     axes:
       faults.rotor: [1, 2, 3]                            # a grid
       seed: [0, 1]                                       # replicates
@@ -18,13 +18,14 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any
 
 import yaml
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from octospar.errors import InputError, read_input
 from octospar.params.config import describe_validation_error, reject_nan
+from octospar.params.environment import GEOMETRIES
 from octospar.studies.campaign.outcome import OutcomeRule
 from octospar.studies.flights import SCENARIOS
 
@@ -39,6 +40,39 @@ def _known_scenario(value: str) -> str:
 
 #: the name of a §7.4 scenario (``stabilization``, ``normal``, ``worst-case``), checked
 ScenarioName = Annotated[str, AfterValidator(_known_scenario)]
+
+
+def _known_geometry(value: str) -> str:
+    if value not in GEOMETRIES and Path(value).suffix.lower() not in (".yaml", ".yml"):
+        raise ValueError(f"must be one of {', '.join(GEOMETRIES)} or a geometry file (.yaml) (got {value!r})")
+    return value
+
+
+#: a built-in geometry's name or a geometry file (``.yaml``, relative to the spec), checked
+GeometryName = Annotated[str, AfterValidator(_known_geometry)]
+
+
+def geometry_layer(flight: dict[str, Any], base_dir: Path) -> tuple[dict[str, Any], dict[str, Any] | None]:
+    """A flight whose ``geometry`` is a file (relative to ``base_dir``): named by the file's geometry, and the
+    config layer that carries it (``blade``); a built-in's flight as it is, and None.
+
+    Raises
+    ------
+    InputError
+        The geometry file is missing or invalid (naming its field).
+    """
+    geometry = flight.get("geometry")
+    if geometry is None or geometry in GEOMETRIES:
+        return flight, None
+    import dataclasses
+
+    from octospar.environment.geometry_file import load_geometry_file
+
+    path = Path(geometry) if Path(geometry).is_absolute() else base_dir / geometry
+    own = load_geometry_file(path)
+    blade = {"geometry": own.name, "shape": own.shape, "sections": [dataclasses.asdict(x) for x in own.sections or ()],
+             "motion": None if own.motion is None else dataclasses.asdict(own.motion)}  # fmt: skip
+    return {**flight, "geometry": own.name}, {"blade": blade}
 
 
 class BaseSpec(BaseModel):
@@ -56,7 +90,7 @@ class FlightSpec(BaseModel):
     model_config = _STRICT
     scenario: ScenarioName = "stabilization"
     disturbance: Annotated[float, Field(ge=0, le=1e4, description="torque variance multiplier [-]")] = 10.0
-    geometry: Literal["thesis", "spar"] | None = None
+    geometry: GeometryName | None = None
     duration_s: Annotated[float, Field(gt=0, le=3600, description="flight time [s]")] = 20.0
 
 

@@ -29,7 +29,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 from octospar.errors import InputError
 from octospar.params.config import describe_validation_error, reject_nan
 from octospar.params.seeds import reserved_message
-from octospar.studies.campaign.spec import BaseSpec, ScenarioName, read_yaml
+from octospar.studies.campaign.spec import BaseSpec, GeometryName, ScenarioName, read_yaml
 
 _STRICT = ConfigDict(extra="forbid", allow_inf_nan=False)
 Kind = Literal["eq7.6", "eq7.12", "peak", "reach"]
@@ -53,7 +53,7 @@ class ObjectiveSpec(BaseModel):
     kind: Kind = "eq7.6"
     scenario: ScenarioName = "stabilization"
     disturbance: Annotated[list[Annotated[float, Field(ge=0, le=1e4)]], Field(min_length=1)] = [10.0]
-    geometry: Literal["thesis", "spar"] | None = None
+    geometry: GeometryName | None = None
     duration_s: Annotated[float, Field(gt=0, le=3600, description="flight time [s]")] = 10.0
     seeds: Annotated[list[Annotated[int, Field(ge=0)]], Field(min_length=1)] = [0]
     k: Annotated[float, Field(ge=0, le=100, description="robust objective: mean + k std over the flights")] = 0.0
@@ -163,6 +163,11 @@ def load_tuning_spec(path: Path | None, overrides: dict[str, Any] | None = None)
     if path is not None and isinstance(base, dict) and isinstance(base.get("config"), str):
         if not Path(base["config"]).is_absolute():  # the file's own base config is relative to the file
             data["base"] = {**base, "config": str(path.parent / base["config"])}
+    objective = data.get("objective")
+    if path is not None and isinstance(objective, dict) and isinstance(objective.get("geometry"), str):
+        g = objective["geometry"]  # a geometry file too
+        if Path(g).suffix.lower() in (".yaml", ".yml") and not Path(g).is_absolute():
+            data["objective"] = {**objective, "geometry": str(path.parent / g)}
     for key, value in (overrides or {}).items():
         section, _, field = key.partition(".")
         if field and section in ("objective", "base"):
