@@ -268,6 +268,18 @@ def tuning_spec_reference() -> str:
     return "\n".join(lines)
 
 
+def geometry_file_reference() -> str:
+    """The geometry file's fields, its sections' and its motion's, from their pydantic models."""
+    from pydantic import TypeAdapter
+
+    from octospar.environment.geometry_file import COLUMNS, GeometryFile
+
+    lines = _schema_sections(TypeAdapter(GeometryFile).json_schema(), "geometry file", "")
+    lines += ["A sections CSV has a header line naming some of these columns: "
+              + ", ".join(f"`{c}`" for c in COLUMNS) + ".", ""]  # fmt: skip
+    return "\n".join(lines)
+
+
 def seeds_reference() -> str:
     """The reserved evaluation seeds, from :mod:`octospar.params.seeds`."""
     from octospar.params.seeds import EVALUATION_SEED_MIN
@@ -323,6 +335,7 @@ GENERATORS = {
     "campaign-spec": campaign_spec_reference,
     "tuning-spec": tuning_spec_reference,
     "seeds": seeds_reference,
+    "geometry-file": geometry_file_reference,
     "cli": cli_reference,
     "api": api_reference,
     "results": results_toctree,

@@ -1,48 +1,46 @@
-"""A blade of your own: a wider, longer tube than the thesis's, swinging with a motion of your own.
+"""A blade of your own: the geometry file ``examples/own-blade.yaml`` flown in the normal scenario, saved
+and replayed.
 
 Run it from the project folder::
 
-    .venv/bin/python examples/own_blade.py                  # 20 s into the blade
-    .venv/bin/python examples/own_blade.py --duration 4
+    .venv/bin/python examples/own_blade.py                          # 20 s, into runs/own-blade
+    .venv/bin/python examples/own_blade.py --duration 4 --out /tmp/own-blade
 
-The tube's walls (``blade.wall_offset_m``, ``blade.wall_slope``) and the blade's length are config;
-the blade's motion and the speed into it belong to the scenario, so a motion of your own is a new
-scenario.
+The flight folder carries the geometry in its ``config.yaml``: ``octospar refly`` and ``octospar
+replay`` need the folder alone, not the geometry file.
 """
 
 from __future__ import annotations
 
 import argparse
-import dataclasses
+from pathlib import Path
 
-from octospar.params import preset
-from octospar.studies.flights import SCENARIOS, Scenario, fly
+import octospar
 
-#: tip deflections 2 m out of plane and -0.5 m in plane at 0.5 Hz; 0.8 m/s into the blade
-SCENARIOS.setdefault("gentle-gust", Scenario(deflection_x_m=2.0, deflection_z_m=-0.5, frequency_hz=0.5,
-                                             speed_y_m_s=0.8, thesis={}))  # fmt: skip
+GEOMETRY = Path(__file__).with_name("own-blade.yaml")
 
 
 def main(argv: list[str] | None = None) -> dict:
-    """Fly the ``gentle-gust`` scenario in a tube of your own; returns the flight's metrics.
+    """Fly the normal scenario in the geometry of ``examples/own-blade.yaml``; returns the flight's metrics.
 
     Parameters
     ----------
     argv
-        Command-line arguments (default: ``sys.argv[1:]``): ``--duration`` [s].
+        Command-line arguments (default: ``sys.argv[1:]``): ``--duration`` [s] and ``--out`` (a folder).
     """
     parser = argparse.ArgumentParser(description="Fly a blade of your own.")
     parser.add_argument("--duration", type=float, default=20.0, help="flight time [s] (default 20)")
+    parser.add_argument("--out", type=Path, default=Path("runs/own-blade"), help="flight folder to write")
     args = parser.parse_args(argv)
 
-    config = preset("octospar")
-    blade = dataclasses.replace(config.blade, geometry="thesis", length_m=80.0, wall_offset_m=0.8, wall_slope=0.01)
-    config = dataclasses.replace(config, blade=blade)  # validated again: a bad value names its field
-    flight = fly(config, "gentle-gust", disturbance=10, duration_s=args.duration)
-
+    # the scenario sets the speed into the blade (1.5 m/s after 1 s); the file, the walls and the motion
+    flight = octospar.fly("octospar", "normal", geometry=GEOMETRY, disturbance=10, duration_s=args.duration)
     m = flight.metrics
-    print(f"{m['end_reason']}: reached {m['distance_m']:.1f} m into an {blade.length_m:g} m blade; "
+    print(f"{m['end_reason']}: reached {m['distance_m']:.1f} m into {m['geometry']}; "
           f"peak position error {m['peak_pos_error_m']:.3f} m")  # fmt: skip
+
+    flight.save(args.out)
+    print(f"replay written to {octospar.replay(args.out)}")
     return m
 
 

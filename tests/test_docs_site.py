@@ -88,7 +88,7 @@ def test_the_site_has_every_section(site):
     guides = {"design", "fly", "faults", "tune", "campaign", "replay", "export-c", "own-blocks", "own-blade"}
     expected = {"index.html", "getting-started.html", "errata.html", "architecture.html", "faults.html", "spar.html",
                 "tuning.html", "reference/api.html", "reference/configuration.html", "reference/campaign-spec.html",
-                "reference/tuning-spec.html", "reference/cli.html"} | {f"guides/{g}.html" for g in guides}  # fmt: skip
+                "reference/tuning-spec.html", "reference/geometry-file.html", "reference/cli.html"} | {f"guides/{g}.html" for g in guides}  # fmt: skip
     assert expected <= names, sorted(expected - names)
 
 
@@ -223,6 +223,14 @@ def test_the_spec_references_have_every_field(site):
             for name, field in model.model_fields.items():
                 assert f'<span class="pre">{field.alias or name}</span>' in text, f"{model.__name__}.{name}"
     assert "outcome" in campaign and "10,000" in campaign and "10,000" in tuning
+    from octospar.environment.geometry_file import COLUMNS, GeometryFile
+    from octospar.params.environment import Motion, Section
+
+    geometry = (site / "reference" / "geometry-file.html").read_text(encoding="utf-8")
+    for model in (GeometryFile, Section, Motion):
+        for name in model.__dataclass_fields__:
+            assert f'<span class="pre">{name}</span>' in geometry, f"{model.__name__}.{name}"
+    assert all(f'<span class="pre">{c}</span>' in geometry for c in COLUMNS)
     for space in SPACES.values():
         for p in space:
             assert f'<span class="pre">{p.path}</span>' in tuning, p.path
@@ -316,10 +324,17 @@ EXAMPLE_RUNS = {
     ),
     "small_tuning.py": (["--trials", "2", "--duration", "1"], lambda out, text: (out / "best.yaml").is_file()),
     "own_controller.py": (["--duration", "2"], lambda out, text: "PDHover: completed" in text),
-    "own_blade.py": (["--duration", "2"], lambda out, text: "completed" in text),
+    "own_blade.py": (
+        ["--duration", "2"],
+        lambda out, text: (
+            "into my-blade" in text
+            and (out / "replay.html").is_file()
+            and "my-blade" in (out / "config.yaml").read_text()
+        ),
+    ),
 }
 OUT_ARG = {"first_flight.py": "flight", "design_vehicle.py": "vehicle.json", "small_campaign.py": "campaign",
-           "small_tuning.py": "tuning"}  # fmt: skip
+           "small_tuning.py": "tuning", "own_blade.py": "flight"}  # fmt: skip
 
 
 def test_every_example_is_run_by_a_test():
