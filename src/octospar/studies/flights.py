@@ -1,4 +1,4 @@
-"""The thesis's closed-loop flights (§7.4, SPEC.md §3) and their metrics.
+"""The thesis's closed-loop flights (§7.4) and their metrics (defined in ``docs/guides/fly.md#metrics``).
 
 Scenarios: ``stabilization`` (hover at the origin), ``normal`` (wind 5 m/s: 1.0 m / -0.3 m of
 deflection, 0.3495 Hz, 1.5 m/s into the blade) and ``worst-case`` (wind 12 m/s: 6 m / -0.8 m,
@@ -177,7 +177,7 @@ def _own_blocks(names: dict[str, str], folder: Path) -> dict[str, Any]:
 
 @dataclass
 class FlightMetrics:
-    """The metrics of SPEC.md §3 (definitions there), and the thesis's own quantities beside ours.
+    """The metrics of a flight (defined in ``docs/guides/fly.md#metrics``), and the thesis's own quantities beside ours.
 
     ``peak_pos_error_m`` is the norm of the true position error (ours); §7.4.1 quotes the
     per-axis peak of the *estimated* position's deviation, ``peak_est_axis_error_m``.
@@ -225,7 +225,7 @@ class FlightMetrics:
 
 
 def _reference_at(cfg: Config, reference: Reference, t: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """p_ref of SPEC §3: the ramp in y, the centre line at the vehicle's own depth in x and z."""
+    """p_ref of the position-error metrics: the ramp in y, the centre line at the vehicle's own depth in x and z."""
     p_ref = reference.position(t)
     cx, cz = centre_line(cfg.blade, y, t)
     p_ref[:, 0] = np.where(t >= reference.t_wait_s, cx, 0.0)
