@@ -154,6 +154,8 @@ def test_the_config_carries_a_geometry_of_its_own():
             {"depth_m": 0, "diameter_m": 1, "height_m": 1}, {"depth_m": 1, "diameter_m": 1}]}})  # fmt: skip
     with pytest.raises(InputError, match=r"^geometry: must be one of thesis, spar, duct, pipe or a geometry file"):
         use_geometry(Blade(), "tube")
+    with pytest.raises(InputError, match=r"^geometry: no such geometry file 'nowhere/pipe.yaml'$"):
+        use_geometry(Blade(), "nowhere/pipe.yaml")
 
 
 def load_config_text(text: str):

@@ -75,6 +75,8 @@ def use_geometry(blade: Blade, geometry: str | Path | None) -> Blade:
     if name in GEOMETRIES:
         return dataclasses.replace(blade, geometry=name, shape=None, sections=None, motion=None)
     if not Path(name).is_file():
+        if Path(name).suffix.lower() in (".yaml", ".yml"):
+            raise InputError(f"no such geometry file {name!r}", "geometry")
         raise InputError(f"must be one of {', '.join(GEOMETRIES)} or a geometry file (got {name!r})", "geometry")
     from octospar.environment.geometry_file import load_geometry_file
 
