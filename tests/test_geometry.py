@@ -230,3 +230,9 @@ def test_built_ins_are_the_registry_and_no_code_tests_a_geometry_name():
     hits = [f"{p.relative_to(src)}:{n}" for p in src.rglob("*.py") for n, line in enumerate(p.read_text().splitlines(), 1)
             if pattern.search(line)]  # fmt: skip
     assert hits == []
+
+
+def test_tube_is_the_thesis_geometry_by_its_prose_name():
+    assert use_geometry(Blade(geometry="spar"), "tube").geometry == "thesis"
+    with pytest.raises(InputError, match="must be one of thesis, spar, duct, pipe or a geometry file"):
+        use_geometry(Blade(), "tubes")

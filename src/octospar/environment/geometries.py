@@ -47,6 +47,8 @@ BUILT_IN: dict[str, Callable[[Blade], Geometry]] = {
     "pipe": lambda b: _PIPE,
 }
 assert tuple(BUILT_IN) == GEOMETRIES
+#: other names the docs use for a built-in (the thesis's linear tube is "the tube" in prose)
+ALIASES = {"tube": "thesis"}
 
 
 @lru_cache(maxsize=64)
@@ -59,7 +61,8 @@ def geometry_of(blade: Blade) -> Geometry:
 
 
 def use_geometry(blade: Blade, geometry: str | Path | None) -> Blade:
-    """``blade`` flying ``geometry``: a built-in's name, a geometry file, or None (the blade's own).
+    """``blade`` flying ``geometry``: a built-in's name (or ``tube`` for ``thesis``), a geometry file, or None
+    (the blade's own).
 
     A file's geometry is carried in the returned config (``shape``, ``sections``, ``motion``), so a
     flight saved with it flies again without the file. The name the blade already flies keeps it.
@@ -71,7 +74,7 @@ def use_geometry(blade: Blade, geometry: str | Path | None) -> Blade:
     """
     if geometry is None or str(geometry) == blade.geometry:
         return blade
-    name = str(geometry)
+    name = ALIASES.get(str(geometry), str(geometry))
     if name in GEOMETRIES:
         return dataclasses.replace(blade, geometry=name, shape=None, sections=None, motion=None)
     if not Path(name).is_file():
