@@ -48,20 +48,20 @@ def test_packages_import_only_lower_layers():
 
 
 def test_vehicle_file_round_trip_and_flight(tmp_path):
-    v = vehicle_of(preset())
+    v = vehicle_of(preset("thesis"))
     path = v.save(tmp_path / "vehicle.json")
     back = VehicleModel.load(path)
     np.testing.assert_array_equal(back.cam, v.cam)
-    a = fly(preset(), "worst-case", duration_s=1.5, vehicle=back).metrics
-    b = fly(preset(), "worst-case", duration_s=1.5).metrics
+    a = fly(preset("thesis"), "worst-case", duration_s=1.5, vehicle=back).metrics
+    b = fly(preset("thesis"), "worst-case", duration_s=1.5).metrics
     assert a["sse"] == b["sse"] and a["distance_m"] == b["distance_m"]
 
 
 def test_a_hand_made_vehicle_flies_differently(tmp_path):
-    v = vehicle_of(preset())
+    v = vehicle_of(preset("thesis"))
     tilted = VehicleModel.from_geometry(v.directions, 1.2 * v.positions_m, v.K_F_N, v.kappa_m, name="longer arms")
-    a = fly(preset(), "stabilization", duration_s=1.5, vehicle=tilted).metrics
-    b = fly(preset(), "stabilization", duration_s=1.5).metrics
+    a = fly(preset("thesis"), "stabilization", duration_s=1.5, vehicle=tilted).metrics
+    b = fly(preset("thesis"), "stabilization", duration_s=1.5).metrics
     assert a["sse"] != b["sse"]
 
 
@@ -83,7 +83,7 @@ def test_bad_vehicle_file_is_one_line(tmp_path, cli, content, message):
 
 
 def test_vehicle_with_wrong_shapes_is_rejected(tmp_path):
-    d = vehicle_of(preset()).to_dict()
+    d = vehicle_of(preset("thesis")).to_dict()
     d["cam"] = d["cam"][:5]
     (tmp_path / "v.json").write_text(json.dumps(d))
     with pytest.raises(ValueError, match="cam: must be a 6 x N matrix"):

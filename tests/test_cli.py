@@ -24,7 +24,9 @@ def test_design_levels_option(cli_json):
 
 def test_bad_levels_is_one_line(cli):
     code, out, err = cli("design", "--levels", "1")
-    assert code == 2 and out == "" and err.count("\n") == 1 and "design.levels" in err
+    assert code == 2 and out == "" and err.count("\n") == 1
+    # the option as typed, not the field it sets (design.levels)
+    assert err == "error: --levels: Input should be greater than or equal to 2 (got 1)\n"
 
 
 def test_feasibility_json(cli_json):
@@ -136,7 +138,7 @@ def test_bench_config_is_timed_not_only_validated(tmp_path, cli, monkeypatch):
     # and a case flies it: the file's 20 ms attitude period, not the preset's 15 ms, in 0.6 s
     from octospar.studies.bench.closed_loop import flight_case
 
-    path.write_text("attitude_mpc:\n  sample_time_s: 0.02\n")
+    path.write_text("preset: thesis\nattitude_mpc:\n  sample_time_s: 0.02\n")  # the cascade (octospar flies pose)
     assert flight_case(str(path), 0.6, 0)["mpc_att"]["calls"] == 30
 
 

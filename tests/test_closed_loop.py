@@ -16,11 +16,11 @@ from octospar.studies.flights import fly, scenario_config
 
 @pytest.fixture(scope="module")
 def short():
-    return fly(preset(), "stabilization", disturbance=10.0, duration_s=3.0, seed=1)
+    return fly(preset("thesis"), "stabilization", disturbance=10.0, duration_s=3.0, seed=1)
 
 
 def run_from(initial: InitialState, duration: float = 3.0, **cfg_changes):
-    cfg = scenario_config(preset(), "stabilization", disturbance=0.0)
+    cfg = scenario_config(preset("thesis"), "stabilization", disturbance=0.0)
     cfg = dataclasses.replace(cfg, **cfg_changes) if cfg_changes else cfg
     vehicle = vehicle_of(cfg)
     loop = ClosedLoop(cfg, vehicle, Reference(cfg.blade, 0.0))
@@ -39,7 +39,7 @@ def test_the_loop_closes_position_and_attitude_errors_shrink():
     # The attitude error falls to a tenth no sooner than physics allows (nothing acts for a dead time, then at most
     # K_F sum|V_pitch| of torque turns J_yy) and within the translation's time scale, 1 / (Table 4.2's bandwidth):
     # the inner loop of a cascade must be faster than the outer. Then it stays there.
-    cfg, vehicle = preset(), vehicle_of(preset())
+    cfg, vehicle = preset("thesis"), vehicle_of(preset("thesis"))
     alpha = vehicle.K_F_N * np.abs(vehicle.cam[4]).sum() / cfg.vehicle.inertia_kg_m2[1]  # [rad/s^2]
     turn = 2 * np.arcsin(err_q[0]) - 2 * np.arcsin(0.1 * err_q[0])  # [rad]
     fastest = cfg.rotor.dead_time_s + np.sqrt(2 * turn / alpha)  # 0.04 s
@@ -52,7 +52,7 @@ def test_the_loop_closes_position_and_attitude_errors_shrink():
 def test_multi_rate_schedule(short):
     m, est_t = short.metrics, short.result.extra["est_t"]
     T = m["sim_time_s"]
-    assert loop_tick(preset()) == pytest.approx(0.005)
+    assert loop_tick(preset("thesis")) == pytest.approx(0.005)
     assert m["mpc_att"]["calls"] == pytest.approx(T / 0.015, abs=1)
     assert m["mpc_pos"]["calls"] == pytest.approx(T / 0.12, abs=1)
     assert len(est_t) == pytest.approx(T / 0.01, abs=1)  # UKF/AKF at 100 Hz
@@ -60,10 +60,10 @@ def test_multi_rate_schedule(short):
 
 
 def test_same_seed_same_metrics(short):
-    again = fly(preset(), "stabilization", disturbance=10.0, duration_s=3.0, seed=1)
+    again = fly(preset("thesis"), "stabilization", disturbance=10.0, duration_s=3.0, seed=1)
     for key in ("peak_q_error", "rms_q_error", "peak_pos_error_m", "sse", "distance_m", "rotor_sign_changes"):
         assert again.metrics[key] == short.metrics[key]
-    other = fly(preset(), "stabilization", disturbance=10.0, duration_s=3.0, seed=2)
+    other = fly(preset("thesis"), "stabilization", disturbance=10.0, duration_s=3.0, seed=2)
     assert other.metrics["sse"] != short.metrics["sse"]
 
 
@@ -82,7 +82,7 @@ class FailingSolver:
 
 
 def _cascade():
-    cfg = scenario_config(preset(), "stabilization", disturbance=10.0)
+    cfg = scenario_config(preset("thesis"), "stabilization", disturbance=10.0)
     return ClosedLoop(cfg, vehicle_of(cfg), Reference(cfg.blade, 0.0)).controller
 
 
@@ -191,7 +191,7 @@ def test_matched_preset_holds_stabilization_for_60_s(mult):
 def test_travelling_flights_reach_two_thirds_of_the_thesis_distance(scenario, mult):
     from octospar.studies.flights import SCENARIOS
 
-    m = fly(preset(), scenario, disturbance=mult, duration_s=60.0).metrics
+    m = fly(preset("thesis"), scenario, disturbance=mult, duration_s=60.0).metrics
     assert m["distance_m"] >= 2 / 3 * SCENARIOS[scenario].thesis[int(mult)]["distance_m"]
 
 

@@ -14,7 +14,7 @@ from octospar.params import preset
 
 @pytest.fixture(scope="module")
 def vehicle():
-    return vehicle_of(preset())
+    return vehicle_of(preset("thesis"))
 
 
 def test_allocator_realises_a_feasible_wrench_exactly(vehicle):
@@ -36,7 +36,7 @@ def test_allocator_clips_and_counts(vehicle):
 
 
 def test_bounds_are_the_largest_boxes_every_corner_of_which_is_realisable(vehicle):
-    cfg = preset()
+    cfg = preset("thesis")
     b = derive_bounds(vehicle.cam, vehicle.K_F_N, cfg.vehicle.hover_force_N, 0.5)
     P = np.linalg.pinv(vehicle.cam)
     corners = np.array(np.meshgrid(*[[-1, 1]] * 6)).reshape(6, -1).T

@@ -11,7 +11,7 @@ from octospar.studies.estimation_experiment import SETUP, fly_setup, metrics, ru
 
 @pytest.fixture(scope="module")
 def setup5():
-    cfg = setup_config(preset())
+    cfg = setup_config(preset("thesis"))
     result = fly_setup(cfg, 5.0, seed=0)
     return cfg, result
 
@@ -35,7 +35,7 @@ def test_thesis_tuning_is_not_nis_consistent_and_a_consistent_one_is(setup5):
 
 
 def test_compiled_ukf_matches_the_numpy_reference():
-    cfg = preset()
+    cfg = preset("thesis")
     x0 = np.array([0, 24, 0, 1, 0, 0, 0.0])
     a = UKF(cfg.ukf, cfg.vehicle, 0.01, x0)
     b = UKF(cfg.ukf, cfg.vehicle, 0.01, x0, compiled=False)
@@ -54,7 +54,7 @@ def test_compiled_ukf_matches_the_numpy_reference():
 
 
 def test_ukf_survives_a_near_singular_covariance():
-    cfg = preset()
+    cfg = preset("thesis")
     f = UKF(cfg.ukf, cfg.vehicle, 0.01, np.array([0, 0, 0, 1, 0, 0, 0.0]))
     f.P = np.zeros((7, 7))
     f.P[0, 0] = -1e-18  # lost definiteness: Cholesky fails, the eigen fallback takes over
@@ -65,14 +65,14 @@ def test_ukf_survives_a_near_singular_covariance():
 
 
 def test_quaternion_sign_is_identified():
-    cfg = preset()
+    cfg = preset("thesis")
     f = UKF(cfg.ukf, cfg.vehicle, 0.01, np.array([0, 0, 0, 1, 0, 0, 0.0]))
     f.update(np.array([0, 0, 0, -1, 0, 0, 0.0]))
     np.testing.assert_allclose(f.x[3:], [1, 0, 0, 0], atol=1e-12)
 
 
 def akf_truth(step_N=0.3, t_step=1.0, T=0.01, n=400, seed=0):
-    cfg = preset()
+    cfg = preset("thesis")
     m, cd = cfg.vehicle.mass_kg, cfg.vehicle.drag_N_s_m
     rng = np.random.default_rng(seed)
     v = z = 0.0
@@ -134,7 +134,7 @@ def test_akf_follows_the_ground_ceiling_force():
 
 
 def test_dropout_predicts_only_and_recovers():
-    cfg = setup_config(preset(), dropout=(2.0, 1.0))
+    cfg = setup_config(preset("thesis"), dropout=(2.0, 1.0))
     s = run_estimators(cfg, fly_setup(cfg, 5.0))
     m = metrics(s)
     assert m["nan_count"] == 0
@@ -145,7 +145,7 @@ def test_dropout_predicts_only_and_recovers():
 
 
 def test_same_seed_same_estimates():
-    cfg = setup_config(preset())
+    cfg = setup_config(preset("thesis"))
     a = run_estimators(cfg, fly_setup(cfg, 1.0, seed=4))
     b = run_estimators(cfg, fly_setup(cfg, 1.0, seed=4))
     np.testing.assert_array_equal(a.ukf, b.ukf)
@@ -156,7 +156,7 @@ def test_estimate_cli(cli, cli_json):
     for key in ("rmse_meas_p_m", "rmse_est_p_m", "rmse_meas_q", "rmse_est_q", "akf_rmse_N", "nis_mean", "nis_band",
                 "nan_count"):  # fmt: skip
         assert key in out
-    sensors = preset().sensors
+    sensors = preset("thesis").sensors
     assert out["samples"] == 2 * sensors.rate_hz and out["nan_count"] == 0
     # the measurement errors are the sensors' white noise (Table 3.5): RMS over 3 axes (4 components) of 200
     # samples, to within 4 standard errors of an RMS of 600 (800) normals, 12 %
@@ -182,7 +182,7 @@ def test_the_ukf_grid_search_is_judged_on_a_run_it_was_not_tuned_on():
     from octospar.params import from_dict, to_dict
     from octospar.studies.ukf_tuning import tune_ukf
 
-    base = to_dict(preset())
+    base = to_dict(preset("thesis"))
     grid = {"parameters": ["R_T", "R_R"], "levels": 3, "resolutions": [1.0], "duration_s": 2.0, "workers": 1}
     cfg = from_dict({**base, "ukf_tuning": {**base["ukf_tuning"], **grid}}, source="test")
     r = tune_ukf(cfg, seed=0)
@@ -202,13 +202,13 @@ def test_the_ukf_grid_search_is_judged_on_a_run_it_was_not_tuned_on():
 def test_tune_ukf_improves_on_table_5_2_and_writes_a_config(tmp_path, cli, cli_json):
     path = tmp_path / "tuned.yaml"
     r = cli_json("tune-ukf", "--levels", "3", "--resolution", "1", "--resolution", "0.25", "--workers", "2",
-                 "--out", str(path))  # fmt: skip
+                 "--out", str(path), "--preset", "thesis")  # fmt: skip
     assert r["evaluations"] == 2 * 3**4
-    tuned = cli_json("estimate", "--config", str(path))
+    tuned = cli_json("estimate", "--config", str(path), "--preset", "thesis")
     assert tuned["sse"] == pytest.approx(r["sse"], rel=1e-9)  # the file is what was tuned (on seed 0)
-    # judged on a run it was not tuned on: a reserved evaluation seed
-    held_out = cli_json("estimate", "--config", str(path), "--seed", "10000")
-    assert held_out["sse"] < cli_json("estimate", "--seed", "10000")["sse"]
+    # judged on a run it was not tuned on: a reserved evaluation seed, against Table 5.2's UKF
+    held_out = cli_json("estimate", "--config", str(path), "--seed", "10000", "--preset", "thesis")
+    assert held_out["sse"] < cli_json("estimate", "--seed", "10000", "--preset", "thesis")["sse"]
     code, _, err = cli("tune-ukf", "--levels", "2", "--out", str(path))
     assert code == 2 and "exists" in err
 

@@ -54,7 +54,7 @@ def test_no_fault_before_its_time_changes_nothing(thesis):
 
 
 def test_fault_rotor_must_exist():
-    d = to_dict(preset())
+    d = to_dict(preset("thesis"))
     d["faults"]["rotor"] = 9
     with pytest.raises(Exception, match="faults.rotor is 9 but the vehicle has 8 rotors"):
         from_dict(d)
@@ -166,7 +166,7 @@ def test_mismatch_scales_the_believed_mass_and_inertia(thesis):
 
 
 def test_without_rotor_keeps_indices_and_rank():
-    v = vehicle_of(preset())
+    v = vehicle_of(preset("thesis"))
     r = v.without_rotor(4)
     assert np.all(r.cam[:, 4] == 0) and np.all(np.delete(r.cam, 4, 1) == np.delete(v.cam, 4, 1))
     assert abs(r.allocate(np.array([0, 0, 8.0, 0, 0, 0]))[4]) < 1e-12 and np.linalg.matrix_rank(r.cam) == 6
@@ -218,8 +218,11 @@ def test_a_failed_rotor_costs_less_than_20_cm(seed):
 
 
 def test_plant_dead_time_is_the_truth_s():
-    cfg = dataclasses.replace(preset(), truth=dataclasses.replace(preset().truth, dead_time_s=0.05))
-    assert Simulator(cfg, vehicle_of(cfg)).dead_steps == 50 and Simulator(preset(), vehicle_of(cfg)).dead_steps == 20
+    cfg = dataclasses.replace(preset("thesis"), truth=dataclasses.replace(preset("thesis").truth, dead_time_s=0.05))
+    assert (
+        Simulator(cfg, vehicle_of(cfg)).dead_steps == 50
+        and Simulator(preset("thesis"), vehicle_of(cfg)).dead_steps == 20
+    )
 
 
 def test_detection_alone_changes_nothing_in_the_flight():

@@ -19,7 +19,7 @@ def quiet(cfg, **sim):
 
 @pytest.fixture(scope="module")
 def bare():
-    return quiet(preset(), ideal_rotors=True)
+    return quiet(preset("thesis"), ideal_rotors=True)
 
 
 def test_state_order_is_eq_3_60():
@@ -70,7 +70,7 @@ def test_torque_rotates_and_translates_only_through_tilted_thrust(bare, axis, dr
 
 
 def test_quaternion_norm_is_one(bare):
-    cfg = quiet(preset())
+    cfg = quiet(preset("thesis"))
     cfg = dataclasses.replace(cfg, disturbance=dataclasses.replace(cfg.disturbance, multiplier=30.0))
     r = run_openloop(cfg, vehicle_of(cfg), (0, 0, 0, 0, 0, 0), duration_s=5.0, seed=3)
     np.testing.assert_allclose(np.linalg.norm(r.x[:, 9:13], axis=1), 1.0, atol=1e-12)
@@ -78,8 +78,8 @@ def test_quaternion_norm_is_one(bare):
 
 
 def rotor_response(f0, f1):
-    cfg = quiet(preset())
-    sim = Simulator(cfg, vehicle_of(preset()))
+    cfg = quiet(preset("thesis"))
+    sim = Simulator(cfg, vehicle_of(preset("thesis")))
     r = sim.run(1.0, initial=InitialState(InitialState.hover_at().x, np.full(8, f0)), commands=np.full(8, f1))
     return r.t, r.rotor_forces[:, 0]
 
@@ -104,14 +104,14 @@ def test_rotor_reversal_settles_in_about_0_45_s():
 
 
 def test_rotor_saturation():
-    cfg = quiet(preset())
+    cfg = quiet(preset("thesis"))
     r = run_openloop(cfg, vehicle_of(cfg), (30, 0, 0, 0, 0, 0), duration_s=0.5)
     assert np.abs(r.rotor_forces).max() <= cfg.rotor.K_F_N + 1e-12
     assert r.info["saturated_rotors"] > 0
 
 
 def test_drop_with_rotor_model_falls_and_ideal_does_not():
-    cfg = quiet(preset())
+    cfg = quiet(preset("thesis"))
     real = run_openloop(cfg, vehicle_of(cfg), (0, 0, 0, 0, 0, 0), duration_s=2.0, rotors_from_rest=True)
     ideal = run_openloop(
         with_options(cfg, ideal=True), vehicle_of(cfg), (0, 0, 0, 0, 0, 0), duration_s=2.0, rotors_from_rest=True
@@ -124,7 +124,7 @@ def test_drop_with_rotor_model_falls_and_ideal_does_not():
 
 
 def test_ground_ceiling_demo_fig_3_16():
-    result, summary = ground_effect_demo(preset(), vehicle_of(preset()))
+    result, summary = ground_effect_demo(preset("thesis"), vehicle_of(preset("thesis")))
     assert summary["effect_start_y_m"] == pytest.approx(24.79, abs=0.01)  # 0.615 - 0.012 y = 5 R
     assert 16 < summary["effect_start_time_s"] < 20
     assert summary["thrust_max_N"] > summary["thrust_before_N"]
@@ -135,7 +135,7 @@ def test_ground_ceiling_demo_fig_3_16():
 
 
 def test_same_seed_same_numbers_and_chunking_does_not_matter():
-    cfg = with_options(preset(), disturbance=10.0, walls=False)
+    cfg = with_options(preset("thesis"), disturbance=10.0, walls=False)
     a = run_openloop(cfg, vehicle_of(cfg), (0, 0, 0, 0, 0, 0), duration_s=1.0, seed=7)
     b = run_openloop(cfg, vehicle_of(cfg), (0, 0, 0, 0, 0, 0), duration_s=1.0, seed=7)
     c = run_openloop(cfg, vehicle_of(cfg), (0, 0, 0, 0, 0, 0), duration_s=1.0, seed=8)
@@ -153,7 +153,7 @@ def test_same_seed_same_numbers_and_chunking_does_not_matter():
         def due(self, tick):
             return True
 
-    sim = Simulator(cfg, vehicle_of(preset()))
+    sim = Simulator(cfg, vehicle_of(preset("thesis")))
     u = a.info["rotor_commands_N"]
     d = sim.run(1.0, initial=InitialState.hover_at(), controller=Hold(np.array(u)), seed=7)
     np.testing.assert_allclose(d.x, a.x, atol=1e-12)
@@ -164,7 +164,7 @@ def test_same_seed_same_numbers_and_chunking_does_not_matter():
 
 
 def test_compiled_and_virtual_machine_agree():
-    cfg = with_options(preset(), disturbance=5.0, walls=False)
+    cfg = with_options(preset("thesis"), disturbance=5.0, walls=False)
     vm = dataclasses.replace(cfg, simulation=dataclasses.replace(cfg.simulation, compiled=False))
     a = run_openloop(cfg, vehicle_of(cfg), (0.05, 0, 0, 0, 1e-4, 0), duration_s=0.5, seed=2, y0=24.5)
     b = run_openloop(vm, vehicle_of(vm), (0.05, 0, 0, 0, 1e-4, 0), duration_s=0.5, seed=2, y0=24.5)

@@ -12,7 +12,10 @@ from octospar.sim.simulator import InitialState, Simulator
 
 def test_result_saves_npz_csv_mat(tmp_path):
     r = run_openloop(
-        with_options(preset(), disturbance=1.0, walls=False), vehicle_of(preset()), (0, 0.1, 0, 0, 0, 0), duration_s=0.2
+        with_options(preset("thesis"), disturbance=1.0, walls=False),
+        vehicle_of(preset("thesis")),
+        (0, 0.1, 0, 0, 0, 0),
+        duration_s=0.2,
     )
     paths = r.save(tmp_path / "run")
     npz = np.load(paths[0])
@@ -25,7 +28,7 @@ def test_result_saves_npz_csv_mat(tmp_path):
 
 
 def test_nan_state_is_a_divergence_event():
-    sim = Simulator(with_options(preset(), disturbance=0.0), vehicle_of(preset()))
+    sim = Simulator(with_options(preset("thesis"), disturbance=0.0), vehicle_of(preset("thesis")))
     start = InitialState.hover_at()
     start.x[0] = np.nan
     r = sim.run(1.0, initial=start, commands=np.zeros(8))
@@ -42,7 +45,7 @@ def test_nonfinite_command_is_recorded_and_held():
             self.n += 1
             return np.full(8, np.nan) if self.n == 5 else np.full(8, 4.0) * np.sign(np.arange(8) % 2 - 0.5)
 
-    sim = Simulator(with_options(preset(), disturbance=0.0, walls=False), vehicle_of(preset()))
+    sim = Simulator(with_options(preset("thesis"), disturbance=0.0, walls=False), vehicle_of(preset("thesis")))
     r = sim.run(0.2, initial=InitialState.hover_at(), controller=Bad())
     assert [e.kind.value for e in r.events] == ["nonfinite_command"]
     assert np.all(np.isfinite(r.x))
@@ -56,7 +59,7 @@ def test_controller_is_called_at_the_sensor_rate():
             calls.append(t)
             return np.zeros(8)
 
-    sim = Simulator(with_options(preset(), disturbance=0.0, walls=False), vehicle_of(preset()))
+    sim = Simulator(with_options(preset("thesis"), disturbance=0.0, walls=False), vehicle_of(preset("thesis")))
     sim.run(1.0, initial=InitialState.hover_at(), controller=Count())
     assert len(calls) == 100
     np.testing.assert_allclose(np.diff(calls), 0.01)

@@ -96,7 +96,7 @@ def test_spans_can_be_changed_dropped_and_added():
                                    "delay": {"path": "loop.computation_delay_s", "low": 0, "high": 0.01}})  # fmt: skip
     names = {p.name: p for p in space}
     assert "N_c" not in names and (names["Q_w"].low, names["Q_w"].high, names["Q_w"].log) == (1.0, 10.0, True)
-    out = apply(to_dict(preset()), space, {**{p.name: p.low for p in space}, "delay": 0.004})
+    out = apply(to_dict(preset("thesis")), space, {**{p.name: p.low for p in space}, "delay": 0.004})
     assert out["loop"]["computation_delay_s"] == 0.004
 
 

@@ -13,24 +13,43 @@ from octospar.errors import InputError
 
 @app.command()
 def campaign(
-    spec: Annotated[Path, typer.Argument(help="Campaign spec (YAML): base config, flight, axes, samples, metrics.")],
+    spec: Annotated[
+        Path,
+        typer.Argument(
+            metavar="SPEC",
+            help="Campaign spec (YAML): its `base` is the config (a preset or a file, "
+            "so there is no --config), then flight, axes, samples, metrics.",
+        ),
+    ],
     out: Annotated[
-        Path | None, typer.Option("--out", help="Campaign folder (default runs/campaign-NAME; a re-run resumes).")
+        Path | None,
+        typer.Option("--out", metavar="DIR", help="Campaign folder (default runs/campaign-NAME; a re-run resumes)."),
     ] = None,
     workers: Annotated[
         int | None,
-        typer.Option("--workers", min=0, help="Local Dask worker processes (default: one per CPU; 0: none)."),
+        typer.Option(
+            "--workers",
+            metavar="N",
+            min=0,
+            help="Flights at once, each in a Dask worker process when "
+            "more than 1; 1: one after another in this process (default: one per CPU).",
+        ),
     ] = None,
     scheduler: Annotated[
-        str | None, typer.Option("--scheduler", help="Use a running Dask scheduler (tcp://HOST:PORT).")
+        str | None,
+        typer.Option("--scheduler", metavar="URL", help="Use a running Dask scheduler (tcp://HOST:PORT)."),
     ] = None,
-    max_runs: Annotated[int | None, typer.Option("--max-runs", min=1, help="Fly at most N of the runs to do.")] = None,
+    max_runs: Annotated[
+        int | None, typer.Option("--max-runs", metavar="N", min=1, help="Fly at most N of the runs to do.")
+    ] = None,
     json_out: JsonOpt = False,
 ) -> None:
     """Fly every run of a campaign spec (skipping those already in the folder) and write its statistics."""
     from octospar.report.campaign import write_campaign_report
     from octospar.studies.campaign import expand, load_spec, run_campaign, summarize
 
+    if workers is not None and workers <= 1:
+        workers = 0  # the library's "no worker processes": one flight after another, here
     s = load_spec(spec)
     runs = expand(s, spec.parent, str(spec))
     folder = out if out is not None else Path("runs") / f"campaign-{s.name}"

@@ -8,20 +8,50 @@ from typing import Annotated, Any
 
 import typer
 
-from octospar.cli.app import ConfigOpt, JsonOpt, PlotsOpt, app, config_app, emit
+from octospar.cli.app import (
+    PRESET_NAMES,
+    ConfigOpt,
+    JsonOpt,
+    PlotsOpt,
+    PresetName,
+    PresetOpt,
+    app,
+    choice,
+    config_app,
+    config_for,
+    emit,
+    out_file,
+    with_options,
+)
 from octospar.cli.app import console as _console
 from octospar.errors import InputError
-from octospar.params import from_dict, json_schema, load_config, preset, to_dict, to_yaml
+from octospar.params import json_schema, preset, to_dict, to_yaml
+from octospar.params.config import DEFAULT_PRESET
 
 
 @config_app.command("show")
 def config_show(
-    name: Annotated[str, typer.Argument(help="Preset name: thesis, consistent or matched.")] = "thesis",
+    name: Annotated[
+        PresetName | None,
+        typer.Argument(
+            metavar="NAME",
+            parser=choice(PRESET_NAMES, "preset"),
+            help=f"The preset: {', '.join(PRESET_NAMES)} "
+            f"(default {DEFAULT_PRESET}; with --config, the file's own `preset:`, which must not name "
+            "another).",
+            show_default=False,
+        ),
+    ] = None,
     config: ConfigOpt = None,
     json_out: JsonOpt = False,
 ) -> None:
     """Print a preset (or a config file merged over it) as YAML (or JSON)."""
-    cfg = load_config(config, preset_name=name) if config else preset(name)
+    try:
+        cfg = config_for(config, name)
+    except InputError as exc:
+        if exc.field != "preset":
+            raise
+        raise InputError(f"config show {exc.detail}") from None  # NAME is no --preset
     if json_out:
         emit(to_dict(cfg))
     else:
@@ -29,56 +59,76 @@ def config_show(
 
 
 @config_app.command("schema")
-def config_schema(config: ConfigOpt = None, json_out: JsonOpt = True) -> None:
+def config_schema(
+    config: Annotated[
+        Path | None, typer.Option("--config", metavar="FILE", help="Check this config file first (exit 2 if bad).")
+    ] = None,
+    preset_name: PresetOpt = None,
+    json_out: Annotated[
+        bool, typer.Option("--json", help="Accepted as everywhere: the schema is always JSON.")
+    ] = False,
+) -> None:
     """Print the JSON Schema of config files (always JSON)."""
     if config:
-        load_config(config)
+        config_for(config, preset_name)
     emit(json_schema())
 
 
 @app.command()
 def design(
     config: ConfigOpt = None,
-    levels: Annotated[int | None, typer.Option(help="Grid levels per coefficient (overrides the config).")] = None,
+    preset_name: PresetOpt = None,
+    levels: Annotated[
+        int | None, typer.Option("--levels", metavar="N", help="Grid levels per coefficient (overrides the config).")
+    ] = None,
     refine: Annotated[bool | None, typer.Option("--refine/--no-refine", help="Continuous refinement.")] = None,
     json_out: JsonOpt = False,
     plots: PlotsOpt = None,
-    out: Annotated[Path | None, typer.Option("--out", help="Save the vehicle as JSON (for `fly --vehicle`).")] = None,
+    out: Annotated[
+        Path | None,
+        typer.Option(
+            "--out",
+            metavar="DIR",
+            help="Save the vehicle into DIR/vehicle.json (for `fly --vehicle`); "
+            "a path ending in .json is the file itself.",
+        ),
+    ] = None,
 ) -> None:
     """Rotor orientation design: grid search over the pairwise directions (§2.3)."""
     from octospar.cli.tables import show_design
     from octospar.report.serialize import design_dict
     from octospar.studies.design_pipeline import run_design
 
-    cfg = load_config(config)
-    changes = {k: v for k, v in (("levels", levels), ("refine", refine)) if v is not None}
-    if changes:
-        cfg = from_dict({**to_dict(cfg), "design": {**to_dict(cfg)["design"], **changes}}, source="options")
+    cfg = with_options(config_for(config, preset_name), "design", {"--levels": ("levels", levels),
+                                                                   "--refine": ("refine", refine)})  # fmt: skip
+    path = out_file(out, "vehicle.json")
     run = run_design(cfg)
     if plots:
         from octospar.report import figures
 
         figures.thrust_vectors(run.grid.directions, cfg.vehicle.positions(normalised=True), plots)
-    if out is not None:
+    if path is not None:
         from octospar.design import vehicle_of
 
-        vehicle_of(cfg).save(out)
+        vehicle_of(cfg).save(path)
     if json_out:
-        emit({"design": design_dict(run.grid, run.refinement), **({"vehicle": str(out)} if out else {})})
+        emit({"design": design_dict(run.grid, run.refinement), **({"vehicle": str(path)} if path else {})})
     else:
         show_design(_console, run)
-        if out is not None:
-            _console.print(f"vehicle written to {out}")
+        if path is not None:
+            _console.print(f"vehicle written to {path}")
 
 
 @app.command()
-def feasibility(config: ConfigOpt = None, json_out: JsonOpt = False, plots: PlotsOpt = None) -> None:
+def feasibility(
+    config: ConfigOpt = None, preset_name: PresetOpt = None, json_out: JsonOpt = False, plots: PlotsOpt = None
+) -> None:
     """Actuation across blade roll angles (Table B.3)."""
     from octospar.cli.tables import show_feasibility
     from octospar.report.serialize import feasibility_list
     from octospar.studies.design_pipeline import run_feasibility
 
-    cfg = load_config(config)
+    cfg = config_for(config, preset_name)
     rows = run_feasibility(cfg, _grid(cfg))
     if plots:
         from octospar.report import figures
@@ -100,8 +150,10 @@ def _grid(cfg):
 @app.command()
 def rotors(
     config: ConfigOpt = None,
+    preset_name: PresetOpt = None,
     data: Annotated[
-        list[Path] | None, typer.Option("--data", help="Thrust-stand CSV log (RCbenchmark/Tyto); repeatable.")
+        list[Path] | None,
+        typer.Option("--data", metavar="FILE", help="Thrust-stand CSV log (RCbenchmark/Tyto); repeatable."),
     ] = None,
     shipped: Annotated[bool, typer.Option("--shipped/--no-shipped", help="Include the thesis's five sets.")] = True,
     json_out: JsonOpt = False,
@@ -112,7 +164,7 @@ def rotors(
     from octospar.report.serialize import rotors_dict
     from octospar.studies.design_pipeline import run_rotors
 
-    cfg = load_config(config)
+    cfg = config_for(config, preset_name)
     candidates, ranking = run_rotors(cfg, _grid(cfg), [str(p) for p in data or []], include_shipped=shipped)
     if plots:
         from octospar.report import figures
@@ -126,13 +178,13 @@ def rotors(
 
 
 @app.command()
-def sizing(config: ConfigOpt = None, json_out: JsonOpt = False) -> None:
-    """Size estimate, mass budget and cuboid inertia (§2.4-2.5)."""
+def sizing(config: ConfigOpt = None, preset_name: PresetOpt = None, json_out: JsonOpt = False) -> None:
+    """Size estimate, mass budget and cuboid inertia (§2.4-2.5); tables only (no figures)."""
     from octospar.cli.tables import show_sizing
     from octospar.report.serialize import sizing_dict
     from octospar.studies.design_pipeline import run_sizing
 
-    result = run_sizing(load_config(config))
+    result = run_sizing(config_for(config, preset_name))
     if json_out:
         emit({"sizing": sizing_dict(result)})
     else:
@@ -142,27 +194,41 @@ def sizing(config: ConfigOpt = None, json_out: JsonOpt = False) -> None:
 @app.command()
 def mission(
     config: ConfigOpt = None,
-    out: Annotated[Path, typer.Option("--out", help="Folder that receives the new run folder.")] = Path("runs"),
+    preset_name: PresetOpt = None,
+    out: Annotated[
+        Path,
+        typer.Option("--out", metavar="DIR", help="Folder in which the new run folder DIR/<time>-mission is made."),
+    ] = Path("runs"),
     flights: Annotated[bool, typer.Option("--flights/--no-flights", help="Fly the six thesis flights.")] = True,
-    flight_duration: Annotated[float, typer.Option("--flight-duration", help="Length of each flight [s].")] = 60.0,
+    flight_duration: Annotated[
+        float, typer.Option("--flight-duration", metavar="SECONDS", help="Length of each flight [s].")
+    ] = 60.0,
     compare: Annotated[
-        str, typer.Option("--compare", help="Also fly these presets, comma-separated ('none': do not).")
-    ] = "matched,octospar",
+        str,
+        typer.Option(
+            "--compare",
+            metavar="PRESETS",
+            help="Also fly these presets in the thesis's tube, comma-separated "
+            "('none': do not; the mission's own preset is flown first, not twice).",
+        ),
+    ] = "thesis,matched,octospar",
     spar: Annotated[
-        str, typer.Option("--spar", help="Fly these presets in the spar geometry too ('none': do not).")
+        str,
+        typer.Option("--spar", metavar="PRESETS", help="Fly these presets in the spar too ('none': do not)."),
     ] = "matched,octospar",
     json_out: JsonOpt = False,
 ) -> None:
     """Run the pipeline end to end and write a run folder with a Markdown summary and figures."""
     from octospar.report.mission import run_mission
 
-    cfg = load_config(config)
+    cfg = config_for(config, preset_name)
     if flight_duration <= 0:
         raise InputError(f"--flight-duration: must be > 0 s (got {flight_duration:g})")
-    names = lambda text: [] if text == "none" else [n.strip() for n in text.split(",") if n.strip()]  # noqa: E731
-    others = [(n, preset(n), "thesis") for n in names(compare)] + [(n, preset(n), "spar") for n in names(spar)]
+    label = str(config) if config else preset_name or DEFAULT_PRESET
+    tube = [n for n in _presets(compare, "--compare") if n != label]
+    others = [(n, preset(n), "thesis") for n in tube] + [(n, preset(n), "spar") for n in _presets(spar, "--spar")]
     kwargs: dict[str, Any] = dict(flights=flights, flight_duration_s=flight_duration, compare=others,
-                                  preset_name=str(config) if config else "thesis")  # fmt: skip
+                                  preset_name=label)  # fmt: skip
     if json_out or not flights:
         folder = run_mission(cfg, out, **kwargs)
     else:
@@ -177,18 +243,57 @@ def mission(
         _console.print(f"mission written to {folder}/summary.md")
 
 
+def _presets(text: str, option: str) -> list[str]:
+    """The preset names of a comma-separated option ('none': no names)."""
+    if text.strip() == "none":
+        return []
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    parse = choice(PRESET_NAMES, "preset")
+    try:
+        return [parse(n) for n in names]
+    except ValueError as exc:
+        raise InputError(f"{option}: {exc}") from None
+
+
 @app.command()
 def bench(
     config: Annotated[
         Path | None,
-        typer.Option("--config", help="Time this config file instead of the presets (design, plant, filters, flight)."),
+        typer.Option(
+            "--config",
+            metavar="FILE",
+            help="Time this config file instead of the presets (design, plant, filters, flight).",
+        ),
+    ] = None,
+    preset_name: Annotated[
+        PresetName | None,
+        typer.Option(
+            "--preset",
+            metavar="NAME",
+            parser=choice(PRESET_NAMES, "preset"),
+            help=f"Time this preset ({', '.join(PRESET_NAMES)}) "
+            "as --config does a file (with --config: the file's base; its own `preset:` must not name another).",
+        ),
     ] = None,
     quick: Annotated[bool, typer.Option("--quick", help="One repeat per case; skip the slowest case.")] = False,
-    json_out: JsonOpt = True,
+    json_out: Annotated[
+        bool, typer.Option("--json", help="Accepted as everywhere: the benchmarks are always printed as JSON.")
+    ] = False,
 ) -> None:
     """Benchmarks, printed as JSON (medians; nothing is asserted)."""
     from octospar.studies import bench as _bench
 
-    if config:
-        load_config(config)  # a bad file is one line and status 2 before any case starts
-    emit(_bench.run(quick=quick, config=config))
+    if config is None and preset_name is None:
+        emit(_bench.run(quick=quick))
+        return
+    cfg = config_for(config, preset_name)  # a bad file is one line and status 2 before any case starts
+    if preset_name is None:
+        emit(_bench.run(quick=quick, config=config))
+        return
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:  # the cases read a file: the whole config, as validated here
+        path = Path(tmp) / "config.yaml"
+        path.write_text(to_yaml(cfg), encoding="utf-8")
+        result = _bench.run(quick=quick, config=path)
+    emit({**result, "config": str(config.resolve()) if config else None, "preset": preset_name})

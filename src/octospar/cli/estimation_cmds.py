@@ -9,9 +9,22 @@ from typing import Annotated
 import typer
 import yaml
 
-from octospar.cli.app import ConfigOpt, JsonOpt, PlotsOpt, app, console, emit
+from octospar.cli.app import (
+    ConfigOpt,
+    JsonOpt,
+    PlotsOpt,
+    PresetOpt,
+    SeedOpt,
+    app,
+    config_for,
+    console,
+    emit,
+    multiplier,
+    out_file,
+    with_options,
+)
 from octospar.errors import InputError
-from octospar.params import load_config, to_dict
+from octospar.params import to_dict
 
 TABLE_5_2 = {"Q_T": 1.6, "Q_R": -0.7, "R_T": 0.0, "R_R": 2.0}
 
@@ -19,23 +32,31 @@ TABLE_5_2 = {"Q_T": 1.6, "Q_R": -0.7, "R_T": 0.0, "R_R": 2.0}
 @app.command()
 def estimate(
     config: ConfigOpt = None,
-    duration: Annotated[float, typer.Option("--duration", help="Run length [s].")] = 5.0,
-    seed: Annotated[int, typer.Option("--seed")] = 0,
-    disturbance: Annotated[float, typer.Option("--disturbance", help="Torque variance multiplier.")] = 0.0,
+    preset_name: PresetOpt = None,
+    duration: Annotated[float, typer.Option("--duration", metavar="SECONDS", help="Run length [s].")] = 5.0,
+    seed: SeedOpt = 0,
+    disturbance: Annotated[
+        float,
+        typer.Option("--disturbance", metavar="X", parser=multiplier, help="Torque variance multiplier (10 or x10)."),
+    ] = 0.0,
     dropout: Annotated[
-        tuple[float, float] | None, typer.Option("--dropout", help="T0 DURATION [s] with no measurements.")
+        tuple[float, float] | None,
+        typer.Option("--dropout", metavar="T0 DURATION", help="A window with no measurements: start and length [s]."),
     ] = None,
     json_out: JsonOpt = False,
     plots: PlotsOpt = None,
 ) -> None:
-    """UKF and AKF on the §5.3 run: hover + 0.01 N along y from y = 24.75 m into the ground effect."""
+    """UKF and AKF on the §5.3 run: hover + 0.01 N along y from y = 24.75 m into the ground effect.
+
+    The filters are the preset's: `--preset thesis` gives §5.3's Tables 5.2-5.3, the default (octospar) the
+    filters matched to the sensor noise."""
     from octospar.studies.estimation_experiment import fly_setup, metrics, run_estimators, setup_config
 
     if duration <= 0:
         raise InputError(f"--duration: must be > 0 s (got {duration:g})")
     if dropout is not None and (dropout[0] < 0 or dropout[1] <= 0):
         raise InputError(f"--dropout: need T0 >= 0 and DURATION > 0 (got {dropout[0]:g} {dropout[1]:g})")
-    cfg = setup_config(load_config(config), disturbance=disturbance, dropout=dropout)
+    cfg = setup_config(config_for(config, preset_name), disturbance=disturbance, dropout=dropout)
     series = run_estimators(cfg, fly_setup(cfg, duration, seed))
     out = metrics(series)
     if plots:
@@ -56,36 +77,57 @@ def estimate(
 @app.command("tune-ukf")
 def tune_ukf_cmd(
     config: ConfigOpt = None,
-    levels: Annotated[int | None, typer.Option("--levels", help="Grid points per parameter and level.")] = None,
-    resolutions: Annotated[
-        list[float] | None, typer.Option("--resolution", help="Spacing of a grid level [decades]; repeat.")
+    preset_name: PresetOpt = None,
+    levels: Annotated[
+        int | None, typer.Option("--levels", metavar="N", help="Grid points per parameter and level.")
     ] = None,
-    workers: Annotated[int | None, typer.Option("--workers", help="Parallel processes.")] = None,
+    resolutions: Annotated[
+        list[float] | None,
+        typer.Option("--resolution", metavar="DECADES", help="Spacing of a grid level [decades]; repeat per level."),
+    ] = None,
+    workers: Annotated[
+        int | None,
+        typer.Option(
+            "--workers",
+            metavar="N",
+            min=0,
+            help="Filter runs at once, each in a worker process (0 or 1: "
+            "one after another); default the config's ukf_tuning.workers.",
+        ),
+    ] = None,
     seed: Annotated[
-        int, typer.Option("--seed", min=0, help="Seed of the recorded flight tuned on (below 10,000: reserved).")
+        int,
+        typer.Option(
+            "--seed", min=0, metavar="N", help="Seed of the recorded flight tuned on (from 10,000: reserved)."
+        ),
     ] = 0,
-    out: Annotated[Path | None, typer.Option("--out", help="Write the tuned config (YAML) here.")] = None,
+    out: Annotated[
+        Path | None,
+        typer.Option(
+            "--out",
+            metavar="DIR",
+            help="Write the tuned config into DIR/ukf.yaml; a path ending in .yaml is the file itself.",
+        ),
+    ] = None,
     json_out: JsonOpt = False,
 ) -> None:
     """Grid-search the UKF's Q/R diagonal (§5.3, App. G.5.3); the result is a config file."""
-    from octospar.params import from_dict
     from octospar.params.seeds import reserved_message
     from octospar.studies.ukf_tuning import tune_ukf
 
     reserved = reserved_message([seed])
     if reserved is not None:
         raise InputError(f"--seed: {reserved}")
-    cfg = load_config(config)
-    changes = {k: v for k, v in (("levels", levels), ("resolutions", resolutions), ("workers", workers)) if v}
-    if changes:
-        base = to_dict(cfg)
-        cfg = from_dict({**base, "ukf_tuning": {**base["ukf_tuning"], **changes}}, source="options")
-    if out is not None and out.exists():
-        raise InputError(f"--out: {out} exists; not overwriting it")
+    options = {"--levels": ("levels", levels), "--resolution": ("resolutions", resolutions or None),
+               "--workers": ("workers", None if workers is None else max(workers, 1))}  # fmt: skip
+    cfg = with_options(config_for(config, preset_name), "ukf_tuning", options)
+    path = out_file(out, "ukf.yaml")
+    if path is not None and path.exists():
+        raise InputError(f"--out: {path} exists; not overwriting it")
     r = tune_ukf(cfg, seed=seed)
     tuned = dataclasses.replace(cfg, ukf=r.settings)
-    if out is not None:
-        out.write_text(yaml.safe_dump({"ukf": to_dict(tuned)["ukf"]}, sort_keys=False))
+    if path is not None:
+        path.write_text(yaml.safe_dump({"ukf": to_dict(tuned)["ukf"]}, sort_keys=False))
     result = {
         "log10": r.exponents,
         "ukf": to_dict(tuned)["ukf"],
@@ -95,7 +137,7 @@ def tune_ukf_cmd(
         "evaluations": r.evaluations,
         "elapsed_s": r.elapsed_s,
         "levels": r.levels,
-        "config_file": str(out) if out else None,
+        "config_file": str(path) if path else None,
     }
     if json_out:
         emit(result)
@@ -104,5 +146,5 @@ def tune_ukf_cmd(
         console.print(f"{name}: 10^{e:+.2f}   (Table 5.2: 10^{TABLE_5_2[name]:+.2f})")
     console.print(f"SSE {r.sse:.4f} (with the config's UKF: {r.baseline_sse:.4f}); "
                   f"{r.evaluations} evaluations in {r.elapsed_s:.1f} s")  # fmt: skip
-    if out:
-        console.print(f"tuned config written to {out}")
+    if path:
+        console.print(f"tuned config written to {path}")

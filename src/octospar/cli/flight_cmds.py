@@ -4,36 +4,75 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Literal
 
 import typer
 
-from octospar.cli.app import ConfigOpt, JsonOpt, VehicleOpt, app, console, emit, vehicle_for
+from octospar.cli.app import (
+    ConfigOpt,
+    JsonOpt,
+    PresetOpt,
+    SeedOpt,
+    VehicleOpt,
+    app,
+    choice,
+    config_for,
+    console,
+    emit,
+    multiplier,
+    out_file,
+    vehicle_for,
+)
 from octospar.errors import InputError
-from octospar.params import load_config
 from octospar.params.environment import GEOMETRY_HELP
+
+#: the §7.4 scenarios (:data:`octospar.studies.flights.SCENARIOS`), and the spellings the docs use
+SCENARIO_NAMES = ("stabilization", "normal", "worst-case")
+Scenario = Literal["stabilization", "normal", "worst-case"]
+SCENARIO_ALIASES = {"stabilisation": "stabilization", "worst_case": "worst-case", "worstcase": "worst-case"}
 
 
 @app.command()
 def fly(
-    scenario: Annotated[str, typer.Argument(help="stabilization, normal or worst-case")],
+    scenario: Annotated[
+        Scenario,
+        typer.Argument(
+            metavar="SCENARIO",
+            parser=choice(SCENARIO_NAMES, "scenario", SCENARIO_ALIASES),
+            help="The §7.4 scenario (stabilisation is read as stabilization).",
+        ),
+    ],
     config: ConfigOpt = None,
-    disturbance: Annotated[float, typer.Option("--disturbance", help="Torque variance multiplier.")] = 10.0,
+    preset: PresetOpt = None,
+    disturbance: Annotated[
+        float,
+        typer.Option(
+            "--disturbance",
+            metavar="X",
+            parser=multiplier,
+            help="Torque variance multiplier (Table 7.7: 10 or 30; x10 is read as 10).",
+        ),
+    ] = 10.0,
     geometry: Annotated[str | None, typer.Option("--geometry", help=GEOMETRY_HELP)] = None,
-    seed: Annotated[int, typer.Option("--seed")] = 0,
-    duration: Annotated[float, typer.Option("--duration", help="Flight time [s].")] = 60.0,
+    seed: SeedOpt = 0,
+    duration: Annotated[float, typer.Option("--duration", metavar="SECONDS", help="Flight time [s].")] = 60.0,
     json_out: JsonOpt = False,
-    out: Annotated[Path | None, typer.Option("--out", help="Save metrics, time series and figures here.")] = None,
+    out: Annotated[
+        Path | None,
+        typer.Option(
+            "--out",
+            metavar="DIR",
+            help="Save metrics, time series, figures and the replay into this "
+            "folder (`octospar refly DIR` flies it again).",
+        ),
+    ] = None,
     vehicle: VehicleOpt = None,
-    preset: Annotated[
-        str, typer.Option("--preset", help="Base preset (a config file's own `preset:` wins).")
-    ] = "octospar",
 ) -> None:
     """Fly a §7.4 scenario in closed loop (by default preset `octospar`; `thesis` flies App. G as flown)."""
     from octospar.studies.flights import fly as fly_scenario
     from octospar.studies.flights import scenario_config
 
-    cfg = load_config(config, preset_name=preset)
+    cfg = config_for(config, preset)
     scenario_config(cfg, scenario, disturbance=disturbance, geometry=geometry)  # validate before any output
     if duration <= 0:
         raise InputError(f"--duration: must be > 0 s (got {duration:g})")
@@ -46,7 +85,14 @@ def fly(
 
 @app.command()
 def refly(
-    run_dir: Annotated[Path, typer.Argument(help="A flight folder written by `fly --out` or by the mission.")],
+    run_dir: Annotated[
+        Path,
+        typer.Argument(
+            metavar="RUN_DIR",
+            help="A flight folder written by `fly --out` or by the mission: its "
+            "config.yaml and vehicle.json are what flies (so refly takes no --config).",
+        ),
+    ],
     json_out: JsonOpt = False,
 ) -> None:
     """Fly a saved flight again from its folder alone and compare with the saved metrics."""
@@ -65,17 +111,27 @@ def refly(
 
 @app.command()
 def replay(
-    run_dir: Annotated[Path, typer.Argument(help="A flight folder written by `fly --out` or by the mission.")],
-    out: Annotated[Path | None, typer.Option("--out", help="HTML file to write (default RUN_DIR/replay.html).")] = None,
+    run_dir: Annotated[
+        Path, typer.Argument(metavar="RUN_DIR", help="A flight folder written by `fly --out` or by the mission.")
+    ],
+    out: Annotated[
+        Path | None,
+        typer.Option(
+            "--out",
+            metavar="DIR",
+            help="Write DIR/replay.html (default RUN_DIR/replay.html); a path ending in .html is the file itself.",
+        ),
+    ] = None,
     fps: Annotated[
-        float, typer.Option("--fps", help="Animation frames per second of flight time.", min=0.5, max=50)
+        float,
+        typer.Option("--fps", metavar="HZ", help="Animation frames per second of flight time.", min=0.5, max=50),
     ] = 10.0,
     json_out: JsonOpt = False,
 ) -> None:
     """Write a 3D replay of a saved flight inside the blade: one HTML file that opens offline."""
     from octospar.report.replay import write_replay
 
-    path = write_replay(run_dir, out, fps=fps)
+    path = write_replay(run_dir, out_file(out, "replay.html"), fps=fps)
     if json_out:
         emit({"html": str(path), "bytes": path.stat().st_size})
     else:

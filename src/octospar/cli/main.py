@@ -1,8 +1,10 @@
-"""``octospar``: the command line. Every command reads ``--config FILE`` and exits 2 with one
-line on bad input."""
+"""``octospar``: the command line, a thin layer over the library. The commands that read a config take
+``--config FILE`` and ``--preset NAME`` (default ``octospar``); every command exits 2 with one line on bad
+input, naming the option as typed."""
 
 from __future__ import annotations
 
+import re
 import sys
 
 import typer
@@ -24,13 +26,14 @@ from octospar.params.config import describe_validation_error
 #: library argument names and the command-line options that set them
 OPTION_OF = {"duration_s": "--duration", "disturbance": "--disturbance", "geometry": "--geometry",
              "wrench": "--wrench", "dropout": "--dropout", "controller": "--controller", "out": "--out",
-             "scheduler": "--scheduler", "storage": "--storage", "resume": "--resume", "sampler": "--sampler", "training": "--training"}  # fmt: skip
+             "scheduler": "--scheduler", "storage": "--storage", "resume": "--resume", "sampler": "--sampler",
+             "training": "--training", "preset": "--preset", "workers": "--workers"}  # fmt: skip
 
 
 def main(argv: list[str] | None = None) -> None:
     """Entry point: run the app; bad input becomes one line on stderr and exit status 2."""
     try:
-        code = app(args=argv, standalone_mode=False)
+        code = app(args=argv, prog_name="octospar", standalone_mode=False)
     except InputError as exc:
         flag = OPTION_OF.get(exc.field or "")
         _fail(f"{flag}: {exc.detail}" if flag else str(exc))
@@ -43,7 +46,10 @@ def main(argv: list[str] | None = None) -> None:
         # Usage errors (bad option, missing argument) are click exceptions; typer may carry its
         # own copy of click, so recognise them by their interface rather than their class.
         if hasattr(exc, "format_message") and isinstance(getattr(exc, "exit_code", None), int):
-            _fail(" ".join(exc.format_message().split()))
+            # "Invalid value for '--case': ..." as "--case: ...", like every other message; a parser's
+            # ValueError reaches here through pydantic, which prefixes "Value error, "
+            text = " ".join(exc.format_message().replace("Value error, ", "").split())
+            _fail(re.sub(r"^Invalid value for '([^']+)': ", r"\1: ", text))
         raise
     sys.exit(code if isinstance(code, int) else 0)
 

@@ -4,35 +4,63 @@ from __future__ import annotations
 
 import dataclasses
 from pathlib import Path
-from typing import Annotated, Any
+from typing import Annotated, Any, Literal
 
 import numpy as np
 import typer
 
-from octospar.cli.app import ConfigOpt, JsonOpt, PlotsOpt, VehicleOpt, app, console, emit, vehicle_for
+from octospar.cli.app import (
+    ConfigOpt,
+    JsonOpt,
+    PlotsOpt,
+    PresetOpt,
+    SeedOpt,
+    VehicleOpt,
+    app,
+    choice,
+    config_for,
+    console,
+    emit,
+    multiplier,
+    vehicle_for,
+)
 from octospar.errors import InputError
-from octospar.params import load_config
 
-OutOpt = Annotated[Path | None, typer.Option("--out", help="Save the time series (.npz, .csv, .mat) here.")]
+OutOpt = Annotated[
+    Path | None,
+    typer.Option(
+        "--out", metavar="DIR", help="Save the time series (.npz, .csv, .mat), config and vehicle into this folder."
+    ),
+]
+#: the open-loop cases of §3.4 (:data:`octospar.sim.openloop.CASES`)
+CASE_NAMES = ("hover", "force-x", "force-y", "force-z", "roll", "pitch", "yaw", "drop")
+Case = Literal["hover", "force-x", "force-y", "force-z", "roll", "pitch", "yaw", "drop"]
 
 
 @app.command()
 def openloop(
     config: ConfigOpt = None,
+    preset_name: PresetOpt = None,
     wrench: Annotated[
         tuple[float, float, float, float, float, float] | None,
-        typer.Option("--wrench", help="Body wrench FX FY FZ MX MY MZ [N, N m], added to the hover force."),
+        typer.Option("--wrench", metavar="FX FY FZ MX MY MZ", help="Body wrench [N, N m], added to the hover force."),
     ] = None,
     case: Annotated[
-        str | None, typer.Option("--case", help="hover|force-x|force-y|force-z|roll|pitch|yaw|drop")
+        Case | None,
+        typer.Option("--case", parser=choice(CASE_NAMES, "case"), help="A case of §3.4 (excludes --wrench)."),
     ] = None,
-    duration: Annotated[float, typer.Option("--duration", help="Flight time [s].")] = 10.0,
+    duration: Annotated[float, typer.Option("--duration", metavar="SECONDS", help="Flight time [s].")] = 10.0,
     ideal: Annotated[bool, typer.Option("--ideal", help="Inputs act instantly (no rotor model).")] = False,
-    disturbance: Annotated[float, typer.Option("--disturbance", help="Torque variance multiplier; 0: none.")] = 0.0,
+    disturbance: Annotated[
+        float,
+        typer.Option(
+            "--disturbance", metavar="X", parser=multiplier, help="Torque variance multiplier (10 or x10); 0: none."
+        ),
+    ] = 0.0,
     no_hover: Annotated[bool, typer.Option("--no-hover", help="Do not add the hover force m g.")] = False,
     walls: Annotated[bool | None, typer.Option("--walls/--no-walls", help="End the flight at a wall.")] = None,
-    y0: Annotated[float, typer.Option("--y0", help="Start depth in the blade [m].")] = 0.0,
-    seed: Annotated[int, typer.Option("--seed", help="Seed of the random torques and sensor noise.")] = 0,
+    y0: Annotated[float, typer.Option("--y0", metavar="METRES", help="Start depth in the blade [m].")] = 0.0,
+    seed: SeedOpt = 0,
     json_out: JsonOpt = False,
     plots: PlotsOpt = None,
     out: OutOpt = None,
@@ -42,12 +70,10 @@ def openloop(
     from octospar.report import plant_figures
     from octospar.sim.openloop import CASES, run_openloop, with_options
 
-    if case is not None and case not in CASES:
-        raise InputError(f"--case: unknown case {case!r}; choose one of: {', '.join(CASES)}")
     if case is not None and wrench is not None:
         raise InputError("--case and --wrench exclude each other")
     spec = CASES.get(case) if case else None
-    cfg = with_options(load_config(config), ideal=ideal, disturbance=disturbance,
+    cfg = with_options(config_for(config, preset_name), ideal=ideal, disturbance=disturbance,
                        walls=walls if walls is not None else spec is None)  # fmt: skip
     w = spec.wrench if spec else (wrench or (0, 0, 0, 0, 0, 0))
     kwargs: dict[str, Any] = dict(duration_s=duration, hover=not no_hover, y0=y0, seed=seed)
@@ -91,7 +117,8 @@ def openloop(
 @app.command("ground-effect-demo")
 def ground_effect_demo(
     config: ConfigOpt = None,
-    seed: Annotated[int, typer.Option("--seed")] = 0,
+    preset_name: PresetOpt = None,
+    seed: SeedOpt = 0,
     json_out: JsonOpt = False,
     plots: PlotsOpt = None,
     out: OutOpt = None,
@@ -101,7 +128,7 @@ def ground_effect_demo(
     from octospar.report import plant_figures
     from octospar.sim.openloop import ground_effect_demo as demo
 
-    cfg = load_config(config)
+    cfg = config_for(config, preset_name)
     model = vehicle_for(vehicle, cfg)
     result, summary = demo(cfg, model, seed=seed)
     if plots:
@@ -121,11 +148,11 @@ def ground_effect_demo(
 
 
 @app.command()
-def bandwidth(config: ConfigOpt = None, json_out: JsonOpt = False) -> None:
+def bandwidth(config: ConfigOpt = None, preset_name: PresetOpt = None, json_out: JsonOpt = False) -> None:
     """Closed-loop bandwidths from the linearised model (§4.5, Table 4.2, E7)."""
     from octospar.analysis import bandwidths
 
-    r = bandwidths(load_config(config))
+    r = bandwidths(config_for(config, preset_name))
     if json_out:
         clean = {o: {i: (None if not np.isfinite(v) else v) for i, v in row.items()} for o, row in r.pairs.items()}
         emit({**{k: v for k, v in dataclasses.asdict(r).items() if k != "pairs"}, "pairs": clean})
@@ -139,24 +166,27 @@ def bandwidth(config: ConfigOpt = None, json_out: JsonOpt = False) -> None:
 @app.command("fault-recovery")
 def fault_recovery_cmd(
     config: ConfigOpt = None,
+    preset_name: PresetOpt = None,
     rotor: Annotated[
-        list[int] | None, typer.Option("--rotor", help="Rotor lost (1-based; repeat; default all).")
+        list[int] | None, typer.Option("--rotor", metavar="N", help="Rotor lost (1-based; repeat; default all).")
     ] = None,
     detected_after: Annotated[
-        float, typer.Option("--detected-after", help="When the controller knows, after the failure [s].")
+        float,
+        typer.Option("--detected-after", metavar="SECONDS", help="When the controller knows, after the failure [s]."),
     ] = 0.0,
     max_rotation: Annotated[
-        float | None, typer.Option("--max-rotation", help="Bound on the rotation from hover [deg]; default none.")
+        float | None,
+        typer.Option("--max-rotation", metavar="DEGREES", help="Bound on the rotation from hover [deg]; default none."),
     ] = None,
-    horizon: Annotated[float, typer.Option("--horizon", help="Horizon, ending at rest [s].")] = 1.2,
-    step: Annotated[float, typer.Option("--step", help="Grid step [s].")] = 0.01,
+    horizon: Annotated[float, typer.Option("--horizon", metavar="SECONDS", help="Horizon, ending at rest [s].")] = 1.2,
+    step: Annotated[float, typer.Option("--step", metavar="SECONDS", help="Grid step [s].")] = 0.01,
     json_out: JsonOpt = False,
     vehicle: VehicleOpt = None,
 ) -> None:
     """Best recovery an optimiser finds after losing a rotor, known late: an achievable peak (docs/faults.md)."""
     from octospar.analysis import best_recovery
 
-    cfg = load_config(config)
+    cfg = config_for(config, preset_name)
     model = vehicle_for(vehicle, cfg)
     rows = [dataclasses.asdict(best_recovery(cfg, model, r, detected_after_s=detected_after,
                                            max_rotation_deg=max_rotation, horizon_s=horizon, step_s=step))

@@ -3,13 +3,23 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, Any
+from typing import Annotated, Any, Literal
 
 import typer
 
-from octospar.cli.app import JsonOpt, app, console, emit, finite
+from octospar.cli.app import PRESET_NAMES, JsonOpt, PresetName, app, choice, console, emit, finite
 from octospar.errors import InputError
 from octospar.params.environment import GEOMETRY_HELP
+
+#: the choices of a tuning spec (:class:`octospar.studies.tuning.TuningSpec`; a test checks that they agree)
+CONTROLLERS = ("attitude", "position", "pose")
+Controller = Literal["attitude", "position", "pose"]
+MODES = ("closed-loop", "surrogate")
+Mode = Literal["closed-loop", "surrogate"]
+SAMPLERS = ("eiplus", "tpe", "random", "gp")
+Sampler = Literal["eiplus", "tpe", "random", "gp"]
+OBJECTIVES = ("eq7.6", "eq7.12", "peak", "reach")
+Objective = Literal["eq7.6", "eq7.12", "peak", "reach"]
 
 
 def _seeds(text: str | None, option: str) -> list[int] | None:
@@ -26,35 +36,95 @@ def _seeds(text: str | None, option: str) -> list[int] | None:
 
 @app.command()
 def tune(
-    controller: Annotated[str, typer.Argument(help="attitude, position or pose.")],
+    controller: Annotated[
+        Controller,
+        typer.Argument(metavar="CONTROLLER", parser=choice(CONTROLLERS, "controller"), help="The MPC to tune."),
+    ],
     spec: Annotated[
-        Path | None, typer.Option("--spec", help="Tuning spec (YAML): base, objective, parameters.")
+        Path | None, typer.Option("--spec", metavar="FILE", help="Tuning spec (YAML): base, objective, parameters.")
     ] = None,
-    mode: Annotated[str | None, typer.Option("--mode", help="closed-loop (fly every trial) or surrogate.")] = None,
-    sampler: Annotated[str | None, typer.Option("--sampler", help="eiplus, tpe, random or gp (torch).")] = None,
-    trials: Annotated[int | None, typer.Option("--trials", min=1, help="Closed loop: trials to fly.")] = None,
-    training: Annotated[int | None, typer.Option("--training", min=2, help="Surrogate: training flights.")] = None,
-    objective: Annotated[str | None, typer.Option("--objective", help="eq7.6, eq7.12, peak or reach.")] = None,
+    mode: Annotated[
+        Mode | None,
+        typer.Option(
+            "--mode",
+            parser=choice(MODES, "mode"),
+            help="Fly every trial, or the thesis's surrogate (default: the spec's, closed-loop).",
+        ),
+    ] = None,
+    sampler: Annotated[
+        Sampler | None,
+        typer.Option(
+            "--sampler", parser=choice(SAMPLERS, "sampler"), help="Default the spec's, eiplus; gp needs torch."
+        ),
+    ] = None,
+    trials: Annotated[
+        int | None, typer.Option("--trials", metavar="N", min=1, help="Closed loop: trials to fly.")
+    ] = None,
+    training: Annotated[
+        int | None, typer.Option("--training", metavar="N", min=2, help="Surrogate: training flights.")
+    ] = None,
+    objective: Annotated[
+        Objective | None,
+        typer.Option(
+            "--objective",
+            parser=choice(OBJECTIVES, "objective"),
+            help="What a trial scores (default: the spec's, eq7.6).",
+        ),
+    ] = None,
     geometry: Annotated[str | None, typer.Option("--geometry", help=GEOMETRY_HELP)] = None,
-    seeds: Annotated[str | None, typer.Option("--seeds", help="Flight seeds of every trial, e.g. 0,1,2.")] = None,
-    validate: Annotated[
-        str | None, typer.Option("--validate", help="Fly the best config on these held-out seeds, e.g. 7,8,9.")
+    seeds: Annotated[
+        str | None, typer.Option("--seeds", metavar="SEEDS", help="Flight seeds of every trial, e.g. 0,1,2.")
     ] = None,
-    preset: Annotated[str | None, typer.Option("--preset", help="Base preset (default octospar).")] = None,
-    config: Annotated[Path | None, typer.Option("--config", help="Base config file (YAML).")] = None,
-    seed: Annotated[int | None, typer.Option("--seed", min=0, help="Sampler seed.")] = None,
-    out: Annotated[Path | None, typer.Option("--out", help="Tuning folder (default runs/tune-NAME).")] = None,
+    validate: Annotated[
+        str | None,
+        typer.Option(
+            "--validate", metavar="SEEDS", help="Fly the best config on these held-out seeds, e.g. 10000,10001."
+        ),
+    ] = None,
+    preset: Annotated[
+        PresetName | None,
+        typer.Option(
+            "--preset",
+            metavar="NAME",
+            parser=choice(PRESET_NAMES, "preset"),
+            help=f"Base preset: {', '.join(PRESET_NAMES)} (default: the spec's, octospar).",
+        ),
+    ] = None,
+    config: Annotated[
+        Path | None, typer.Option("--config", metavar="FILE", help="Base config file (YAML), over --preset.")
+    ] = None,
+    seed: Annotated[int | None, typer.Option("--seed", metavar="N", min=0, help="Seed of the sampler.")] = None,
+    out: Annotated[
+        Path | None, typer.Option("--out", metavar="DIR", help="Tuning folder (default runs/tune-NAME).")
+    ] = None,
     storage: Annotated[
-        str | None, typer.Option("--storage", help="Optuna storage URL (default: SQLite in --out).")
+        str | None, typer.Option("--storage", metavar="URL", help="Optuna storage URL (default: SQLite in --out).")
     ] = None,
     resume: Annotated[bool, typer.Option("--resume", help="Continue the study after an interrupt or crash.")] = False,
-    workers: Annotated[int, typer.Option("--workers", min=1, help="Trials at once (more than 1: Dask).")] = 1,
-    scheduler: Annotated[str | None, typer.Option("--scheduler", help="Use a running Dask scheduler.")] = None,
+    workers: Annotated[
+        int,
+        typer.Option(
+            "--workers",
+            metavar="N",
+            min=0,
+            help="Flights at once, each in a Dask worker process when "
+            "more than 1; 1: one after another in this process.",
+        ),
+    ] = 1,
+    scheduler: Annotated[
+        str | None, typer.Option("--scheduler", metavar="URL", help="Use a running Dask scheduler (tcp://HOST:PORT).")
+    ] = None,
     compare: Annotated[
         str | None,
-        typer.Option("--compare", help="Samplers to run side by side with the same budget, e.g. eiplus,tpe,random."),
+        typer.Option(
+            "--compare",
+            metavar="SAMPLERS",
+            help=f"Samplers to run side by side with the same budget, e.g. eiplus,tpe,random ({', '.join(SAMPLERS)}).",
+        ),
     ] = None,
-    repeats: Annotated[int, typer.Option("--repeats", min=1, help="With --compare: studies per sampler.")] = 3,
+    repeats: Annotated[
+        int, typer.Option("--repeats", metavar="N", min=1, help="With --compare: studies per sampler.")
+    ] = 3,
     json_out: JsonOpt = False,
 ) -> None:
     """Tune an MPC's weights (and horizons) by Bayesian optimisation; writes best.yaml, plots and a report."""
@@ -71,6 +141,7 @@ def tune(
         overrides["base.preset"] = preset
     if config is not None:
         overrides["base.config"] = str(config)
+    workers = max(workers, 1)  # 0, as for campaign, is "none beside this process"
     s = load_tuning_spec(spec, overrides)
     folder = out if out is not None else Path("runs") / f"tune-{s.name}"
     try:
@@ -148,11 +219,12 @@ def _compare(s, folder: Path, samplers_text: str, repeats: int, storage, resume,
     from octospar.studies.tuning import compare
 
     samplers = [x for x in samplers_text.replace(",", " ").split() if x]
-    unknown = [x for x in samplers if x not in ("eiplus", "tpe", "random", "gp")]
-    if unknown or not samplers:
-        raise InputError(
-            f"--compare: unknown sampler {unknown[0] if unknown else samplers_text!r}; choose from eiplus, tpe, random, gp"
-        )
+    if not samplers:
+        raise InputError(f"--compare: no sampler in {samplers_text!r}; choose from {', '.join(SAMPLERS)}")
+    try:
+        samplers = [choice(SAMPLERS, "sampler")(x) for x in samplers]
+    except ValueError as exc:
+        raise InputError(f"--compare: {exc}") from None
     result = compare(s, folder, samplers, repeats, storage=storage, resume=resume, workers=workers, scheduler=scheduler,
                      on_study=None if quiet else lambda name: console.print(f"study {name}"), source=source)  # fmt: skip
     curves = {k: [best_so_far(v) for v in runs] for k, runs in result["curves"].items()}

@@ -1,13 +1,16 @@
 """Named presets and YAML config files.
 
 A config file is a mapping of sections (``vehicle``, ``rotor``, ``design``, ...) whose keys
-override a base preset; ``preset: NAME`` at the top selects the base (default ``thesis``).
+override a base preset; ``preset: NAME`` at the top selects the base (default ``octospar``, the
+library's and every command's default, :data:`DEFAULT_PRESET`).
 Files are read with ``yaml.safe_load`` and validated once, here; every error names the
 field (or line) and ends up as one line on the terminal.
 """
 
 from __future__ import annotations
 
+import difflib
+import functools
 import math
 from pathlib import Path
 from typing import Any
@@ -108,6 +111,9 @@ def _octospar() -> Config:
     )
 
 
+#: the preset of ``preset()``, of a config file or mapping without ``preset:``, and of every command
+DEFAULT_PRESET = "octospar"
+
 PRESETS: dict[str, Any] = {
     "thesis": _thesis,
     "table": Config,
@@ -117,21 +123,38 @@ PRESETS: dict[str, Any] = {
 }
 
 
-def preset(name: str = "thesis") -> Config:
+def preset(name: str = DEFAULT_PRESET) -> Config:
     """Return a named preset.
 
     Parameters
     ----------
     name
-        ``thesis`` (as flown, App. G: E15, E26, E28), ``table`` (Tables 7.3/7.6 read literally, with
-        E15's bounds: octospar's wave-1 ``thesis``), ``consistent`` (``thesis`` with the mass of the
-        component budget, E5), ``matched`` (``table`` with filters matched to the sensor noise and the
-        attitude weights as App. G.6.2 applies them, E22/E23/E26) or ``octospar`` (the best we have).
+        ``octospar`` (the default: the best we have), ``thesis`` (as flown, App. G: E15, E26, E28),
+        ``table`` (Tables 7.3/7.6 read literally, with E15's bounds: octospar's wave-1 ``thesis``),
+        ``consistent`` (``thesis`` with the mass of the component budget, E5) or ``matched`` (``table``
+        with filters matched to the sensor noise and the attitude weights as App. G.6.2 applies them,
+        E22/E23/E26).
+
+    Raises
+    ------
+    InputError
+        An unknown name: the message suggests the nearest preset and lists them all.
     """
     try:
         return PRESETS[name]()
     except KeyError:
-        raise InputError(f"unknown preset {name!r}; choose one of: {', '.join(PRESETS)}") from None
+        raise InputError(unknown_preset(name)) from None
+
+
+def did_you_mean(word: str, known: Any) -> str:
+    """``" (did you mean 'x'?)"`` for the entry of ``known`` nearest to ``word`` (difflib), or ``""``."""
+    close = difflib.get_close_matches(str(word), [str(k) for k in known], n=1, cutoff=0.6)
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+def unknown_preset(name: str) -> str:
+    """The message for an unknown preset name: the nearest one, and the list."""
+    return f"unknown preset {name!r}{did_you_mean(name, PRESETS)}; choose one of: {', '.join(PRESETS)}"
 
 
 def to_dict(config: Config) -> dict[str, Any]:
@@ -145,8 +168,12 @@ def to_yaml(config: Config) -> str:
 
 
 def json_schema() -> dict[str, Any]:
-    """JSON Schema of a config file."""
-    return _ADAPTER.json_schema()
+    """JSON Schema of a config file, with its optional ``preset:`` key (one of :data:`PRESETS`)."""
+    schema = _ADAPTER.json_schema()
+    preset_key = {"enum": list(PRESETS), "default": DEFAULT_PRESET, "type": "string",
+                  "description": "the preset that the file's sections override"}  # fmt: skip
+    schema["properties"] = {"preset": preset_key, **schema["properties"]}
+    return schema
 
 
 def _merge(base: dict[str, Any], override: dict[str, Any]) -> dict[str, Any]:
@@ -159,10 +186,29 @@ def _merge(base: dict[str, Any], override: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
+@functools.cache
+def _keys() -> dict[str, Any]:
+    return {"preset": None, **to_dict(Config())}
+
+
+def _known_keys(loc: tuple[int | str, ...]) -> list[str]:
+    """The keys a config allows beside ``loc``'s last part (a section's fields), or [] if not known."""
+    node: Any = _keys()
+    for part in loc[:-1]:
+        if isinstance(node, list) and node:
+            node = node[part] if isinstance(part, int) and part < len(node) else node[0]
+        elif isinstance(node, dict):
+            node = node.get(str(part))
+        else:
+            return []
+    return list(node) if isinstance(node, dict) else []
+
+
 def _describe(err: ErrorDetails) -> str:
     field = ".".join(str(p) for p in err["loc"]) or "(top level)"
     if err["type"] in ("unexpected_keyword_argument", "extra_forbidden"):
-        return f"{field}: unknown key"
+        key = err["loc"][-1] if err["loc"] else ""
+        return f"{field}: unknown key{did_you_mean(str(key), _known_keys(tuple(err['loc'])))}"
     value = err.get("input")
     shown = "" if isinstance(value, (dict, list)) else f" (got {value!r})"
     msg = err["msg"].removeprefix("Value error, ")
@@ -175,7 +221,7 @@ def from_dict(data: dict[str, Any], *, source: str = "config") -> Config:
     Parameters
     ----------
     data
-        Sections to override; an optional ``preset`` key names the base.
+        Sections to override; an optional ``preset`` key names the base (default ``octospar``).
     source
         Name used in error messages (usually the file path).
 
@@ -187,9 +233,9 @@ def from_dict(data: dict[str, Any], *, source: str = "config") -> Config:
     if not isinstance(data, dict):
         raise InputError(f"{source}: expected a mapping of sections, got {type(data).__name__}")
     data = dict(data)
-    name = str(data.pop("preset", "thesis"))
+    name = str(data.pop("preset", DEFAULT_PRESET))
     if name not in PRESETS:
-        raise InputError(f"{source}: preset: unknown preset {name!r}; choose one of: {', '.join(PRESETS)}")
+        raise InputError(f"{source}: preset: {unknown_preset(name)}")
     base = preset(name)
     merged = _merge(to_dict(base), data)
     try:
@@ -205,13 +251,21 @@ def describe_validation_error(exc: ValidationError, source: str) -> str:
     return f"{source}: {_describe(errors[0])}{more}"
 
 
-def load_config(path: str | Path | None, *, preset_name: str = "thesis") -> Config:
+def load_config(path: str | Path | None, *, preset_name: str = DEFAULT_PRESET, agree: bool = False) -> Config:
     """Load and validate a YAML config file; ``None`` gives the preset unchanged.
+
+    Parameters
+    ----------
+    preset_name
+        The base of a file without ``preset:`` (a file's own ``preset:`` wins).
+    agree
+        The file's own ``preset:``, if it has one, must be ``preset_name`` (the command line's
+        ``--preset`` and the file must not disagree silently).
 
     Raises
     ------
     InputError
-        File missing, not valid YAML (with its line), or a field out of range.
+        File missing, not valid YAML (with its line), a field out of range, or (``agree``) another preset.
     """
     if path is None:
         return preset(preset_name)
@@ -225,7 +279,10 @@ def load_config(path: str | Path | None, *, preset_name: str = "thesis") -> Conf
         raise InputError(f"{path}:{where}: {problem}") from None
     data = {} if data is None else data
     if isinstance(data, dict):
-        data.setdefault("preset", preset_name)
+        named = data.setdefault("preset", preset_name)
+        if agree and named != preset_name:
+            raise InputError(f"{preset_name!r} asked for, but {path} says `preset: {named}`; drop one, or make them "
+                             "the same", "preset")  # fmt: skip
     reject_nan(data, str(path))
     return from_dict(data, source=str(path))
 

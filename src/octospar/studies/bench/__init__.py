@@ -93,7 +93,7 @@ def run_config(config: str | Path, quick: bool = False) -> dict[str, Any]:
     Parameters
     ----------
     config
-        Path of a YAML config file (merged over its ``preset:``, ``thesis`` by default).
+        Path of a YAML config file (merged over its ``preset:``, ``octospar`` by default).
     quick
         One repeat per case and short flights.
     """

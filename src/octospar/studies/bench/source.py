@@ -13,7 +13,7 @@ def config_of(source: str) -> Config:
     ----------
     source
         A preset name (``thesis``, ``matched``, ...) or the path of a YAML config file (merged over
-        its own ``preset:``, ``thesis`` by default, as ``--config`` everywhere).
+        its own ``preset:``, ``octospar`` by default, as ``--config`` everywhere).
 
     Returns
     -------
