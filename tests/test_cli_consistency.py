@@ -1,6 +1,6 @@
 """The command line's rough edges of issue 24, each with a test that fails if it comes back: one default
 preset, --preset wherever --config is, choices checked and listed, "did you mean", errors that name the
-option as typed, --version and -h, --out and --workers with one meaning each."""
+option as typed, --version and -h, --out and --workers with one meaning each, notices while compiling."""
 
 import json
 import re
@@ -11,7 +11,7 @@ import pytest
 import typer
 
 from octospar.cli import app as cli_app
-from octospar.cli.main import app
+from octospar.cli.main import app, show_notices
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -274,3 +274,25 @@ def test_the_readme_names_only_options_the_commands_take():
                 assert word.split("=")[0] in options(by_name[name]), (name, word)
                 checked += 1
     assert checked > 20
+
+
+def test_notices_are_shown_by_the_command_line_only(capsys, monkeypatch):
+    import shutil
+
+    import casadi as ca
+
+    from octospar.model import codegen
+
+    show_notices()
+    monkeypatch.setattr(codegen, "_ANNOUNCED", [False])
+    codegen._notice("pose_ocp_rj_0123456789abcdef", 3_300_000, Path("/cache/mpc"))
+    err = capsys.readouterr().err
+    assert err == ("note: compiling the model's functions to C (first run only, cached in /cache)\n"
+                   "note: compiling the pose NMPC to C (3.3 MB of code): 1-3 minutes, once\n")  # fmt: skip
+    monkeypatch.setattr(codegen, "_WARNED_UNCOMPILED", [False])
+    monkeypatch.setattr(shutil, "which", lambda name: None)
+    x = ca.SX.sym("x")
+    fn = codegen.content_named(ca.Function("twice", [x], [2 * x]))
+    assert codegen._compile(fn, "test") is None and codegen._compile(fn, "test") is None
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("warning: no C compiler (gcc or cc) found: running uncompiled")

@@ -4,6 +4,7 @@ input, naming the option as typed."""
 
 from __future__ import annotations
 
+import logging
 import re
 import sys
 
@@ -30,8 +31,28 @@ OPTION_OF = {"duration_s": "--duration", "disturbance": "--disturbance", "geomet
              "training": "--training", "preset": "--preset", "workers": "--workers"}  # fmt: skip
 
 
+class _Stderr(logging.Handler):
+    """The library's notices (``octospar`` logger, INFO and up) as one line each on the stderr of the moment
+    (a progress bar or a test may have replaced it)."""
+
+    def emit(self, record: logging.LogRecord) -> None:
+        word = "warning" if record.levelno >= logging.WARNING else "note"
+        sys.stderr.write(f"{word}: {record.getMessage()}\n")
+        sys.stderr.flush()
+
+
+def show_notices() -> None:
+    """Print the library's notices (a long compile starting, no C compiler) on stderr; once per process."""
+    log = logging.getLogger("octospar")
+    if not any(isinstance(h, _Stderr) for h in log.handlers):
+        log.addHandler(_Stderr())
+        log.setLevel(logging.INFO)
+        log.propagate = False
+
+
 def main(argv: list[str] | None = None) -> None:
     """Entry point: run the app; bad input becomes one line on stderr and exit status 2."""
+    show_notices()
     try:
         code = app(args=argv, prog_name="octospar", standalone_mode=False)
     except InputError as exc:

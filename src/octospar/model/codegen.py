@@ -8,6 +8,7 @@ once, so a filter or a plant step can run thousands of times a second from Pytho
 from __future__ import annotations
 
 import hashlib
+import logging
 import os
 import shutil
 import subprocess
@@ -47,6 +48,15 @@ def cache_dir(kind: str) -> Path:
 
 
 _COMPILED = [0]
+_log = logging.getLogger(__name__)
+#: whether this process has warned that it runs uncompiled CasADi, and said that it compiles (once is enough)
+_WARNED_UNCOMPILED = [False]
+_ANNOUNCED = [False]
+#: what the generated functions' names say, for the notice of a long compile
+_WHAT = {"pose_ocp": "the pose NMPC", "attitude_ocp": "the attitude NMPC", "position_ocp": "the position NMPC"}
+#: C files larger than this [bytes] get a notice of their own before gcc starts (the pose NMPC's linearisation,
+#: 3.3 MB, took 41 s on an idle core and over 2 min on a loaded one; the cascade's files take 1-10 s each)
+NOTICE_C_BYTES = 1_000_000
 
 #: gcc passes that take most of the time on a large generated file and gain little on its straight-line
 #: code: the pose NMPC's 3.3 MB linearisation compiled in 41 s without them, 182 s with (-O3), and ran 4 %
@@ -62,6 +72,26 @@ def compiled_count() -> int:
     return _COMPILED[0]
 
 
+def _uncompiled(why: str) -> None:
+    """Warn, once per process, that the loop falls back to CasADi's virtual machine."""
+    if not _WARNED_UNCOMPILED[0]:
+        _WARNED_UNCOMPILED[0] = True
+        _log.warning(f"{why}: running uncompiled CasADi instead, several times slower (a C compiler such as gcc "
+                     "compiles the plant, filters and MPCs)")  # fmt: skip
+
+
+def _notice(stem: str, c_bytes: int, folder: Path) -> None:
+    """Say that a compile starts: the first of a process, and any long one (logger ``octospar.model.codegen``,
+    at INFO: the command line shows it on stderr; a library user sees it only if they ask for it)."""
+    if not _ANNOUNCED[0]:
+        _ANNOUNCED[0] = True
+        _log.info(f"compiling the model's functions to C (first run only, cached in {folder.parent})")
+    if c_bytes > NOTICE_C_BYTES:
+        prefix = stem.rsplit("_", 1)[0]
+        what = next((v for k, v in _WHAT.items() if prefix.startswith(k)), prefix)
+        _log.info(f"compiling {what} to C ({c_bytes / 1e6:.1f} MB of code): 1-3 minutes, once")
+
+
 def _compile(fn: ca.Function, kind: str) -> ca.Function | None:
     """C-compile ``fn`` with gcc -O3 (and :data:`LEAN_FLAGS` for a large file), cached on disk by its name and
     CasADi's version; None if no compiler works.
@@ -73,6 +103,7 @@ def _compile(fn: ca.Function, kind: str) -> ca.Function | None:
     """
     cc = shutil.which("gcc") or shutil.which("cc")
     if cc is None:
+        _uncompiled("no C compiler (gcc or cc) found")
         return None
     # The C file's name prefixes every helper symbol: it must differ between functions, or two
     # loaded libraries would resolve each other's helpers (the dynamic linker takes the first).
@@ -85,16 +116,22 @@ def _compile(fn: ca.Function, kind: str) -> ca.Function | None:
             gen.generate(tmp + os.sep)
             c_file = Path(tmp) / f"{stem}.c"
             out = Path(tmp) / lib.name
-            lean = LEAN_FLAGS if c_file.stat().st_size > LARGE_C_BYTES else ()
+            size = c_file.stat().st_size
+            lean = LEAN_FLAGS if size > LARGE_C_BYTES else ()
+            _notice(stem, size, lib.parent)
             proc = subprocess.run([cc, "-O3", *lean, "-fPIC", "-shared", str(c_file), "-o", str(out)],
                                   capture_output=True, text=True)  # fmt: skip
             if proc.returncode != 0:
+                _uncompiled(
+                    f"{cc} could not compile {stem}.c ({(proc.stderr.strip().splitlines() or ['?'])[-1][:120]})"
+                )
                 return None
             _COMPILED[0] += 1
             os.replace(out, lib)  # atomic: parallel workers never load a half-written file
     try:
         return ca.external(fn.name(), str(lib))
     except RuntimeError:
+        _uncompiled(f"{lib} could not be loaded")
         return None
 
 
