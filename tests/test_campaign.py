@@ -103,7 +103,9 @@ def test_report_of_a_campaign_with_faults_and_collisions(tmp_path):
     for name in ("summary.md", "report.html", "success_rate.png", "reach.png", "survival.png", "detection_time.png"):
         assert (tmp_path / name).is_file(), name
     text = (tmp_path / "summary.md").read_text()
-    assert "| collision | 1 |" in text and "false alarm" in text
+    assert (
+        "| collision | 1 |" in text and "false alarm" in text and "named, at or after the fault, in **3** of 4" in text
+    )
 
 
 def test_success_needs_the_failed_rotor_named_and_an_early_detection_is_a_false_alarm():
@@ -125,6 +127,7 @@ def test_success_needs_the_failed_rotor_named_and_an_early_detection_is_a_false_
     assert s["false_alarms"] == 1 and s["false_alarm_rate"] == pytest.approx(0.2)
     assert s["false_alarm_ci95"] == pytest.approx(wilson(1, 5))
     assert min(s["fault_detection_time_s"]) > 0 and len(s["fault_detection_time_s"]) == 3
+    assert (s["rotor_named"], s["fault_runs"]) == (2, 5)  # the right rotor after the fault: runs 1 and 5
     loose = summary("completed")
     assert loose["successes"] == 4 and loose["failure_modes"] == {"collision": 1} and loose["false_alarms"] == 1
 
@@ -136,7 +139,7 @@ def test_a_fault_free_detection_is_a_false_alarm_and_a_fault_spec_must_say_what_
                        "fault_detected_rotor": k, "fault_detected_at_s": t}} for r, (k, t) in zip(runs, found)}  # fmt: skip
     s = summarize(runs, results, [])
     assert s["successes"] == 3 and s["false_alarms"] == 1 and s["cells"][0]["false_alarm_rate"] == pytest.approx(1 / 3)
-    assert s["fault_detection_time_s"] == []
+    assert s["fault_detection_time_s"] == [] and s["fault_runs"] == 0
     path = write_spec(tmp_path, "name: f\nbase: {preset: thesis}\naxes: {faults.rotor: [1, 2]}\n")
     code, _, err = cli("campaign", str(path), "--out", str(tmp_path / "c"), "--workers", "0")
     assert code == 2 and err.count("\n") == 1 and "outcome: the runs inject a rotor fault" in err, err

@@ -93,10 +93,14 @@ def summary_markdown(name: str, s: dict[str, Any], figures: list[str]) -> str:
              f"(Wilson 95 % {lo:.1%} to {hi:.1%}).", "",
              f"False alarms (a rotor named before any fault): **{alarms}**, rate "
              f"{_fmt(s.get('false_alarm_rate'), '.1%')} (Wilson 95 % {_interval(s.get('false_alarm_ci95', [0, 1]))}).",
-             "", "## Cells", ""]  # fmt: skip
+             ""]  # fmt: skip
+    if s.get("fault_runs"):
+        lines += [f"The failed rotor was named, at or after the fault, in **{s['rotor_named']}** of {s['fault_runs']} "
+                  "runs with a rotor fault (whatever became of the flight).", ""]  # fmt: skip
+    lines += ["## Cells", ""]
     metrics = list(s["cells"][0]["medians"]) if s["cells"] else []
-    head = ["cell", "runs", "done", "success", "95 % CI", "false alarms", "95 % CI", "reach p5 [m]", "p25", "p50",
-            "p75", "p95"]  # fmt: skip
+    head = ["cell", "runs", "done", "success", "95 % CI", "false alarms", "95 % CI", "rotor named", "reach p5 [m]",
+            "p25", "p50", "p75", "p95"]  # fmt: skip
     lines += [
         "| " + " | ".join(head + [f"median {m}" for m in metrics]) + " |",
         "|" + "---|" * (len(head) + len(metrics)),
@@ -105,6 +109,7 @@ def summary_markdown(name: str, s: dict[str, Any], figures: list[str]) -> str:
         p = c["reach_percentiles"] or {}
         row = [c["label"], str(c["runs"]), str(c["finished"]), _fmt(c["success_rate"], ".1%"), _interval(c["ci95"]),
                str(c.get("false_alarms", 0)), _interval(c.get("false_alarm_ci95", [0, 1])),
+               f"{c['rotor_named']} of {c['fault_runs']}" if c.get("fault_runs") else "-",
                *(_fmt(p.get(f"p{q}")) for q in (5, 25, 50, 75, 95)),
                *(_fmt(c["medians"][m]) for m in metrics)]  # fmt: skip
         lines.append("| " + " | ".join(row) + " |")

@@ -39,12 +39,16 @@ class Verdict:
         did not fly.
     detection_time_s
         Time from the fault to its detection [s] (a detection at or after the fault only).
+    named_right
+        For a run with a rotor fault: whether the detector named that rotor at or after the fault,
+        whatever became of the flight; None without a fault or a flight.
     """
 
     success: bool
     cause: str
     false_alarm: bool | None
     detection_time_s: float | None
+    named_right: bool | None = None
 
 
 def fault_of(config: dict[str, Any]) -> tuple[int | None, float]:
@@ -75,7 +79,7 @@ def judge(config: dict[str, Any], rule: str, metrics: dict[str, Any] | None, err
     if rule not in OUTCOME_RULES:
         raise ValueError(f"unknown outcome rule {rule!r}; choose one of: {', '.join(OUTCOME_RULES)}")
     if error is not None or metrics is None:
-        return Verdict(False, error or "no result", None, None)
+        return Verdict(False, error or "no result", None, None, None)
     rotor, fault_time = fault_of(config)
     named, at = metrics.get("fault_detected_rotor"), _number(metrics.get("fault_detected_at_s"))
     if named is not None and at is None:  # a row without the time: trust the relative one where it is
@@ -92,4 +96,5 @@ def judge(config: dict[str, Any], rule: str, metrics: dict[str, Any] | None, err
             cause = WRONG_ROTOR
         elif delay is None and completed:
             cause = NOT_DETECTED
-    return Verdict(cause == "completed", cause, false_alarm, delay)
+    right = None if rotor is None else (delay is not None and named == rotor)
+    return Verdict(cause == "completed", cause, false_alarm, delay, right)

@@ -62,6 +62,7 @@ class Outcome:
     cause: str = ""
     false_alarm: bool | None = None
     detection_time_s: float | None = None
+    named_right: bool | None = None
 
     @property
     def reach_m(self) -> float | None:
@@ -83,7 +84,7 @@ def outcomes(runs: list[Run], results: dict[str, dict[str, Any]]) -> list[Outcom
             row = results[r.key]
             v = judge(r.config, r.outcome, row["metrics"], row["error"])
             out.append(Outcome(r.key, r.cell, v.success, row["error"], row["metrics"] or {}, v.cause, v.false_alarm,
-                               v.detection_time_s))  # fmt: skip
+                               v.detection_time_s, v.named_right))  # fmt: skip
     return out
 
 
@@ -113,7 +114,9 @@ def _rate(outs: list[Outcome]) -> dict[str, Any]:
     return {"finished": n, "successes": k, "failed": sum(o.error is not None for o in outs),
             "success_rate": k / n if n else None, "ci95": list(wilson(k, n)),
             "false_alarms": alarms, "false_alarm_rate": alarms / len(flown) if flown else None,
-            "false_alarm_ci95": list(wilson(alarms, len(flown)))}  # fmt: skip
+            "false_alarm_ci95": list(wilson(alarms, len(flown))),
+            "rotor_named": sum(bool(o.named_right) for o in outs),
+            "fault_runs": sum(o.named_right is not None for o in outs)}  # fmt: skip
 
 
 def survival(outs: list[Outcome]) -> dict[str, list[float]]:
@@ -157,6 +160,8 @@ def summarize(runs: list[Run], results: dict[str, dict[str, Any]], metrics: list
         with ``params``, ``runs``, the same rates, ``reach_percentiles`` {p5..p95} [m] and
         ``medians``), ``false_alarms``, ``false_alarm_rate`` and ``false_alarm_ci95`` (overall and per
         cell: runs whose detector named a rotor before any fault, among the runs that flew),
+        ``rotor_named`` of ``fault_runs`` (runs with a rotor fault whose detector named that rotor at or
+        after it, whatever became of the flight),
         ``survival``, ``failure_modes`` (cause: count) and ``fault_detection_time_s`` (fault to
         detection [s], detections at or after the fault only).
     """
