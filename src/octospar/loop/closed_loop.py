@@ -10,14 +10,16 @@ the controller and the allocator fly on without it (``fault_detection``, docs/fa
 
 While no sensor delivers (``loop.dropout_mode: predict``), the controller is handed the believed
 model's prediction from the last estimate on the loop's own rotor commands (the external force
-held, the external torque zero), and the reference's ramp waits (:attr:`ClosedLoop.trajectory`
-keeps the waits, so the reference flown can be read after the flight); when measurements return,
+held, the external torque zero), and the reference's ramp slows to a stop (``loop.dropout_stop_s``;
+:attr:`ClosedLoop.trajectory` keeps the waits, so the reference flown can be read after the
+flight); when measurements return,
 the state estimator and the disturbance observer start again from them (docs/faults.md).
 """
 
 from __future__ import annotations
 
 import collections
+import dataclasses
 import math
 from collections.abc import Mapping
 from typing import Any
@@ -92,6 +94,8 @@ class ClosedLoop:
             else None
         )
         self.degraded_since: float | None = None  #: start of the drop-out flown on the model [s]
+        if self.predictor is not None and isinstance(trajectory, Reference):
+            self.trajectory = dataclasses.replace(trajectory, stop_s=config.loop.dropout_stop_s)
         self._measured = False  # an estimate from measurements exists to predict from
 
     def _unattainable(self) -> int:

@@ -10,8 +10,10 @@ As in App. G.2 the reference is zero until ``t_wait``; then y_ref = v_y (t - t_w
   around. In the thesis's tube both are the same.
 
 ``pauses``: the ramp waits inside each (start, end) [s] (end ``inf``: it waits from start on), as the
-loop makes it wait while no sensor delivers; the ramp's own time is t less the time waited before t, and
-the blade keeps real time (x, z follow it at the waited y and the real t, since the walls move with it).
+loop makes it wait while no sensor delivers. The ramp's own time runs at a rate that is 1 outside the
+waits; inside one it falls by 1 / ``stop_s`` per second, to 0 at most, and after it rises as fast back
+to 1 (``stop_s`` 0: it stops and goes on at once). The blade keeps real time: x and z follow it at the
+waited y and the real t, since the walls move with it.
 
 ``velocity``: ``zero`` as App. G.2 flies it, or ``trajectory``, the reference's own velocity.
 The trajectory is known ahead (Assumption 24), so velocity and acceleration are available over
@@ -23,6 +25,7 @@ within 0.4 % of the exact derivatives of the blade's 0.7 Hz oscillation.
 from __future__ import annotations
 
 import dataclasses
+import functools
 from dataclasses import dataclass
 from typing import Literal
 
@@ -32,6 +35,27 @@ from octospar.environment import centre_line, oscillation
 from octospar.params import Blade
 
 _H = 0.05  # s, difference step for the reference's velocity and acceleration
+
+
+def _rate_knots(pauses: list[tuple[float, float]], stop_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """Knots [s] and rates [-] of the ramp time's rate through the (sorted) waits, the rate falling and
+    rising by 1 / ``stop_s`` [s] per second; a wait that begins while the rate recovers starts from there."""
+    knots: list[float] = []
+    rates: list[float] = []
+    for i, (start, end) in enumerate(pauses):
+        r0 = float(np.interp(start, knots, rates)) if knots else 1.0
+        low = max(r0 - (end - start) / stop_s, 0.0)
+        pts = [(start, r0)] + ([(start + r0 * stop_s, 0.0)] if start + r0 * stop_s < end else [])
+        if np.isfinite(end):
+            pts += [(end, low), (end + (1.0 - low) * stop_s, 1.0)]
+        k, r = np.array(pts).T
+        nxt = pauses[i + 1][0] if i + 1 < len(pauses) else np.inf
+        while knots and knots[-1] >= start:  # the previous wait's recovery ends where this one begins
+            knots.pop()
+            rates.pop()
+        knots += [*k[k < nxt], *([nxt] if k[-1] >= nxt else [])]
+        rates += [*r[k < nxt], *([float(np.interp(nxt, k, r))] if k[-1] >= nxt else [])]
+    return np.array(knots), np.array(rates)
 
 
 @dataclass(frozen=True)
@@ -44,12 +68,26 @@ class Reference:
     follow: Literal["deflection", "centre_line"] = "deflection"
     velocity_mode: Literal["zero", "trajectory"] = "zero"
     pauses: tuple[tuple[float, float], ...] = ()
+    stop_s: float = 0.0
+
+    @functools.cached_property
+    def _rate(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Knots [s] and rates [-] of the ramp time's piecewise-linear rate, and the ramp time at each knot."""
+        knots, rates = _rate_knots(sorted(self.pauses), self.stop_s)
+        area = knots[0] + np.r_[0.0, np.cumsum(np.diff(knots) * (rates[1:] + rates[:-1]) / 2)]
+        return knots, rates, area
 
     def ramp_time(self, t) -> np.ndarray:
-        """The ramp's own time at time(s) t: t less the time waited in :attr:`pauses` before t [s]."""
+        """The ramp's own time at time(s) t [s]: t less what the waits of :attr:`pauses` took before t."""
         t = np.asarray(t, dtype=float)
-        waited = sum((np.clip(t - start, 0.0, end - start) for start, end in self.pauses), np.zeros_like(t))
-        return t - waited
+        if not self.pauses:
+            return t
+        if self.stop_s == 0:
+            return t - sum((np.clip(t - start, 0.0, end - start) for start, end in self.pauses), np.zeros_like(t))
+        knots, rates, area = self._rate
+        j = np.clip(np.searchsorted(knots, t, side="right") - 1, 0, len(knots) - 1)
+        rate = np.interp(t, knots, rates)  # the last knot's rate after it
+        return np.where(t < knots[0], t, area[j] + (t - knots[j]) * (rates[j] + rate) / 2)
 
     def waiting(self, start_s: float, end_s: float = np.inf) -> Reference:
         """This reference, waiting from ``start_s`` until ``end_s`` [s] too (a later wait from the same

@@ -121,6 +121,15 @@ class LoopSettings:
             "ramp waits) or hold (the estimators go on with the last measured v and w, the ramp goes on)"
         ),
     ] = "predict"
+    dropout_stop_s: Annotated[
+        float,
+        Field(
+            ge=0,
+            le=60,
+            description="predict: the ramp slows to a stop over this long, and after the drop-out "
+            "speeds up again as long (0: at once; a stop at once took the authority the walls' motion needed) [s]",
+        ),
+    ] = 1.0
 
 
 @dataclass(frozen=True, config=STRICT)
