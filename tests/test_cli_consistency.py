@@ -296,3 +296,23 @@ def test_notices_are_shown_by_the_command_line_only(capsys, monkeypatch):
     assert codegen._compile(fn, "test") is None and codegen._compile(fn, "test") is None
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and err.startswith("warning: no C compiler (gcc or cc) found: running uncompiled")
+
+
+def test_bench_times_a_preset_as_it_does_a_file(cli, monkeypatch):
+    from octospar.params import load_config, preset
+    from octospar.studies import bench
+
+    calls = []
+
+    def case(name, *args):
+        (path,) = [a for a in args if isinstance(a, str) and a.endswith(".yaml")]  # read while it exists
+        calls.append((name, load_config(path)))
+        return {}
+
+    monkeypatch.setattr(bench, "in_subprocess", case)
+    code, out, err = cli("bench", "--preset", "thesis", "--quick")
+    assert code == 0, err
+    data = json.loads(out)
+    assert data["preset"] == "thesis" and data["config"] is None
+    assert {case for case, _ in calls} == {"design", "plant", "estimation", "flight"}
+    assert all(cfg == preset("thesis") for _, cfg in calls)  # every case times the thesis, not the default
