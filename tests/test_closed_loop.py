@@ -125,7 +125,7 @@ def test_quaternion_leaving_the_unit_sphere_is_recorded():
     [
         (["fly", "hover"], "unknown scenario 'hover'"),
         (["fly", "normal", "--disturbance", "-1"], "--disturbance: must be >= 0"),
-        (["fly", "normal", "--geometry", "tube"], "--geometry: must be one of thesis, spar, duct, pipe"),
+        (["fly", "normal", "--geometry", "box"], "--geometry: must be one of thesis, spar, duct, pipe"),
     ],
 )
 def test_fly_bad_input(cli, args, message):
