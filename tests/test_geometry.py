@@ -153,7 +153,7 @@ def test_the_config_carries_a_geometry_of_its_own():
         from_dict({"blade": {"geometry": "x", "shape": "circle", "sections": [
             {"depth_m": 0, "diameter_m": 1, "height_m": 1}, {"depth_m": 1, "diameter_m": 1}]}})  # fmt: skip
     with pytest.raises(InputError, match=r"^geometry: must be one of thesis, spar, duct, pipe or a geometry file"):
-        use_geometry(Blade(), "tube")
+        use_geometry(Blade(), "box")
     with pytest.raises(InputError, match=r"^geometry: no such geometry file 'nowhere/pipe.yaml'$"):
         use_geometry(Blade(), "nowhere/pipe.yaml")
 
@@ -202,7 +202,7 @@ def test_bad_geometry_file_on_the_command_line(tmp_path, cli):
     code, out, err = cli("fly", "stabilization", "--geometry", str(bad))
     assert code == 2 and out == "" and err.count("\n") == 1 and "Traceback" not in err
     assert f"{bad}: sections.0.width_m: a circle's section takes diameter_m only" in err
-    code, _, err = cli("fly", "stabilization", "--geometry", "tube")
+    code, _, err = cli("fly", "stabilization", "--geometry", "box")
     assert code == 2 and "--geometry: must be one of thesis, spar, duct, pipe or a geometry file" in err
 
 
@@ -218,7 +218,7 @@ def test_campaign_and_tuning_specs_take_a_geometry_file_beside_them(tmp_path):
     (tmp_path / "t.yaml").write_text("objective: {geometry: pipe.yaml}\n")
     assert load_tuning_spec(tmp_path / "t.yaml").objective.geometry == str(tmp_path / "pipe.yaml")
     with pytest.raises(InputError, match="flight.geometry: must be one of thesis, spar, duct, pipe or a geometry"):
-        parse_spec({"name": "p", "flight": {"geometry": "tube"}})
+        parse_spec({"name": "p", "flight": {"geometry": "box"}})
 
 
 def test_built_ins_are_the_registry_and_no_code_tests_a_geometry_name():

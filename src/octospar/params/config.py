@@ -29,7 +29,8 @@ _ADAPTER = TypeAdapter(Config)
 def _thesis() -> Config:
     """The thesis as flown (App. G): Table 7.3/7.6 settings with App. G.1's attitude weights as its code
     applies them (67.473 on the rates, 55,620 on the quaternion, R 1,219.3, R_d 99,642; E26), its
-    +-15 N m torque bounds (E15) and App. G.2's predicted rotor model with T in milliseconds (E28)."""
+    +-15 N m torque bounds (E15) and App. G.2's predicted rotor model with T in milliseconds (E28). The
+    thesis has no drop-out mode: its estimators hold the last measurements (``loop.dropout_mode: hold``)."""
     import dataclasses
 
     from octospar.params.control import AttitudeMPCSettings
@@ -39,6 +40,7 @@ def _thesis() -> Config:
         base,
         attitude_mpc=AttitudeMPCSettings(Q_w=67.473, Q_q=55620.0, R=1219.3, R_d=99642.0, torque_bound_Nm=15.0),
         position_mpc=dataclasses.replace(base.position_mpc, rotor_model_time_unit="ms"),
+        loop=dataclasses.replace(base.loop, dropout_mode="hold"),
     )
 
 
