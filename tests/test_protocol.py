@@ -11,7 +11,7 @@ from octospar.loop import ClosedLoop, Reference, blocks
 from octospar.params import Belief, Config, preset
 from octospar.params.seeds import EVALUATION_SEED_MIN, is_reserved
 from octospar.params.settings import WORLD_ONLY
-from octospar.studies.tuning.spec import parse_tuning_spec
+from octospar.studies.tuning.spec import ObjectiveSpec, parse_tuning_spec
 
 
 def test_a_belief_is_the_config_without_the_world():
@@ -66,10 +66,12 @@ def test_a_block_that_reads_the_world_fails_at_type_check(tmp_path, monkeypatch)
 def test_reserved_seeds_are_refused_by_tuning_and_calibration(cli):
     assert not is_reserved(EVALUATION_SEED_MIN - 1) and is_reserved(EVALUATION_SEED_MIN)
     spec = {"name": "t", "controller": "pose", "objective": {"kind": "peak", "seeds": [0, EVALUATION_SEED_MIN + 3]}}
-    with pytest.raises(Exception, match="objective: seeds: seed 10003 is reserved for evaluation"):
+    with pytest.raises(Exception, match=r"^spec: objective.seeds: seed 10003 is reserved for evaluation"):
         parse_tuning_spec(spec)
     spec["objective"]["seeds"] = [0, 9999]
     assert parse_tuning_spec(spec).objective.seeds == [0, 9999]
+    # the best config's validation flights (tune --validate) rebuild the objective on reserved seeds
+    assert ObjectiveSpec.model_validate({**spec["objective"], "seeds": [10000, 10001]}).seeds == [10000, 10001]
     code, _, err = cli("tune-ukf", "--seed", "10000")
     assert code == 2 and err.count("\n") == 1 and "--seed: seed 10000 is reserved for evaluation" in err, err
     code, _, err = cli("tune", "pose", "--seeds", "1,12345", "--trials", "1")

@@ -214,6 +214,8 @@ def _describe(err: ErrorDetails) -> str:
     value = err.get("input")
     shown = "" if isinstance(value, (dict, list)) else f" (got {value!r})"
     msg = err["msg"].removeprefix("Value error, ")
+    if not err["loc"]:  # a check across fields: its message names them
+        return msg
     return f"{field}: {msg}{shown}"
 
 

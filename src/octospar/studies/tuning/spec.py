@@ -70,9 +70,6 @@ class ObjectiveSpec(BaseModel):
 
     @model_validator(mode="after")
     def _targets_per_disturbance(self) -> ObjectiveSpec:
-        reserved = reserved_message(self.seeds)
-        if reserved is not None:
-            raise ValueError(f"seeds: {reserved}")
         if self.targets is not None and len(self.targets) != len(self.disturbance):
             raise ValueError(f"targets: give one [position, quaternion] pair per disturbance ({len(self.disturbance)})")
         return self
@@ -112,6 +109,14 @@ class TuningSpec(BaseModel):
     start_from_base: Annotated[
         bool, Field(description="closed loop: the first trial flies the base config's own values (if in the spans)")
     ] = True
+
+    @model_validator(mode="after")
+    def _tune_on_unreserved_seeds(self) -> TuningSpec:
+        # the study's own flights choose; the validation flights (``tune --validate``) may fly reserved seeds
+        reserved = reserved_message(self.objective.seeds)
+        if reserved is not None:
+            raise ValueError(f"objective.seeds: {reserved}")
+        return self
 
 
 def parse_tuning_spec(data: Any, source: str = "spec") -> TuningSpec:
