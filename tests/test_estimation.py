@@ -204,6 +204,7 @@ def test_tune_ukf_improves_on_table_5_2_and_writes_a_config(tmp_path, cli, cli_j
     r = cli_json("tune-ukf", "--levels", "3", "--resolution", "1", "--resolution", "0.25", "--workers", "2",
                  "--out", str(path), "--preset", "thesis")  # fmt: skip
     assert r["evaluations"] == 2 * 3**4
+    assert r["held_out_seed"] == 10_000 and r["held_out_sse"] < r["held_out_sse_with_config_ukf"]
     tuned = cli_json("estimate", "--config", str(path), "--preset", "thesis")
     assert tuned["sse"] == pytest.approx(r["sse"], rel=1e-9)  # the file is what was tuned (on seed 0)
     # judged on a run it was not tuned on: a reserved evaluation seed, against Table 5.2's UKF

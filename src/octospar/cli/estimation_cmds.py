@@ -133,6 +133,9 @@ def tune_ukf_cmd(
         "ukf": to_dict(tuned)["ukf"],
         "sse": r.sse,
         "sse_with_config_ukf": r.baseline_sse,
+        "held_out_seed": r.held_out_seed,
+        "held_out_sse": r.held_out_sse,
+        "held_out_sse_with_config_ukf": r.held_out_baseline_sse,
         "table_5_2_log10": TABLE_5_2,
         "evaluations": r.evaluations,
         "elapsed_s": r.elapsed_s,
@@ -146,5 +149,7 @@ def tune_ukf_cmd(
         console.print(f"{name}: 10^{e:+.2f}   (Table 5.2: 10^{TABLE_5_2[name]:+.2f})")
     console.print(f"SSE {r.sse:.4f} (with the config's UKF: {r.baseline_sse:.4f}); "
                   f"{r.evaluations} evaluations in {r.elapsed_s:.1f} s")  # fmt: skip
+    console.print(f"held out (seed {r.held_out_seed}): SSE {r.held_out_sse:.4f} "
+                  f"(with the config's UKF: {r.held_out_baseline_sse:.4f})")  # fmt: skip
     if path:
         console.print(f"tuned config written to {path}")
