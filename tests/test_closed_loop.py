@@ -266,7 +266,7 @@ def test_pose_weights_free_x_only_in_the_tube_and_hold_it_after_a_rotor_is_lost(
     s = cfg.pose_mpc
     assert s.Q_p_unwalled is not None and s.Q_p_unwalled < s.Q_p[0]
     assert s.sample_time_s == 0.01 and s.Np * s.sample_time_s >= 0.4  # 100 Hz over 0.4 s (issue 9)
-    assert s.move_steps * s.sample_time_s == pytest.approx(0.02)  # moves of 20 ms
+    assert s.Nc == s.Np and s.move_steps == 1 and s.solver == "riccati"  # every move free (issue 25)
     weights = {}
     for geometry in ("thesis", "spar"):
         c = scenario_config(cfg, "stabilization", disturbance=10, geometry=geometry)

@@ -283,6 +283,7 @@ pose_mpc:
   Np: 40
   Nc: 4
   move_steps: 2
+  solver: condensed
   Q_p:
   - 10000.0
   - 10000.0

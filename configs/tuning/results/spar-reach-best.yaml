@@ -284,6 +284,7 @@ pose_mpc:
   Np: 40
   Nc: 4
   move_steps: 2
+  solver: condensed
   Q_p:
   - 347604.99951454275
   - 4977.95982413166

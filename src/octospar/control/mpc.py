@@ -13,6 +13,7 @@ function, and the bounds are the QP's, so flying new weights or bounds compiles 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -62,16 +63,22 @@ class RecedingHorizon:
         Inputs per step and control horizon.
     lb, ub
         Per-step input bounds (nu,).
+    solver
+        A solver with GaussNewtonSQP's ``solve``, ``lb`` and ``ub`` (e.g. the pose OCP's
+        :class:`~octospar.control.riccati.RiccatiRTI`) instead of one built on ``residual``.
     shift_every
         Solves per move: the warm start shifts by one move every ``shift_every`` solves (moves held
         over several solve periods).
     """
 
-    def __init__(self, residual: ca.Function, nu: int, Nc: int, lb, ub, *, max_iter: int, compiled: bool,
-                 expand: bool = True, shift_every: int = 1):  # fmt: skip
+    def __init__(self, residual: ca.Function | None, nu: int, Nc: int, lb, ub, *, max_iter: int, compiled: bool,
+                 expand: bool = True, shift_every: int = 1, solver: Any = None):  # fmt: skip
         self.nu, self.Nc, self.shift_every = nu, Nc, shift_every
-        self.solver = GaussNewtonSQP(residual, np.tile(lb, Nc), np.tile(ub, Nc), max_iter=max_iter,
-                                     compiled=compiled, expand=expand)  # fmt: skip
+        if solver is None:
+            assert residual is not None
+            solver = GaussNewtonSQP(residual, np.tile(lb, Nc), np.tile(ub, Nc), max_iter=max_iter,
+                                    compiled=compiled, expand=expand)  # fmt: skip
+        self.solver = solver
         self.plan = np.tile(np.clip(np.zeros(nu), lb, ub), Nc)
         self.stats = MPCStats()
 

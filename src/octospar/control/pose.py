@@ -7,13 +7,17 @@ with one RK4 step per sample; the disturbance wrench estimate is held over the h
 reference (position and velocity of the flown centre line, a level attitude) is previewed. The
 inputs are penalised as deviations from the feed-forward rotor forces (the least-norm allocation of
 the wrench that flies the reference), and bounded by the constrained allocator's per-rotor bounds,
-so no rotor reverses. The plan is N_c moves of ``move_steps`` steps each, the last one held to the
-end of the horizon (move blocking), solved by the Gauss-Newton SQP of :mod:`octospar.control.solver`
-(single shooting, compiled), warm-started from the shifted previous plan.
+so no rotor reverses. ``solver: riccati`` (the default) plans all N_p moves free and solves one
+Gauss-Newton real-time iteration per sample by a structured Riccati recursion in C
+(:mod:`octospar.control.riccati`), its input bounds exact by a primal-dual active-set method;
+``solver: condensed`` plans N_c moves of ``move_steps`` steps each, the last one held to the end of
+the horizon (move blocking), with the single-shooting Gauss-Newton SQP of
+:mod:`octospar.control.solver`. Both warm-start from the shifted previous plan.
 """
 
 from __future__ import annotations
 
+import logging
 import math
 from typing import Any, Literal
 
@@ -22,6 +26,7 @@ import numpy as np
 
 from octospar.control.constrained import rotor_bounds
 from octospar.control.mpc import RecedingHorizon, held_inputs
+from octospar.control.riccati import RiccatiRTI
 from octospar.environment.blade import walled_axes
 from octospar.model import force_to_fly, rhs
 from octospar.model.blocks import Estimate, Trajectory
@@ -38,13 +43,10 @@ def parameter_layout(s: PoseMPCSettings, n: int, delay: int) -> VectorLayout:
                          "ref": 6 * s.Np, "u_ff": n * s.Np, "sqrt_Q": 12, "sqrt_R": 1, "sqrt_R_d": 1})  # fmt: skip
 
 
-def _step_function(config: Belief, vehicle: VehicleModel, T: float) -> ca.Function:
-    """One prediction step (x, f, command acting, external wrench) -> (x+, f+): rotor lag, then RK4."""
-    n, v = vehicle.n_rotors, config.vehicle
-    x, f, act, ext = ca.SX.sym("x", 13), ca.SX.sym("f", n), ca.SX.sym("u", n), ca.SX.sym("ext", 6)
-    a = math.exp(-T / config.rotor.time_constant_s)
-    f_next = a * f + (1 - a) * act  # exact for a command held over the step
-    w = ca.mtimes(ca.DM(vehicle.cam), f_next)
+def rigid_step(config: Belief, vehicle: VehicleModel, T: float) -> ca.Function:
+    """One RK4 step of the rigid body (x, rotor body wrench w, external wrench) -> x+, w held over the step."""
+    v = config.vehicle
+    x, w, ext = ca.SX.sym("x", 13), ca.SX.sym("w", 6), ca.SX.sym("ext", 6)
     kw = dict(mass=v.mass_kg, inertia=v.inertia_kg_m2, drag=v.drag_N_s_m, gravity=v.gravity_m_s2)
 
     def deriv(state):
@@ -54,7 +56,17 @@ def _step_function(config: Belief, vehicle: VehicleModel, T: float) -> ca.Functi
     k2 = deriv(x + T / 2 * k1)
     k3 = deriv(x + T / 2 * k2)
     k4 = deriv(x + T * k3)
-    return ca.Function("pose_step", [x, f, act, ext], [x + T / 6 * (k1 + 2 * k2 + 2 * k3 + k4), f_next])
+    return ca.Function("rigid_step", [x, w, ext], [x + T / 6 * (k1 + 2 * k2 + 2 * k3 + k4)])
+
+
+def _step_function(config: Belief, vehicle: VehicleModel, T: float) -> ca.Function:
+    """One prediction step (x, f, command acting, external wrench) -> (x+, f+): rotor lag, then RK4."""
+    n = vehicle.n_rotors
+    x, f, act, ext = ca.SX.sym("x", 13), ca.SX.sym("f", n), ca.SX.sym("u", n), ca.SX.sym("ext", 6)
+    a = math.exp(-T / config.rotor.time_constant_s)
+    f_next = a * f + (1 - a) * act  # exact for a command held over the step
+    x_next = rigid_step(config, vehicle, T)(x, ca.mtimes(ca.DM(vehicle.cam), f_next), ext)
+    return ca.Function("pose_step", [x, f, act, ext], [x_next, f_next])
 
 
 def pose_residual(s: PoseMPCSettings, config: Belief, vehicle: VehicleModel, delay: int) -> ca.Function:
@@ -105,9 +117,18 @@ class PoseController:
         self.layout = parameter_layout(s, n, self.delay)
         weight = config.vehicle.hover_force_N
         lb, ub = rotor_bounds(vehicle, weight, config.allocator)
-        self.horizon = RecedingHorizon(pose_residual(s, config, vehicle, self.delay), n, s.Nc, lb, ub,
-                                       max_iter=s.max_iter, compiled=config.simulation.compiled,
-                                       expand=False, shift_every=s.move_steps)  # fmt: skip
+        solver = None
+        if s.solver == "riccati" and config.simulation.compiled:
+            lag = math.exp(-s.sample_time_s / config.rotor.time_constant_s)
+            try:
+                solver = RiccatiRTI(rigid_step(config, vehicle, s.sample_time_s), self.layout, s.Np, self.delay,
+                                    vehicle.cam, lag, np.tile(lb, s.Np), np.tile(ub, s.Np), max_iter=s.max_iter)  # fmt: skip
+            except RuntimeError as e:  # no C compiler: the same OCP, condensed (several times slower)
+                logging.getLogger(__name__).warning(f"{e}; solving the pose OCP condensed instead")
+        residual = pose_residual(s, config, vehicle, self.delay) if solver is None else None
+        self.horizon = RecedingHorizon(residual, n, s.Nc, lb, ub, max_iter=s.max_iter,
+                                       compiled=config.simulation.compiled, expand=False,
+                                       shift_every=s.move_steps, solver=solver)  # fmt: skip
         self.P = vehicle.pinv()
         hover = vehicle.allocate(np.array([0.0, 0.0, weight, 0.0, 0.0, 0.0]))
         self.horizon.plan = np.tile(np.clip(hover, lb, ub), s.Nc)
@@ -133,13 +154,13 @@ class PoseController:
         """Whether the MPC solves at loop tick ``tick``."""
         return tick % self.every == 0
 
-    def _feedforward(self, ts: np.ndarray, q: np.ndarray, ext: np.ndarray, trajectory: Trajectory) -> np.ndarray:
-        """Least-norm rotor forces (len(ts), N) of the wrench that flies the reference at ts [N]."""
+    def _feedforward(self, acc: np.ndarray, vel: np.ndarray, q: np.ndarray, ext: np.ndarray) -> np.ndarray:
+        """Least-norm rotor forces (len(acc), N) of the wrench that flies the reference's accelerations and
+        velocities (len(acc), 3) [N]."""
         v = self.config.vehicle
-        world = force_to_fly(trajectory.acceleration(ts), trajectory.velocity(ts), ext[:3], mass=v.mass_kg,
-                             drag=v.drag_N_s_m, gravity=v.gravity_m_s2)  # fmt: skip
+        world = force_to_fly(acc, vel, ext[:3], mass=v.mass_kg, drag=v.drag_N_s_m, gravity=v.gravity_m_s2)
         body = world @ rotation_np(q)
-        wrench = np.hstack([body, np.tile(-ext[3:], (len(ts), 1))])
+        wrench = np.hstack([body, np.tile(-ext[3:], (len(acc), 1))])
         return wrench @ self.P.T  # least-norm rotor forces per row
 
     def step(self, t: float, estimate: Estimate, trajectory: Trajectory) -> np.ndarray:
@@ -148,9 +169,17 @@ class PoseController:
             return self.command
         s = self.settings
         x = np.r_[estimate.v, estimate.p, estimate.w, estimate.q if estimate.q[0] >= 0 else -estimate.q]
-        ref = trajectory.preview(t, s.Np, s.sample_time_s)
-        ts = t + s.sample_time_s * np.arange(s.Np)
-        u_ff = self._feedforward(ts, x[9:13], estimate.wrench_ext, trajectory)
+        lookahead = getattr(trajectory, "lookahead", None)  # the loop's Reference: one evaluation for all
+        if lookahead is not None:
+            ref, vel, acc = lookahead(t, s.Np, s.sample_time_s)
+        else:
+            ts = t + s.sample_time_s * np.arange(s.Np)
+            ref, vel, acc = (
+                trajectory.preview(t, s.Np, s.sample_time_s),
+                trajectory.velocity(ts),
+                trajectory.acceleration(ts),
+            )
+        u_ff = self._feedforward(acc, vel, x[9:13], estimate.wrench_ext)
         par = self.layout.pack(self._p.copy(), x=x, f=self.f_model, pending=np.ravel(self.pending),
                                u_last=self.command, wrench_ext=estimate.wrench_ext, ref=np.ravel(ref),
                                u_ff=np.ravel(u_ff))  # fmt: skip

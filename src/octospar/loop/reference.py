@@ -113,6 +113,18 @@ class Reference:
         t = np.asarray(t, dtype=float)
         return (self.position(t + _H) - 2 * self.position(t) + self.position(t - _H)) / _H**2
 
+    def lookahead(self, t: float, n: int, step_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """What a preview controller needs, from one evaluation of the position: :meth:`preview`, and the
+        velocity [m/s] and acceleration [m/s²] at t + k step_s, k = 0..n-1, each shape (n, 3)."""
+        ts = t + step_s * np.arange(n + 1)
+        p_minus, p, p_plus = self.position(np.concatenate([ts - _H, ts, ts + _H])).reshape(3, n + 1, 3)
+        v = (p_plus - p_minus) / (2 * _H)
+        out = np.zeros((n, 6))
+        out[:, 3:] = p[1:]
+        if self.velocity_mode == "trajectory":
+            out[:, :3] = v[1:]
+        return out, v[:-1], ((p_plus - 2 * p + p_minus) / _H**2)[:-1]
+
     def preview(self, t: float, n: int, step_s: float) -> np.ndarray:
         """[p'_ref, p_ref] at t + k step_s, k = 1..n, shape (n, 6) (Assumption 24)."""
         ts = t + step_s * np.arange(1, n + 1)

@@ -182,8 +182,15 @@ class PoseMPCSettings:
         0.01
     )
     Np: Annotated[int, Field(ge=1, le=200, description="prediction horizon [samples] (0.4 s)")] = 40
-    Nc: Annotated[int, Field(ge=1, le=200, description="control moves (the last held to the horizon's end)")] = 4
-    move_steps: Annotated[int, Field(ge=1, le=50, description="prediction steps each move is held")] = 2
+    Nc: Annotated[int, Field(ge=1, le=200, description="control moves (the last held to the horizon's end)")] = 40
+    move_steps: Annotated[int, Field(ge=1, le=50, description="prediction steps each move is held")] = 1
+    solver: Annotated[
+        Literal["riccati", "condensed"],
+        Field(
+            description="riccati: all Np moves free, a structured Riccati RTI in C; condensed: blocked moves, "
+            "single-shooting Gauss-Newton SQP"
+        ),  # fmt: skip
+    ] = "riccati"
     Q_p: Annotated[tuple[NonNeg, NonNeg, NonNeg], Field(description="weights on the x, y, z position errors")] = (
         1e4, 1e4, 1e5)  # fmt: skip
     Q_p_unwalled: Annotated[
@@ -218,4 +225,7 @@ class PoseMPCSettings:
     def _horizons(self):
         if (self.Nc - 1) * self.move_steps >= self.Np:
             raise ValueError(f"Nc = {self.Nc} moves of move_steps = {self.move_steps} do not fit in Np = {self.Np}")
+        if self.solver == "riccati" and (self.Nc != self.Np or self.move_steps != 1):
+            raise ValueError(f"solver riccati plans all Np = {self.Np} moves free: set Nc = {self.Np} and "
+                             "move_steps = 1, or solver: condensed for blocked moves")  # fmt: skip
         return self

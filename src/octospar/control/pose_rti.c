@@ -1,0 +1,334 @@
+/* One Gauss-Newton real-time iteration of the pose OCP, all N moves free (octospar).
+ *
+ * Prepended by octospar.control.riccati: #defines N (moves = prediction steps), NP (steps with a state
+ * cost), D (dead time [samples]), LIN (the CasADi-generated step and Jacobians (x, w, ext) -> (x+, dx+/dx,
+ * dx+/dw)), LIN_SZ_IW and LIN_SZ_W (its work sizes), and that function's code.
+ *
+ * The OCP state is s = [x (13), f (8 rotor forces), u_prev (8)]; the dead time's known commands are
+ * applied before the OCP, so move j acts at prediction step j + D. One step: f~ = a f + b u (exact lag),
+ * x+ = RK4(x, CAM f~), u_prev+ = u. The cost is octospar's residual squared: sqrt(Q) on the state error
+ * after each step, sqrt(R) on u - u_ff, sqrt(R_d) on u - u_prev. The step linearises along the rollout
+ * of the guess, solves the linear-quadratic problem by a Riccati recursion that uses the structure of the
+ * step (the lag is diagonal, u_prev does not feed the dynamics), inside a primal-dual active-set method for
+ * the input bounds. */
+
+#define NX 13
+#define NR 8
+#define NZ (NX + NR)
+#define NS (NX + 2 * NR)
+
+static double Xs[N + 1][NX], Fs[N + 1][NR], PHI[N][NX][NX], GF[N][NX][NR];
+static double KK[N][NR][NS], KF[N][NR], LO[N][NR], HI[N][NR];
+static double QUU[N][NR][NR], QSU[N][NS][NR], QU[N][NR], DU[N][NR], GRAD[N][NR];
+static double lin_w[LIN_SZ_W > 0 ? LIN_SZ_W : 1];
+static casadi_int lin_iw[LIN_SZ_IW > 0 ? LIN_SZ_IW : 1];
+
+/* x+ and, if jx and jw are given, its Jacobians (column-major, as CasADi writes them). */
+static int step(const double* x, const double* w, const double* ext, double* xn, double* jx, double* jw) {
+  const double* arg[3] = {x, w, ext};
+  double jx_local[NX * NX], jw_local[NX * 6];
+  double* res[3] = {xn, jx ? jx : jx_local, jw ? jw : jw_local};
+  return LIN(arg, res, lin_iw, lin_w, 0);
+}
+
+/* the state error entries that carry a cost: v, p (against the reference), w, q[1:4] */
+static const int SEL[12] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 10, 11, 12};
+
+static double state_error(const double* x, const double* ref, int j) {
+  return x[SEL[j]] - (j < 6 ? ref[j] : 0.0);
+}
+
+/* Cholesky of the rows/cols `idx` (m of them) of the NR x NR matrix H into L (lower, m x m); 0 if not PD. */
+static int cholesky(const double H[NR][NR], const int* idx, int m, double L[NR][NR]) {
+  for (int i = 0; i < m; i++) {
+    for (int j = 0; j <= i; j++) {
+      double s = H[idx[i]][idx[j]];
+      for (int k = 0; k < j; k++) s -= L[i][k] * L[j][k];
+      if (i == j) {
+        if (!(s > 0)) return 0;
+        L[i][i] = sqrt(s);
+      } else {
+        L[i][j] = s / L[j][j];
+      }
+    }
+  }
+  return 1;
+}
+
+/* y = L^-T L^-1 y in place (m entries) */
+static void chol_solve(const double L[NR][NR], int m, double* y) {
+  for (int i = 0; i < m; i++) {
+    for (int k = 0; k < i; k++) y[i] -= L[i][k] * y[k];
+    y[i] /= L[i][i];
+  }
+  for (int i = m - 1; i >= 0; i--) {
+    for (int k = i + 1; k < m; k++) y[i] -= L[k][i] * y[k];
+    y[i] /= L[i][i];
+  }
+}
+
+/* Backward Riccati recursion on V(s) = 1/2 s'Ps + p's with the inputs in `act` (-1: at lb, 1: at ub) fixed on
+ * their bounds; stores the gains and each stage's Q-function (for the multipliers). 0, or 2 if a block of the
+ * free inputs' Hessian is not positive definite. */
+static int backward(const double* U, const double* u_last, const double* uff, const double* ref, const double* W,
+                    double R, double RD, double a, const int* act) {
+  const double b = 1.0 - a;
+  static double P[NS][NS], p[NS];
+  for (int i = 0; i < NS; i++) {
+    p[i] = 0;
+    for (int j = 0; j < NS; j++) P[i][j] = 0;
+  }
+  for (int k = N - 1; k >= 0; k--) {
+    if (k + 1 + D <= NP) /* the state cost of s_{k+1} */
+      for (int j = 0; j < 12; j++) {
+        P[SEL[j]][SEL[j]] += W[j];
+        p[SEL[j]] += W[j] * state_error(Xs[k + 1], ref + 6 * (k + D), j);
+      }
+    /* T = [PHI | GF] maps z = (x, f~) to x+; V+ as a quadratic in (z, u): H, Hzu, P's u block, hz, p's u part */
+    double T[NX][NZ], PT[NX][NZ], H[NZ][NZ], Hzu[NZ][NR], hz[NZ];
+    for (int i = 0; i < NX; i++) {
+      for (int j = 0; j < NX; j++) T[i][j] = PHI[k][i][j];
+      for (int r = 0; r < NR; r++) T[i][NX + r] = GF[k][i][r];
+    }
+    for (int i = 0; i < NX; i++)
+      for (int j = 0; j < NZ; j++) {
+        double s = 0;
+        for (int l = 0; l < NX; l++) s += P[i][l] * T[l][j];
+        PT[i][j] = s;
+      }
+    for (int i = 0; i < NZ; i++)
+      for (int j = 0; j <= i; j++) {
+        double s = 0;
+        for (int l = 0; l < NX; l++) s += T[l][i] * PT[l][j];
+        H[i][j] = H[j][i] = s;
+      }
+    for (int i = 0; i < NZ; i++) {
+      double s = 0;
+      for (int l = 0; l < NX; l++) s += T[l][i] * p[l];
+      hz[i] = s + (i >= NX ? p[i] : 0.0);
+      for (int r = 0; r < NR; r++) {
+        double sf = 0, su = 0;
+        for (int l = 0; l < NX; l++) {
+          sf += T[l][i] * P[l][NX + r];
+          su += T[l][i] * P[l][NZ + r];
+        }
+        H[i][NX + r] += sf; /* T'Pxf E and E'Pfx T */
+        H[NX + r][i] += sf;
+        Hzu[i][r] = su + (i >= NX ? P[i][NZ + r] : 0.0);
+      }
+    }
+    for (int r = 0; r < NR; r++)
+      for (int c = 0; c < NR; c++) H[NX + r][NX + c] += P[NX + r][NX + c];
+    /* the Q-function in (s, u) with f~ = a f + b u, plus the stage's input cost */
+    const double* u = U + k * NR;
+    const double* up = k ? U + (k - 1) * NR : u_last;
+    static double Qss[NS][NS];
+    double(*Qsu)[NR] = QSU[k];
+    double(*Quu)[NR] = QUU[k];
+    double* qu = QU[k];
+    double qs[NS];
+    for (int i = 0; i < NS; i++)
+      for (int j = 0; j < NS; j++)
+        Qss[i][j] = i < NZ && j < NZ ? H[i][j] * (i >= NX ? a : 1.0) * (j >= NX ? a : 1.0) : 0.0;
+    for (int r = 0; r < NR; r++) Qss[NZ + r][NZ + r] = RD;
+    for (int i = 0; i < NZ; i++) {
+      double scale = i >= NX ? a : 1.0;
+      qs[i] = scale * hz[i];
+      for (int r = 0; r < NR; r++) Qsu[i][r] = scale * (b * H[i][NX + r] + Hzu[i][r]);
+    }
+    for (int r = 0; r < NR; r++) {
+      double du = u[r] - up[r];
+      qs[NZ + r] = -RD * du;
+      for (int c = 0; c < NR; c++) {
+        Qsu[NZ + r][c] = r == c ? -RD : 0.0;
+        Quu[r][c] = b * b * H[NX + r][NX + c] + b * (Hzu[NX + r][c] + Hzu[NX + c][r]) + P[NZ + r][NZ + c];
+      }
+      Quu[r][r] += R + RD;
+      qu[r] = b * hz[NX + r] + p[NZ + r] + R * (u[r] - uff[k * NR + r]) + RD * du;
+    }
+    /* the inputs on their bounds are fixed there; the free ones: k_F = -Quu_FF^-1 (qu_F + Quu_FC k_C) and
+     * K_F = -Quu_FF^-1 Qus_F; and V(s) = Qss - Y'Y with Y = L^-1 Qus_F */
+    const int* ak = act + k * NR;
+    double L[NR][NR], kf[NR];
+    int idx[NR], m = 0;
+    for (int r = 0; r < NR; r++) {
+      kf[r] = ak[r] < 0 ? LO[k][r] : ak[r] > 0 ? HI[k][r] : 0.0;
+      if (!ak[r]) idx[m++] = r;
+      for (int c = 0; c < NS; c++) KK[k][r][c] = 0;
+    }
+    if (!cholesky(Quu, idx, m, L)) return 2;
+    double y[NR];
+    for (int i = 0; i < m; i++) {
+      y[i] = qu[idx[i]];
+      for (int r = 0; r < NR; r++) y[i] += Quu[idx[i]][r] * kf[r];
+    }
+    chol_solve(L, m, y);
+    for (int i = 0; i < m; i++) kf[idx[i]] = -y[i];
+    static double Y[NR][NS];
+    for (int i = 0; i < m; i++)
+      for (int c = 0; c < NS; c++) {
+        double s = Qsu[c][idx[i]];
+        for (int l = 0; l < i; l++) s -= L[i][l] * Y[l][c];
+        Y[i][c] = s / L[i][i];
+      }
+    for (int i = m - 1; i >= 0; i--)
+      for (int c = 0; c < NS; c++) {
+        double s = Y[i][c];
+        for (int l = i + 1; l < m; l++) s += L[l][i] * KK[k][idx[l]][c]; /* K rows hold -L^-T Y */
+        KK[k][idx[i]][c] = -s / L[i][i];
+      }
+    /* p = qs + Qsu k + K'(Quu k + qu) */
+    double g[NR];
+    for (int r = 0; r < NR; r++) {
+      KF[k][r] = kf[r];
+      g[r] = qu[r];
+      for (int c = 0; c < NR; c++) g[r] += Quu[r][c] * kf[c];
+    }
+    for (int i = 0; i < NS; i++) {
+      double s = qs[i];
+      for (int r = 0; r < NR; r++) s += Qsu[i][r] * kf[r] + KK[k][r][i] * g[r];
+      p[i] = s;
+      for (int j = 0; j <= i; j++) {
+        double t = Qss[i][j];
+        for (int l = 0; l < m; l++) t -= Y[l][i] * Y[l][j];
+        P[i][j] = P[j][i] = t;
+      }
+    }
+  }
+  return 0;
+}
+
+/* Forward pass on the linearised dynamics: the steps DU and the cost's gradient in each input, GRAD (the
+ * bound's multiplier where an input is fixed on it). */
+static void forward(double a) {
+  const double b = 1.0 - a;
+  double ds[NS];
+  for (int i = 0; i < NS; i++) ds[i] = 0;
+  for (int k = 0; k < N; k++) {
+    double ft[NR], xn[NX];
+    for (int r = 0; r < NR; r++) {
+      double s = KF[k][r];
+      for (int c = 0; c < NS; c++) s += KK[k][r][c] * ds[c];
+      DU[k][r] = s;
+    }
+    for (int r = 0; r < NR; r++) {
+      double g = QU[k][r];
+      for (int c = 0; c < NR; c++) g += QUU[k][r][c] * DU[k][c];
+      for (int c = 0; c < NS; c++) g += QSU[k][c][r] * ds[c];
+      GRAD[k][r] = g;
+      ft[r] = a * ds[NX + r] + b * DU[k][r];
+    }
+    for (int i = 0; i < NX; i++) {
+      double s = 0;
+      for (int j = 0; j < NX; j++) s += PHI[k][i][j] * ds[j];
+      for (int r = 0; r < NR; r++) s += GF[k][i][r] * ft[r];
+      xn[i] = s;
+    }
+    for (int i = 0; i < NX; i++) ds[i] = xn[i];
+    for (int r = 0; r < NR; r++) {
+      ds[NX + r] = ft[r];
+      ds[NZ + r] = DU[k][r];
+    }
+  }
+}
+
+/* Inputs: x0 (13), f0 (8), pending (D x 8), u_last (8), ext (6), ref (NP x 6: v, p), uff (N x 8), sqrt_q (12),
+ * sqrt_r, sqrt_rd, lb, ub (8), cam (6 x 8, row-major), a (lag factor exp(-T/tau)); U (N x 8): the guess in,
+ * the new plan out; act (N x 8): the active set to start from in (-1 at lb, 0 free, 1 at ub), the solution's
+ * out. The box-constrained QP is solved by a primal-dual active-set method (Hintermueller, Ito and Kunisch
+ * 2002), each pass one Riccati recursion, at most max_pass of them. info: [cost of the guess (the residual
+ * squared), passes, status (0 ok, 1 a non-finite number, 2 a Hessian not positive definite, 3 the active set
+ * still changed after max_pass: the plan is clamped into the bounds)]. */
+int pose_rti(const double* x0, const double* f0, const double* pending, const double* u_last, const double* ext,
+             const double* ref, const double* uff, const double* sqrt_q, double sqrt_r, double sqrt_rd,
+             const double* lb, const double* ub, const double* cam, double a, int max_pass, double* U, int* act,
+             double* info) {
+  const double b = 1.0 - a, R = sqrt_r * sqrt_r, RD = sqrt_rd * sqrt_rd;
+  double W[12], cost = 0.0;
+  for (int j = 0; j < 12; j++) W[j] = sqrt_q[j] * sqrt_q[j];
+  double x[NX], f[NR], w[6];
+  for (int i = 0; i < NX; i++) x[i] = x0[i];
+  for (int r = 0; r < NR; r++) f[r] = f0[r];
+  info[0] = NAN;
+  info[1] = 0;
+  info[2] = 0;
+  /* the dead time: commands already issued */
+  for (int k = 0; k < D; k++) {
+    for (int r = 0; r < NR; r++) f[r] = a * f[r] + b * pending[k * NR + r];
+    for (int c = 0; c < 6; c++) {
+      w[c] = 0;
+      for (int r = 0; r < NR; r++) w[c] += cam[c * NR + r] * f[r];
+    }
+    double xn[NX];
+    if (step(x, w, ext, xn, 0, 0)) return -1;
+    for (int i = 0; i < NX; i++) x[i] = xn[i];
+    if (k < NP)
+      for (int j = 0; j < 12; j++) cost += W[j] * pow(state_error(x, ref + 6 * k, j), 2);
+  }
+  /* rollout of the guess and linearisation along it */
+  for (int i = 0; i < NX; i++) Xs[0][i] = x[i];
+  for (int r = 0; r < NR; r++) Fs[0][r] = f[r];
+  for (int k = 0; k < N; k++) {
+    const double* u = U + k * NR;
+    const double* up = k ? U + (k - 1) * NR : u_last;
+    for (int r = 0; r < NR; r++) {
+      LO[k][r] = lb[r] - u[r];
+      HI[k][r] = ub[r] - u[r];
+      Fs[k + 1][r] = a * Fs[k][r] + b * u[r];
+      cost += R * pow(u[r] - uff[k * NR + r], 2) + RD * pow(u[r] - up[r], 2);
+    }
+    for (int c = 0; c < 6; c++) {
+      w[c] = 0;
+      for (int r = 0; r < NR; r++) w[c] += cam[c * NR + r] * Fs[k + 1][r];
+    }
+    double jx[NX * NX], jw[NX * 6];
+    if (step(Xs[k], w, ext, Xs[k + 1], jx, jw)) return -1;
+    for (int i = 0; i < NX; i++) {
+      for (int j = 0; j < NX; j++) PHI[k][i][j] = jx[j * NX + i];
+      for (int r = 0; r < NR; r++) {
+        double s = 0;
+        for (int c = 0; c < 6; c++) s += jw[c * NX + i] * cam[c * NR + r];
+        GF[k][i][r] = s;
+      }
+    }
+    if (k + D < NP)
+      for (int j = 0; j < 12; j++) cost += W[j] * pow(state_error(Xs[k + 1], ref + 6 * (k + D), j), 2);
+  }
+  info[0] = cost;
+  if (!isfinite(cost)) {
+    info[2] = 1;
+    return 0;
+  }
+  /* active-set passes: a free input beyond a bound is fixed on it, a fixed one whose multiplier has the wrong
+   * sign is freed */
+  int changed = 1, pass = 0;
+  while (changed && pass < max_pass) {
+    pass++;
+    if (backward(U, u_last, uff, ref, W, R, RD, a, act)) {
+      info[1] = pass;
+      info[2] = 2;
+      return 0;
+    }
+    forward(a);
+    changed = 0;
+    for (int k = 0; k < N; k++)
+      for (int r = 0; r < NR; r++) {
+        int* s = act + k * NR + r;
+        int next = *s;
+        if (*s == 0) next = DU[k][r] < LO[k][r] ? -1 : DU[k][r] > HI[k][r] ? 1 : 0;
+        else if (*s < 0 && GRAD[k][r] < 0) next = 0;
+        else if (*s > 0 && GRAD[k][r] > 0) next = 0;
+        changed |= next != *s;
+        *s = next;
+      }
+  }
+  info[1] = pass;
+  if (changed) info[2] = 3;
+  for (int k = 0; k < N; k++)
+    for (int r = 0; r < NR; r++) {
+      double d = DU[k][r], v = d <= LO[k][r] ? lb[r] : d >= HI[k][r] ? ub[r] : U[k * NR + r] + d; /* exact bounds */
+      U[k * NR + r] = v;
+      if (!isfinite(v)) info[2] = 1;
+    }
+  return 0;
+}

@@ -1,0 +1,174 @@
+"""The pose OCP with all moves free, solved by a structured Riccati recursion in C (``pose_mpc.solver: riccati``).
+
+One real-time iteration (RTI) of Gauss-Newton SQP is one call of a C function: the rollout of the guess,
+the step's Jacobians along it (CasADi-generated from the one rigid-body model), a backward Riccati
+recursion that exploits the step's structure (``pose_rti.c``), with the input bounds as a small box QP per
+stage, and the forward pass. The dead time's known commands are applied before the OCP, so the OCP's
+state is [x (13), f (8), u_prev (8)]. The C source is assembled once per model and horizon, compiled
+with gcc and cached on disk beside the other compiled functions.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import logging
+import math
+import os
+import shutil
+import subprocess
+import tempfile
+import time
+from importlib import resources
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from octospar.control.solver import SolveInfo
+from octospar.model.codegen import cache_dir
+from octospar.model.layout import VectorLayout
+
+_log = logging.getLogger(__name__)
+_LIBS: dict[str, ctypes.CDLL] = {}
+
+
+def step_jacobians(step: ca.Function) -> ca.Function:
+    """(x, w, ext) -> (x+, dx+/dx, dx+/dw), dense, from a step function (x, w, ext) -> x+."""
+    x, w, ext = ca.SX.sym("x", 13), ca.SX.sym("w", 6), ca.SX.sym("ext", 6)
+    xn = step(x, w, ext)
+    return ca.Function("lin", [x, w, ext], [xn, ca.densify(ca.jacobian(xn, x)), ca.densify(ca.jacobian(xn, w))])
+
+
+def c_source(lin: ca.Function, N: int, NP: int, delay: int) -> str:
+    """The whole RTI step as one C translation unit: the generated Jacobians, then ``pose_rti.c``."""
+    key = hashlib.sha1(lin.serialize().encode()).hexdigest()[:12]
+    name = f"octo_lin_{key}"
+    named = ca.Function(name, lin.sx_in(), lin.call(lin.sx_in()))
+    with tempfile.TemporaryDirectory() as tmp:
+        gen = ca.CodeGenerator(f"{name}.c", {"with_header": False, "casadi_real": "double"})
+        gen.add(named)
+        gen.generate(tmp + os.sep)
+        generated = Path(tmp, f"{name}.c").read_text()
+    head = (f"#include <math.h>\n#define N {N}\n#define NP {NP}\n#define D {delay}\n#define LIN {name}\n"
+            f"#define LIN_SZ_IW {named.sz_iw()}\n#define LIN_SZ_W {named.sz_w()}\n")  # fmt: skip
+    return generated + "\n" + head + resources.files("octospar.control").joinpath("pose_rti.c").read_text()
+
+
+def compile_source(source: str) -> ctypes.CDLL | None:
+    """Compile (once, cached by content) and load; None without a working C compiler."""
+    key = hashlib.sha1(source.encode()).hexdigest()[:16]
+    if key in _LIBS:
+        return _LIBS[key]
+    lib = cache_dir("mpc") / f"pose_rti_{key}.so"
+    if not lib.exists():
+        cc = shutil.which("gcc") or shutil.which("cc")
+        if cc is None:
+            return None
+        with tempfile.TemporaryDirectory(dir=lib.parent) as tmp:
+            c_file, out = Path(tmp, "pose_rti.c"), Path(tmp, lib.name)
+            c_file.write_text(source)
+            proc = subprocess.run([cc, "-O3", "-fPIC", "-shared", str(c_file), "-o", str(out), "-lm"],
+                                  capture_output=True, text=True)  # fmt: skip
+            if proc.returncode != 0:
+                _log.warning(f"{cc} could not compile the pose RTI: {(proc.stderr.strip().splitlines() or ['?'])[-1]}")
+                return None
+            os.replace(out, lib)
+    _LIBS[key] = ctypes.CDLL(str(lib))
+    return _LIBS[key]
+
+
+_D = ctypes.POINTER(ctypes.c_double)
+
+
+class RiccatiRTI:
+    """Real-time iterations of the pose OCP with N free moves, in C.
+
+    Parameters
+    ----------
+    step
+        CasADi function (x, w, ext) -> x+: one prediction step of the rigid body under the body wrench
+        w of the rotors [N, N m] and the external wrench ext (world force, body torque).
+    layout
+        The OCP parameter vector's layout (:func:`~octospar.control.pose.parameter_layout`).
+    N, delay
+        Moves (= prediction steps) and dead time [samples].
+    cam
+        Control allocation matrix (6, n_rotors).
+    lag
+        exp(-T_s / tau): the rotor lag over one step.
+    lb, ub
+        Per-move bounds, tiled over the N moves (n_rotors N,) [N].
+    max_iter
+        Real-time iterations per solve (1: RTI).
+    max_pass
+        Active-set passes (Riccati recursions) per iteration at most.
+
+    Raises
+    ------
+    RuntimeError
+        When no C compiler can build the solver.
+    """
+
+    def __init__(self, step: ca.Function, layout: VectorLayout, N: int, delay: int, cam: np.ndarray, lag: float,
+                 lb: np.ndarray, ub: np.ndarray, *, max_iter: int = 1, max_pass: int = 10):  # fmt: skip
+        self.n, self.N, self.delay, self.layout = cam.shape[1], N, delay, layout
+        lib = compile_source(c_source(step_jacobians(step), N, N, delay))
+        if lib is None:
+            raise RuntimeError("the pose NMPC's Riccati solver needs a C compiler (gcc or cc)")
+        self._fn = lib.pose_rti
+        self._fn.restype = ctypes.c_int
+        self.lb, self.ub = np.asarray(lb, dtype=float), np.asarray(ub, dtype=float)
+        self.max_iter, self.max_pass, self.lag = max_iter, max_pass, float(lag)
+        self.passes: list[int] = []
+        self.cam = np.ascontiguousarray(cam, dtype=float)
+        self._U = np.zeros(self.n * N)
+        #: the active set of the last solve (N, n): -1 on the lower bound, 1 on the upper, 0 free
+        self.active = np.zeros((N, self.n), dtype=np.int32)
+        self._act = np.zeros((N, self.n), dtype=np.int32)
+        self._info = np.zeros(3)
+        self._p = np.zeros(layout.size)
+        self._lb, self._ub = np.zeros(self.n), np.zeros(self.n)
+        s = layout.slices
+        ptr = lambda a, sl=slice(None): ctypes.cast(a[sl].ctypes.data, _D)  # noqa: E731  (views share memory)
+        self._args = [ptr(self._p, s[k]) for k in ("x", "f", "pending", "u_last", "wrench_ext", "ref", "u_ff",
+                                                    "sqrt_Q")]  # fmt: skip
+        self._ptrs = (ptr(self._lb), ptr(self._ub), ptr(self.cam), ptr(self._U),
+                      ctypes.cast(self._act.ctypes.data, ctypes.POINTER(ctypes.c_int)), ptr(self._info))  # fmt: skip
+        self._r, self._rr = s["sqrt_R"].start, s["sqrt_R_d"].start
+
+    def iterate(self, U: np.ndarray, p: np.ndarray, active: np.ndarray | None = None) -> tuple[np.ndarray, float,
+                                                                                             int, int]:  # fmt: skip
+        """One RTI from the plan U and the active set ``active`` (default: all free).
+
+        Returns the new plan, the cost of U, the active-set passes and the status (0 ok, 1 non-finite, 2 a
+        Hessian not positive definite, 3 the active set still changing after ``max_pass``: clamped); the
+        solution's active set is left in ``self._act``.
+        """
+        self._p[:] = p
+        self._U[:] = U
+        self._act[:] = 0 if active is None else active
+        self._lb[:], self._ub[:] = self.lb[: self.n], self.ub[: self.n]
+        lb, ub, cam, Up, act, info = self._ptrs
+        rc = self._fn(*self._args, ctypes.c_double(p[self._r]), ctypes.c_double(p[self._rr]), lb, ub, cam,
+                      ctypes.c_double(self.lag), ctypes.c_int(self.max_pass), Up, act, info)  # fmt: skip
+        status = 1 if rc else int(self._info[2])
+        return self._U.copy(), float(self._info[0]), int(self._info[1]), status
+
+    def solve(self, u0: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, SolveInfo]:
+        """Solve from the guess ``u0`` (clipped into the bounds); the cost is that of the last linearisation."""
+        t0 = time.perf_counter()
+        U = np.minimum(np.maximum(np.asarray(u0, dtype=float), self.lb), self.ub)
+        status, cost, it = "max_iter" if self.max_iter > 1 else "ok", math.nan, 0
+        active = np.concatenate([self.active[1:], self.active[-1:]])  # shifted with the plan
+        for it in range(1, self.max_iter + 1):  # noqa: B007
+            new, cost, passes, code = self.iterate(U, p, active)
+            self.passes.append(passes)
+            if code in (1, 2):
+                status = "nonfinite" if code == 1 else "qp_failed"
+                break
+            if code == 3:
+                status = "max_iter"  # a feasible plan, clamped, whose active set had not settled
+            U, active = new, self._act.copy()
+        self.active = active
+        return U, SolveInfo(status, it, cost, time.perf_counter() - t0)

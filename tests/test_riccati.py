@@ -1,0 +1,90 @@
+"""The pose OCP's Riccati RTI (C) against the dense Gauss-Newton QP of the same linearisation."""
+
+import dataclasses
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from octospar.api import load_config
+from octospar.control.pose import pose_residual
+from octospar.errors import InputError
+from octospar.params import preset
+from octospar.studies.bench.closed_loop import RecordingSolver
+from octospar.studies.flights import fly
+
+
+@pytest.fixture(scope="module")
+def recorded():
+    """Problems of a 3 s spar worst-case x10 flight of the default preset, and its controller."""
+    rec = {}
+
+    def instrument(loop):
+        rec["ctl"] = loop.controller
+        rec["rec"] = loop.controller.horizon.solver = RecordingSolver(loop.controller.horizon.solver)
+
+    fly(preset("octospar"), "worst-case", disturbance=10, duration_s=3.0, geometry="spar", seed=10_201,
+        instrument=instrument)  # fmt: skip
+    ctl = rec["ctl"]
+    res = pose_residual(ctl.settings, ctl.config, ctl.vehicle, ctl.delay)
+    U, p = ca.MX.sym("U", res.size1_in(0)), ca.MX.sym("p", res.size1_in(1))
+    r = res(U, p)
+    return ctl, rec["rec"], ca.Function("rj", [U, p], [r, ca.jacobian(r, U)])
+
+
+def dense_step(rj, u0, p, lb, ub):
+    """The box-constrained Gauss-Newton QP on the condensed problem, by CasADi's qrqp: its plan and r(u0)."""
+    r, J = (np.array(v) for v in rj(u0, p))
+    r = r.ravel()
+    n = u0.size
+    qp = ca.conic("qp", "qrqp", {"h": ca.Sparsity.dense(n, n), "a": ca.Sparsity(0, n)},
+                  {"print_iter": False, "print_header": False, "print_info": False})  # fmt: skip
+    return u0 + np.array(qp(h=J.T @ J, g=J.T @ r, lbx=lb - u0, ubx=ub - u0)["x"]).ravel(), r
+
+
+def test_the_rti_is_the_exact_box_qp_step_of_the_full_ocp(recorded):
+    ctl, rec, rj = recorded
+    solver = rec.solver
+    assert solver.N == 40 and ctl.settings.Nc == 40 and ctl.settings.move_steps == 1  # all 40 moves free
+    for p, u0 in rec.problems[5::25]:
+        u0 = np.clip(u0, solver.lb, solver.ub)
+        plan, cost, passes, status = solver.iterate(u0, p)
+        exact, r = dense_step(rj, u0, p, solver.lb, solver.ub)
+        assert status == 0 and passes >= 1
+        assert cost == pytest.approx(r @ r, rel=1e-10)  # the C rollout's cost is the residual's
+        assert np.max(np.abs(plan - exact)) < 1e-7 * max(1.0, np.max(np.abs(exact - u0)))
+
+
+def test_tight_bounds_and_a_lost_rotor_are_honoured_exactly(recorded):
+    ctl, rec, rj = recorded
+    solver = rec.solver
+    p, u0 = rec.problems[-1]
+    lb, ub = solver.lb.copy(), solver.ub.copy()
+    try:  # a tighter upper bound on every rotor and rotor 3 gone: many inputs on their bounds
+        solver.ub = np.maximum(lb, np.minimum(ub, np.tile(np.median(u0.reshape(-1, 8), axis=0), 40) + 0.05))
+        solver.lb = np.where(np.tile(np.arange(8) == 2, 40), 0.0, lb)
+        solver.ub = np.where(np.tile(np.arange(8) == 2, 40), 0.0, solver.ub)
+        u0 = np.clip(u0, solver.lb, solver.ub)
+        plan, _, passes, status = solver.iterate(u0, p)
+        exact, _ = dense_step(rj, u0, p, solver.lb, solver.ub)
+        assert status == 0 and passes > 1
+        assert np.all(plan.reshape(-1, 8)[:, 2] == 0.0) and np.all(plan <= solver.ub) and np.all(plan >= solver.lb)
+        assert np.max(np.abs(plan - exact)) < 1e-6
+    finally:
+        solver.lb, solver.ub = lb, ub
+
+
+def test_a_non_finite_problem_is_reported_and_the_plan_kept(recorded):
+    _, rec, _ = recorded
+    p, u0 = rec.problems[0]
+    bad = p.copy()
+    bad[0] = np.nan
+    plan, info = rec.solver.solve(u0, bad)
+    assert info.status == "nonfinite" and not info.success and np.all(np.isfinite(plan))
+
+
+def test_riccati_needs_every_move_free():
+    with pytest.raises(InputError, match="solver riccati plans all Np = 40 moves free"):
+        load_config({"pose_mpc": {"Nc": 4, "move_steps": 2}})
+    cfg = load_config({"pose_mpc": {"Nc": 4, "move_steps": 2, "solver": "condensed"}})
+    assert dataclasses.asdict(cfg.pose_mpc)["solver"] == "condensed"
