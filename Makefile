@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: run test bench docs install clean
+.PHONY: run test bench docs install clean peer
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -25,6 +25,10 @@ test: $(STAMP)
 
 bench: $(STAMP)
 	@$(BIN)/octospar bench
+
+# The peer benchmark against acados (docs/peer.md) in its own venv .venv-peer (Python 3.12); never part of `make test`.
+peer: $(STAMP)
+	@bash bench/peer/run.sh
 
 # The documentation site, offline, into build/docs (open build/docs/index.html); a warning fails it.
 docs: $(STAMP)
