@@ -17,9 +17,9 @@
 #define NZ (NX + NR)
 #define NS (NX + 2 * NR)
 
-static double Xs[N + 1][NX], Fs[N + 1][NR], PHI[N][NX][NX], GF[N][NX][NR];
+static double Xs[N + 1][NX], Fs[N + 1][NR], PHI[N][NX][NX], GF[N][NX][NR], GAP[N][NX];
 static double KK[N][NR][NS], KF[N][NR], LO[N][NR], HI[N][NR];
-static double QUU[N][NR][NR], QSU[N][NS][NR], QU[N][NR], DU[N][NR], GRAD[N][NR];
+static double QUU[N][NR][NR], QSU[N][NS][NR], QU[N][NR], DU[N][NR], GRAD[N][NR], DX[N + 1][NX];
 static double lin_w[LIN_SZ_W > 0 ? LIN_SZ_W : 1];
 static casadi_int lin_iw[LIN_SZ_IW > 0 ? LIN_SZ_IW : 1];
 
@@ -73,7 +73,7 @@ static void chol_solve(const double L[NR][NR], int m, double* y) {
 static int backward(const double* U, const double* u_last, const double* uff, const double* ref, const double* W,
                     double R, double RD, double a, const int* act) {
   const double b = 1.0 - a;
-  static double P[NS][NS], p[NS];
+  static double P[NS][NS], p[NS], pc[NS];
   for (int i = 0; i < NS; i++) {
     p[i] = 0;
     for (int j = 0; j < NS; j++) P[i][j] = 0;
@@ -85,38 +85,43 @@ static int backward(const double* U, const double* u_last, const double* uff, co
         p[SEL[j]] += W[j] * state_error(Xs[k + 1], ref + 6 * (k + D), j);
       }
     /* T = [PHI | GF] maps z = (x, f~) to x+; V+ as a quadratic in (z, u): H, Hzu, P's u block, hz, p's u part */
-    double T[NX][NZ], PT[NX][NZ], H[NZ][NZ], Hzu[NZ][NR], hz[NZ];
+    /* the gap shifts V+'s gradient: p + P c (c in x only) */
+    for (int i = 0; i < NS; i++) {
+      double s = 0;
+      for (int l = 0; l < NX; l++) s += P[i][l] * GAP[k][l];
+      pc[i] = p[i] + s;
+    }
+    /* (loops ordered so that the innermost runs along contiguous rows: the compiler vectorises them) */
+    double T[NX][NZ], M[NZ][NS], H[NZ][NZ], Hzu[NZ][NR], hz[NZ];
     for (int i = 0; i < NX; i++) {
       for (int j = 0; j < NX; j++) T[i][j] = PHI[k][i][j];
       for (int r = 0; r < NR; r++) T[i][NX + r] = GF[k][i][r];
     }
-    for (int i = 0; i < NX; i++)
-      for (int j = 0; j < NZ; j++) {
-        double s = 0;
-        for (int l = 0; l < NX; l++) s += P[i][l] * T[l][j];
-        PT[i][j] = s;
-      }
-    for (int i = 0; i < NZ; i++)
-      for (int j = 0; j <= i; j++) {
-        double s = 0;
-        for (int l = 0; l < NX; l++) s += T[l][i] * PT[l][j];
-        H[i][j] = H[j][i] = s;
-      }
+    /* M = T' P[x rows] = T' [Pxx Pxf Pxu] (NZ x NS) */
     for (int i = 0; i < NZ; i++) {
-      double s = 0;
-      for (int l = 0; l < NX; l++) s += T[l][i] * p[l];
-      hz[i] = s + (i >= NX ? p[i] : 0.0);
-      for (int r = 0; r < NR; r++) {
-        double sf = 0, su = 0;
-        for (int l = 0; l < NX; l++) {
-          sf += T[l][i] * P[l][NX + r];
-          su += T[l][i] * P[l][NZ + r];
-        }
-        H[i][NX + r] += sf; /* T'Pxf E and E'Pfx T */
-        H[NX + r][i] += sf;
-        Hzu[i][r] = su + (i >= NX ? P[i][NZ + r] : 0.0);
+      for (int j = 0; j < NS; j++) M[i][j] = 0;
+      hz[i] = i >= NX ? pc[i] : 0.0;
+    }
+    for (int l = 0; l < NX; l++)
+      for (int i = 0; i < NZ; i++) {
+        double t = T[l][i];
+        hz[i] += t * pc[l];
+        for (int j = 0; j < NS; j++) M[i][j] += t * P[l][j];
+      }
+    /* H = T' Pxx T + T' Pxf E + E' Pfx T + E' Pff E */
+    for (int i = 0; i < NZ; i++) {
+      for (int j = 0; j < NZ; j++) H[i][j] = 0;
+      for (int l = 0; l < NX; l++) {
+        double m = M[i][l];
+        for (int j = 0; j < NZ; j++) H[i][j] += m * T[l][j];
       }
     }
+    for (int i = 0; i < NZ; i++)
+      for (int r = 0; r < NR; r++) {
+        H[i][NX + r] += M[i][NX + r];
+        H[NX + r][i] += M[i][NX + r];
+        Hzu[i][r] = M[i][NZ + r] + (i >= NX ? P[i][NZ + r] : 0.0);
+      }
     for (int r = 0; r < NR; r++)
       for (int c = 0; c < NR; c++) H[NX + r][NX + c] += P[NX + r][NX + c];
     /* the Q-function in (s, u) with f~ = a f + b u, plus the stage's input cost */
@@ -144,7 +149,7 @@ static int backward(const double* U, const double* u_last, const double* uff, co
         Quu[r][c] = b * b * H[NX + r][NX + c] + b * (Hzu[NX + r][c] + Hzu[NX + c][r]) + P[NZ + r][NZ + c];
       }
       Quu[r][r] += R + RD;
-      qu[r] = b * hz[NX + r] + p[NZ + r] + R * (u[r] - uff[k * NR + r]) + RD * du;
+      qu[r] = b * hz[NX + r] + pc[NZ + r] + R * (u[r] - uff[k * NR + r]) + RD * du;
     }
     /* the inputs on their bounds are fixed there; the free ones: k_F = -Quu_FF^-1 (qu_F + Quu_FC k_C) and
      * K_F = -Quu_FF^-1 Qus_F; and V(s) = Qss - Y'Y with Y = L^-1 Qus_F */
@@ -188,10 +193,10 @@ static int backward(const double* U, const double* u_last, const double* uff, co
       double s = qs[i];
       for (int r = 0; r < NR; r++) s += Qsu[i][r] * kf[r] + KK[k][r][i] * g[r];
       p[i] = s;
-      for (int j = 0; j <= i; j++) {
-        double t = Qss[i][j];
-        for (int l = 0; l < m; l++) t -= Y[l][i] * Y[l][j];
-        P[i][j] = P[j][i] = t;
+      for (int j = 0; j < NS; j++) P[i][j] = Qss[i][j];
+      for (int l = 0; l < m; l++) {
+        double y = Y[l][i];
+        for (int j = 0; j < NS; j++) P[i][j] -= y * Y[l][j];
       }
     }
   }
@@ -222,9 +227,12 @@ static void forward(double a) {
       double s = 0;
       for (int j = 0; j < NX; j++) s += PHI[k][i][j] * ds[j];
       for (int r = 0; r < NR; r++) s += GF[k][i][r] * ft[r];
-      xn[i] = s;
+      xn[i] = s + GAP[k][i];
     }
-    for (int i = 0; i < NX; i++) ds[i] = xn[i];
+    for (int i = 0; i < NX; i++) {
+      ds[i] = xn[i];
+      DX[k + 1][i] = xn[i];
+    }
     for (int r = 0; r < NR; r++) {
       ds[NX + r] = ft[r];
       ds[NZ + r] = DU[k][r];
@@ -234,15 +242,16 @@ static void forward(double a) {
 
 /* Inputs: x0 (13), f0 (8), pending (D x 8), u_last (8), ext (6), ref (NP x 6: v, p), uff (N x 8), sqrt_q (12),
  * sqrt_r, sqrt_rd, lb, ub (8), cam (6 x 8, row-major), a (lag factor exp(-T/tau)); U (N x 8): the guess in,
- * the new plan out; act (N x 8): the active set to start from in (-1 at lb, 0 free, 1 at ub), the solution's
+ * the new plan out; X ((N + 1) x 13): the states to linearise at in (multiple shooting; NaN: the rollout of U,
+ * single shooting), the new plan's predicted states out; act (N x 8): the active set to start from in (-1 at lb, 0 free, 1 at ub), the solution's
  * out. The box-constrained QP is solved by a primal-dual active-set method (Hintermueller, Ito and Kunisch
  * 2002), each pass one Riccati recursion, at most max_pass of them. info: [cost of the guess (the residual
  * squared), passes, status (0 ok, 1 a non-finite number, 2 a Hessian not positive definite, 3 the active set
  * still changed after max_pass: the plan is clamped into the bounds)]. */
 int pose_rti(const double* x0, const double* f0, const double* pending, const double* u_last, const double* ext,
              const double* ref, const double* uff, const double* sqrt_q, double sqrt_r, double sqrt_rd,
-             const double* lb, const double* ub, const double* cam, double a, int max_pass, double* U, int* act,
-             double* info) {
+             const double* lb, const double* ub, const double* cam, double a, int max_pass, double* U, double* X,
+             int* act, double* info) {
   const double b = 1.0 - a, R = sqrt_r * sqrt_r, RD = sqrt_rd * sqrt_rd;
   double W[12], cost = 0.0;
   for (int j = 0; j < 12; j++) W[j] = sqrt_q[j] * sqrt_q[j];
@@ -265,7 +274,8 @@ int pose_rti(const double* x0, const double* f0, const double* pending, const do
     if (k < NP)
       for (int j = 0; j < 12; j++) cost += W[j] * pow(state_error(x, ref + 6 * k, j), 2);
   }
-  /* rollout of the guess and linearisation along it */
+  /* linearisation along the guess: the rollout of U (single shooting), or the states X (multiple shooting) */
+  const int shoot = isfinite(X[NX]);
   for (int i = 0; i < NX; i++) Xs[0][i] = x[i];
   for (int r = 0; r < NR; r++) Fs[0][r] = f[r];
   for (int k = 0; k < N; k++) {
@@ -281,8 +291,17 @@ int pose_rti(const double* x0, const double* f0, const double* pending, const do
       w[c] = 0;
       for (int r = 0; r < NR; r++) w[c] += cam[c * NR + r] * Fs[k + 1][r];
     }
-    double jx[NX * NX], jw[NX * 6];
-    if (step(Xs[k], w, ext, Xs[k + 1], jx, jw)) return -1;
+    double jx[NX * NX], jw[NX * 6], xn[NX];
+    if (step(Xs[k], w, ext, xn, jx, jw)) return -1;
+    if (shoot) { /* the next node is the guess (its quaternion normalised); the gap is the step's miss */
+      double qn = 0;
+      for (int i = 0; i < NX; i++) Xs[k + 1][i] = X[(k + 1) * NX + i];
+      for (int i = 9; i < 13; i++) qn += Xs[k + 1][i] * Xs[k + 1][i];
+      for (int i = 9; i < 13; i++) Xs[k + 1][i] /= sqrt(qn);
+    } else {
+      for (int i = 0; i < NX; i++) Xs[k + 1][i] = xn[i];
+    }
+    for (int i = 0; i < NX; i++) GAP[k][i] = xn[i] - Xs[k + 1][i];
     for (int i = 0; i < NX; i++) {
       for (int j = 0; j < NX; j++) PHI[k][i][j] = jx[j * NX + i];
       for (int r = 0; r < NR; r++) {
@@ -324,6 +343,8 @@ int pose_rti(const double* x0, const double* f0, const double* pending, const do
   }
   info[1] = pass;
   if (changed) info[2] = 3;
+  for (int k = 0; k <= N; k++) /* the predicted states of the new plan (linearised): the next guess */
+    for (int i = 0; i < NX; i++) X[k * NX + i] = Xs[k][i] + (k ? DX[k][i] : 0.0);
   for (int k = 0; k < N; k++)
     for (int r = 0; r < NR; r++) {
       double d = DU[k][r], v = d <= LO[k][r] ? lb[r] : d >= HI[k][r] ? ub[r] : U[k * NR + r] + d; /* exact bounds */

@@ -127,48 +127,59 @@ class RiccatiRTI:
         self.active = np.zeros((N, self.n), dtype=np.int32)
         self._act = np.zeros((N, self.n), dtype=np.int32)
         self._info = np.zeros(3)
+        #: the predicted states ((N + 1), 13) of the last plan, NaN before the first solve
+        self.states = np.full((N + 1, 13), np.nan)
+        self._X = np.zeros((N + 1, 13))
         self._p = np.zeros(layout.size)
         self._lb, self._ub = np.zeros(self.n), np.zeros(self.n)
         s = layout.slices
         ptr = lambda a, sl=slice(None): ctypes.cast(a[sl].ctypes.data, _D)  # noqa: E731  (views share memory)
         self._args = [ptr(self._p, s[k]) for k in ("x", "f", "pending", "u_last", "wrench_ext", "ref", "u_ff",
                                                     "sqrt_Q")]  # fmt: skip
-        self._ptrs = (ptr(self._lb), ptr(self._ub), ptr(self.cam), ptr(self._U),
+        self._ptrs = (ptr(self._lb), ptr(self._ub), ptr(self.cam), ptr(self._U), ptr(self._X),
                       ctypes.cast(self._act.ctypes.data, ctypes.POINTER(ctypes.c_int)), ptr(self._info))  # fmt: skip
         self._r, self._rr = s["sqrt_R"].start, s["sqrt_R_d"].start
 
-    def iterate(self, U: np.ndarray, p: np.ndarray, active: np.ndarray | None = None) -> tuple[np.ndarray, float,
-                                                                                             int, int]:  # fmt: skip
-        """One RTI from the plan U and the active set ``active`` (default: all free).
+    def iterate(self, U: np.ndarray, p: np.ndarray, active: np.ndarray | None = None,
+                states: np.ndarray | None = None) -> tuple[np.ndarray, float, int, int]:  # fmt: skip
+        """One RTI from the plan U, the active set ``active`` (default: all free) and the predicted states
+        ``states`` ((N + 1, 13): multiple shooting, the first row unused; default: single shooting, along
+        the rollout of U).
 
-        Returns the new plan, the cost of U, the active-set passes and the status (0 ok, 1 non-finite, 2 a
-        Hessian not positive definite, 3 the active set still changing after ``max_pass``: clamped); the
-        solution's active set is left in ``self._act``.
+        Returns the new plan, the cost at the linearisation point, the active-set passes and the status
+        (0 ok, 1 non-finite, 2 a Hessian not positive definite, 3 the active set still changing after
+        ``max_pass``: clamped). The solution's active set and predicted states are left in ``self._act``
+        and ``self._X``.
         """
         self._p[:] = p
         self._U[:] = U
         self._act[:] = 0 if active is None else active
+        self._X[:] = np.nan if states is None else states
         self._lb[:], self._ub[:] = self.lb[: self.n], self.ub[: self.n]
-        lb, ub, cam, Up, act, info = self._ptrs
+        lb, ub, cam, Up, X, act, info = self._ptrs
         rc = self._fn(*self._args, ctypes.c_double(p[self._r]), ctypes.c_double(p[self._rr]), lb, ub, cam,
-                      ctypes.c_double(self.lag), ctypes.c_int(self.max_pass), Up, act, info)  # fmt: skip
+                      ctypes.c_double(self.lag), ctypes.c_int(self.max_pass), Up, X, act, info)  # fmt: skip
         status = 1 if rc else int(self._info[2])
         return self._U.copy(), float(self._info[0]), int(self._info[1]), status
 
     def solve(self, u0: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, SolveInfo]:
-        """Solve from the guess ``u0`` (clipped into the bounds); the cost is that of the last linearisation."""
+        """Solve from the guess ``u0`` (clipped into the bounds) and the last solve's predicted states, shifted
+        (multiple shooting; the first solve shoots from the rollout of ``u0``); the cost is that of the last
+        linearisation point."""
         t0 = time.perf_counter()
         U = np.minimum(np.maximum(np.asarray(u0, dtype=float), self.lb), self.ub)
         status, cost, it = "max_iter" if self.max_iter > 1 else "ok", math.nan, 0
         active = np.concatenate([self.active[1:], self.active[-1:]])  # shifted with the plan
+        states = np.concatenate([self.states[1:], self.states[-1:]])
         for it in range(1, self.max_iter + 1):  # noqa: B007
-            new, cost, passes, code = self.iterate(U, p, active)
+            new, cost, passes, code = self.iterate(U, p, active, states)
             self.passes.append(passes)
             if code in (1, 2):
                 status = "nonfinite" if code == 1 else "qp_failed"
+                states = np.full_like(states, np.nan)  # start again from the rollout of the kept plan
                 break
             if code == 3:
                 status = "max_iter"  # a feasible plan, clamped, whose active set had not settled
-            U, active = new, self._act.copy()
-        self.active = active
+            U, active, states = new, self._act.copy(), self._X.copy()
+        self.active, self.states = active, states
         return U, SolveInfo(status, it, cost, time.perf_counter() - t0)

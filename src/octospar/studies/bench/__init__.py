@@ -17,7 +17,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from octospar.studies.bench import campaign, closed_loop, design, estimation, export_c, machine, plant, tuning
+from octospar.studies.bench import campaign, closed_loop, design, estimation, export_c, machine, plant, pose, tuning
 
 CASES: dict[str, Callable[..., dict[str, Any]]] = {
     "design": design.search_case,
@@ -25,6 +25,7 @@ CASES: dict[str, Callable[..., dict[str, Any]]] = {
     "estimation": estimation.filters_case,
     "flight": closed_loop.flight_case,
     "new_weights": closed_loop.new_weights_case,
+    "mpc_pose": pose.mpc_pose_case,
     "export_c": export_c.export_c_case,
     "campaign": campaign.campaign_case,
     "tuning": tuning.tuning_case,
@@ -66,8 +67,9 @@ def run(quick: bool = False, config: str | Path | None = None) -> dict[str, Any]
         "estimation": in_subprocess("estimation", 500 if quick else 10000),
         "closed_loop_thesis": in_subprocess("flight", "thesis", 3.0 if quick else 60.0, 5 if quick else 50),
         "closed_loop_matched": in_subprocess("flight", "matched", 3.0 if quick else 60.0, 0),
-        "closed_loop_octospar_spar": in_subprocess("flight", "octospar", 3.0 if quick else 60.0, 0, None, "spar"),
+        "closed_loop_cascade_spar": in_subprocess("flight", "octospar", 3.0 if quick else 60.0, 0, "cascade", "spar"),
         "closed_loop_pose_spar": in_subprocess("flight", "octospar", 3.0 if quick else 60.0, 0, "pose", "spar"),
+        "mpc_pose": in_subprocess("mpc_pose", 2.0 if quick else 20.0, 1 if quick else 3),
         "new_weights": in_subprocess("new_weights", 2.0 if quick else 10.0),
         "attitude_c_step": in_subprocess("export_c", "octospar", 200 if quick else 5000),
         "two_process_ceiling": in_subprocess("machine", *((2_000_000, 1) if quick else (20_000_000, 3))),
@@ -76,7 +78,7 @@ def run(quick: bool = False, config: str | Path | None = None) -> dict[str, Any]
             "tuning", *((4, 1.0, 1, "random", 1) if quick else (30, 20.0, 3, "random", 5))
         ),
     }
-    results["mpc_pose"] = results["closed_loop_pose_spar"]["mpc_pose"]
+    results["realtime_factor"] = {k: results[f"closed_loop_{k}_spar"]["realtime_factor"] for k in ("pose", "cascade")}
     if not quick:
         results["design_7_levels_exhaustive"] = in_subprocess("design", 7, False, 1)
         results["plant_60s_casadi_vm"] = in_subprocess("plant", False, 3)
