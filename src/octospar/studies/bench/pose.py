@@ -16,7 +16,7 @@ from octospar.studies.bench.closed_loop import RecordingSolver
 from octospar.studies.flights import fly
 
 #: the formulation before issue 25: four moves of 20 ms, condensed single-shooting Gauss-Newton
-BLOCKED = {"Nc": 4, "move_steps": 2, "solver": "condensed"}
+BLOCKED: dict[str, Any] = {"Nc": 4, "move_steps": 2, "solver": "condensed"}
 
 
 def record(duration_s: float, seed: int = 0) -> tuple[PoseController, list[tuple[np.ndarray, np.ndarray]]]:
