@@ -100,8 +100,38 @@ def test_pose_export_writes_the_sources(tmp_path):
     assert result.library is None and result.example.name == "example.c"
     header = result.header.read_text()
     assert "#define OCTO_POSE_P_X 0" in header and "int octo_pose_solve(" in header
-    for name in ("octo_pose.c", "octo_pose_casadi.c", "octo_pose_casadi.h", "Makefile", "README.md"):
+    for name in ("octo_pose.c", "octo_pose_rti.c", "Makefile", "README.md"):
         assert (tmp_path / name).is_file()
+    blocked = dataclasses.replace(preset("octospar"), pose_mpc=dataclasses.replace(
+        preset("octospar").pose_mpc, Nc=4, move_steps=2, solver="condensed"))  # fmt: skip
+    result = export_c("pose", blocked, tmp_path / "blocked", build=False)  # the condensed SQP, as it flies
+    assert (tmp_path / "blocked" / "octo_pose_casadi.c").is_file()
+
+
+@needs_cc
+def test_exported_pose_nmpc_is_bitwise_the_python_one(tmp_path):
+    rows, out = [], []
+
+    def instrument(loop) -> None:
+        solve = loop.controller.horizon.solve
+
+        def recorded_solve(p):
+            u, info = solve(p)
+            rows.append(np.array(p))
+            out.append(np.r_[u, STATUS[info.status], info.iterations])
+            return u, info
+
+        loop.controller.horizon.solve = recorded_solve
+
+    cfg = preset("octospar")
+    fly(cfg, "worst-case", disturbance=10, geometry="spar", duration_s=1.5, seed=10_202, instrument=instrument)
+    result = export_c("pose", cfg, tmp_path)
+    c = replay(result.example, np.array(rows))
+    assert len(c) == len(out) >= 100
+    np.testing.assert_array_equal(c, np.array(out))  # every command bit for bit, statuses and iterations
+    bench = json.loads(subprocess.run([str(result.example), "--bench", "50"], capture_output=True, text=True,
+                                      check=True).stdout)  # fmt: skip
+    assert bench["calls"] == 50 and 0 < bench["p50_us"] <= bench["p99_us"]
 
 
 def test_unknown_controller_is_an_input_error(tmp_path):

@@ -27,9 +27,10 @@ from octospar.control.attitude import PARAMETERS, AttitudeMPC, prediction_step
 from octospar.control.cascade import CascadeController
 from octospar.control.mpc import RecedingHorizon
 from octospar.control.pose import PoseController
+from octospar.control.riccati import RiccatiRTI
 from octospar.design import vehicle_of
 from octospar.errors import InputError
-from octospar.export import attitude_templates, programs, templates
+from octospar.export import attitude_templates, pose_rti, programs, templates
 from octospar.model.layout import VectorLayout
 from octospar.model.vehicle import VehicleModel
 from octospar.params import Config
@@ -73,6 +74,7 @@ class _Target:
     input_doc: str
     extra: dict[str, str] = field(default_factory=dict)
     attitude: AttitudeMPC | None = None
+    pose: PoseController | None = None
 
 
 def attitude_plant(config: Config) -> ca.Function:
@@ -89,7 +91,7 @@ def _target(controller: str, config: Config, vehicle: VehicleModel) -> _Target:
     demo_doc = f"at rest and level, the reference {DEMO_OFFSET_M[0]:g} m ahead in x"
     if controller == "pose":
         s = cfg.pose_mpc
-        c = PoseController(cfg.belief(), vehicle, s.sample_time_s)
+        c = PoseController((config if s.solver == "riccati" else cfg).belief(), vehicle, s.sample_time_s)
         hover = c.P @ np.array([0.0, 0.0, cfg.vehicle.hover_force_N, 0.0, 0.0, 0.0])
         demo = c.layout.pack(c._p.copy(), x=np.r_[np.zeros(9), 1.0, 0.0, 0.0, 0.0], f=c.f_model,
                              pending=np.ravel(c.pending), u_last=c.command, ref=_demo_reference(s.Np),
@@ -97,7 +99,7 @@ def _target(controller: str, config: Config, vehicle: VehicleModel) -> _Target:
         note = f"; f <- a f + (1 - a) u_acting, a = {c.a!r}; {c.delay} samples of dead time"
         return _Target("pose", "full-pose NMPC", c.horizon, c.layout, "pose.parameter_layout", c._p, s.Np,
                        s.sample_time_s, "[N]", f"rotor force commands [N] ({vehicle.n_rotors} rotors)",
-                       {"demo_p": _array(demo), "demo_doc": demo_doc, "p_note": note})  # fmt: skip
+                       {"demo_p": _array(demo), "demo_doc": demo_doc, "p_note": note}, pose=c)  # fmt: skip
     cascade = CascadeController(cfg.belief(), vehicle, cfg.attitude_mpc.sample_time_s)
     if controller == "attitude":
         a = cascade.att
@@ -148,13 +150,19 @@ def _generate(t: _Target, config: Config, prefix: str, out: Path) -> list[ca.Fun
     return fns
 
 
-def _values(t: _Target, prefix: str, fns: list[ca.Function]) -> dict[str, Any]:
-    """Everything the templates substitute."""
-    U, solver, a = prefix.upper(), t.horizon.solver, t.attitude
+def _offsets(t: _Target, U: str) -> tuple[list[tuple[str, int, int, str]], str]:
+    """The parameter vector's parts (name, offset, length, note) and their C #defines."""
     notes = templates.NOTES[t.name]
     rows = [(name, s.start, s.stop - s.start, notes.get(name, name)) for name, s in t.layout.slices.items()]
     offsets = "\n".join(f"#define {U}_P_{n.upper()} {i} /* {note} */\n#define {U}_P_{n.upper()}_LEN {k}"
                         for n, i, k, note in rows)  # fmt: skip
+    return rows, offsets
+
+
+def _values(t: _Target, prefix: str, fns: list[ca.Function]) -> dict[str, Any]:
+    """Everything the templates substitute."""
+    U, solver, a = prefix.upper(), t.horizon.solver, t.attitude
+    rows, offsets = _offsets(t, U)
     v: dict[str, Any] = dict(
         c=t.name, P=prefix, U=U, title=t.title, Np=t.Np, Nc=t.horizon.Nc, Ts=_num(t.Ts), max_iter=solver.max_iter,
         tol=_num(solver.tol), nu=t.horizon.nu, nz=solver.n, np=t.layout.size, nr=fns[0].size1_out(0),
@@ -226,6 +234,12 @@ def export_c(controller: str, config: Config, out: Path, *, vehicle: VehicleMode
         raise InputError(f"{out}: cannot create the folder ({exc.strerror})", "out") from None
     t = _target(controller, config, vehicle_of(config) if vehicle is None else vehicle)
     prefix = f"octo_{controller}"
+    if t.pose is not None and isinstance(t.horizon.solver, RiccatiRTI):  # the solver octospar flies, its own C
+        values = dict(t.extra, np=t.layout.size, offsets=_offsets(t, prefix.upper())[1], Ts=_num(t.Ts))
+        pose_rti.write(t.pose, out, values)
+        built = build and _build(out)
+        return ExportResult(out, out / f"lib{prefix}.a" if built else None, out / ("example" if built else "example.c"),
+                            out / "octospar_pose.h")  # fmt: skip
     v = _values(t, prefix, _generate(t, config, prefix, out))
     own = attitude_templates if t.attitude is not None else None
     header = out / f"octospar_{controller}.h"

@@ -27,6 +27,7 @@ CASES: dict[str, Callable[..., dict[str, Any]]] = {
     "new_weights": closed_loop.new_weights_case,
     "mpc_pose": pose.mpc_pose_case,
     "export_c": export_c.export_c_case,
+    "export_pose": export_c.export_pose_case,
     "campaign": campaign.campaign_case,
     "tuning": tuning.tuning_case,
     "machine": machine.machine_case,
@@ -72,6 +73,7 @@ def run(quick: bool = False, config: str | Path | None = None) -> dict[str, Any]
         "mpc_pose": in_subprocess("mpc_pose", 2.0 if quick else 20.0, 1 if quick else 3),
         "new_weights": in_subprocess("new_weights", 2.0 if quick else 10.0),
         "attitude_c_step": in_subprocess("export_c", "octospar", 200 if quick else 5000),
+        "pose_c_step": in_subprocess("export_pose", 200 if quick else 5000),
         "two_process_ceiling": in_subprocess("machine", *((2_000_000, 1) if quick else (20_000_000, 3))),
         "campaign_speedup_2_workers": in_subprocess("campaign", *((4, 1.0) if quick else (32, 10.0))),
         "tune_speedup_2_workers": in_subprocess(

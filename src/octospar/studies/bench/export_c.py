@@ -61,3 +61,21 @@ def export_c_case(preset_name: str = "thesis", calls: int = 2000) -> dict[str, A
     us = times * 1e6
     return {"c_p50_us": c["p50_us"], "c_p99_us": c["p99_us"], "python_p50_us": float(np.median(us)),
             "python_p99_us": float(np.percentile(us, 99)), "calls": calls}  # fmt: skip
+
+
+def export_pose_case(calls: int = 2000) -> dict[str, Any]:
+    """Solve times [us] of the default preset's pose NMPC exported as C (``example --bench``: the demo problem
+    solved ``calls`` times from its own warm start).
+
+    Returns
+    -------
+    dict
+        ``c_p50_us``, ``c_p99_us`` and ``calls``.
+    """
+    with tempfile.TemporaryDirectory() as tmp:
+        result = export_c("pose", preset("octospar"), Path(tmp))
+        if result.library is None:
+            raise RuntimeError("the exported C needs `make` and `cc` on PATH")
+        proc = subprocess.run([str(result.example), "--bench", str(calls)], capture_output=True, text=True, check=True)
+        c = json.loads(proc.stdout.strip().splitlines()[-1])
+    return {"c_p50_us": c["p50_us"], "c_p99_us": c["p99_us"], "calls": calls}
