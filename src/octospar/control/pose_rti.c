@@ -105,16 +105,18 @@ static int backward(const double* U, const double* u_last, const double* uff, co
     for (int l = 0; l < NX; l++)
       for (int i = 0; i < NZ; i++) {
         double t = T[l][i];
+        if (t == 0.0) continue; /* about half of dx+/dx is structurally zero */
         hz[i] += t * pc[l];
         for (int j = 0; j < NS; j++) M[i][j] += t * P[l][j];
       }
     /* H = T' Pxx T + T' Pxf E + E' Pfx T + E' Pff E */
-    for (int i = 0; i < NZ; i++) {
-      for (int j = 0; j < NZ; j++) H[i][j] = 0;
+    for (int i = 0; i < NZ; i++) { /* the lower triangle, then its mirror */
+      for (int j = 0; j <= i; j++) H[i][j] = 0;
       for (int l = 0; l < NX; l++) {
         double m = M[i][l];
-        for (int j = 0; j < NZ; j++) H[i][j] += m * T[l][j];
+        for (int j = 0; j <= i; j++) H[i][j] += m * T[l][j];
       }
+      for (int j = 0; j < i; j++) H[j][i] = H[i][j];
     }
     for (int i = 0; i < NZ; i++)
       for (int r = 0; r < NR; r++) {
@@ -127,34 +129,29 @@ static int backward(const double* U, const double* u_last, const double* uff, co
     /* the Q-function in (s, u) with f~ = a f + b u, plus the stage's input cost */
     const double* u = U + k * NR;
     const double* up = k ? U + (k - 1) * NR : u_last;
-    static double Qss[NS][NS];
     double(*Qsu)[NR] = QSU[k];
     double(*Quu)[NR] = QUU[k];
     double* qu = QU[k];
-    double qs[NS];
-    for (int i = 0; i < NS; i++)
-      for (int j = 0; j < NS; j++)
-        Qss[i][j] = i < NZ && j < NZ ? H[i][j] * (i >= NX ? a : 1.0) * (j >= NX ? a : 1.0) : 0.0;
-    for (int r = 0; r < NR; r++) Qss[NZ + r][NZ + r] = RD;
+    double qs[NS], Qus[NR][NS]; /* Qus = Qsu' */
     for (int i = 0; i < NZ; i++) {
       double scale = i >= NX ? a : 1.0;
       qs[i] = scale * hz[i];
-      for (int r = 0; r < NR; r++) Qsu[i][r] = scale * (b * H[i][NX + r] + Hzu[i][r]);
+      for (int r = 0; r < NR; r++) Qus[r][i] = Qsu[i][r] = scale * (b * H[i][NX + r] + Hzu[i][r]);
     }
     for (int r = 0; r < NR; r++) {
       double du = u[r] - up[r];
       qs[NZ + r] = -RD * du;
       for (int c = 0; c < NR; c++) {
-        Qsu[NZ + r][c] = r == c ? -RD : 0.0;
+        Qus[c][NZ + r] = Qsu[NZ + r][c] = r == c ? -RD : 0.0;
         Quu[r][c] = b * b * H[NX + r][NX + c] + b * (Hzu[NX + r][c] + Hzu[NX + c][r]) + P[NZ + r][NZ + c];
       }
       Quu[r][r] += R + RD;
       qu[r] = b * hz[NX + r] + pc[NZ + r] + R * (u[r] - uff[k * NR + r]) + RD * du;
     }
     /* the inputs on their bounds are fixed there; the free ones: k_F = -Quu_FF^-1 (qu_F + Quu_FC k_C) and
-     * K_F = -Quu_FF^-1 Qus_F; and V(s) = Qss - Y'Y with Y = L^-1 Qus_F */
+     * K_F = -Quu_FF^-1 Qus_F = -L^-T Y with Y = L^-1 Qus_F; and V(s) = Qss - Y'Y */
     const int* ak = act + k * NR;
-    double L[NR][NR], kf[NR];
+    double L[NR][NR], kf[NR], inv[NR];
     int idx[NR], m = 0;
     for (int r = 0; r < NR; r++) {
       kf[r] = ak[r] < 0 ? LO[k][r] : ak[r] > 0 ? HI[k][r] : 0.0;
@@ -164,24 +161,32 @@ static int backward(const double* U, const double* u_last, const double* uff, co
     if (!cholesky(Quu, idx, m, L)) return 2;
     double y[NR];
     for (int i = 0; i < m; i++) {
+      inv[i] = 1.0 / L[i][i];
       y[i] = qu[idx[i]];
       for (int r = 0; r < NR; r++) y[i] += Quu[idx[i]][r] * kf[r];
     }
     chol_solve(L, m, y);
     for (int i = 0; i < m; i++) kf[idx[i]] = -y[i];
-    static double Y[NR][NS];
-    for (int i = 0; i < m; i++)
-      for (int c = 0; c < NS; c++) {
-        double s = Qsu[c][idx[i]];
-        for (int l = 0; l < i; l++) s -= L[i][l] * Y[l][c];
-        Y[i][c] = s / L[i][i];
+    static double Y[NR][NS], Z[NR][NS];
+    for (int i = 0; i < m; i++) {
+      for (int c = 0; c < NS; c++) Y[i][c] = Qus[idx[i]][c];
+      for (int l = 0; l < i; l++) {
+        double t = L[i][l];
+        for (int c = 0; c < NS; c++) Y[i][c] -= t * Y[l][c];
       }
-    for (int i = m - 1; i >= 0; i--)
-      for (int c = 0; c < NS; c++) {
-        double s = Y[i][c];
-        for (int l = i + 1; l < m; l++) s += L[l][i] * KK[k][idx[l]][c]; /* K rows hold -L^-T Y */
-        KK[k][idx[i]][c] = -s / L[i][i];
+      for (int c = 0; c < NS; c++) Y[i][c] *= inv[i];
+    }
+    for (int i = m - 1; i >= 0; i--) {
+      for (int c = 0; c < NS; c++) Z[i][c] = Y[i][c];
+      for (int l = i + 1; l < m; l++) {
+        double t = L[l][i];
+        for (int c = 0; c < NS; c++) Z[i][c] -= t * Z[l][c];
       }
+      for (int c = 0; c < NS; c++) {
+        Z[i][c] *= inv[i];
+        KK[k][idx[i]][c] = -Z[i][c];
+      }
+    }
     /* p = qs + Qsu k + K'(Quu k + qu) */
     double g[NR];
     for (int r = 0; r < NR; r++) {
@@ -193,12 +198,25 @@ static int backward(const double* U, const double* u_last, const double* uff, co
       double s = qs[i];
       for (int r = 0; r < NR; r++) s += Qsu[i][r] * kf[r] + KK[k][r][i] * g[r];
       p[i] = s;
-      for (int j = 0; j < NS; j++) P[i][j] = Qss[i][j];
-      for (int l = 0; l < m; l++) {
-        double y = Y[l][i];
-        for (int j = 0; j < NS; j++) P[i][j] -= y * Y[l][j];
-      }
     }
+    /* P = Qss - Y'Y, Qss: H with f~ = a f on (x, f), R_d on the u_prev diagonal (lower triangle, then mirrored) */
+    for (int i = 0; i < NX; i++)
+      for (int j = 0; j <= i; j++) P[i][j] = H[i][j];
+    for (int i = NX; i < NZ; i++) {
+      for (int j = 0; j < NX; j++) P[i][j] = a * H[i][j];
+      for (int j = NX; j <= i; j++) P[i][j] = a * a * H[i][j];
+    }
+    for (int i = NZ; i < NS; i++) {
+      for (int j = 0; j < i; j++) P[i][j] = 0.0;
+      P[i][i] = RD;
+    }
+    for (int l = 0; l < m; l++)
+      for (int i = 0; i < NS; i++) {
+        double t = Y[l][i];
+        for (int j = 0; j <= i; j++) P[i][j] -= t * Y[l][j];
+      }
+    for (int i = 0; i < NS; i++)
+      for (int j = 0; j < i; j++) P[j][i] = P[i][j];
   }
   return 0;
 }

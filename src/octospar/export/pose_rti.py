@@ -16,11 +16,8 @@ from typing import Any
 import numpy as np
 
 from octospar.control.pose import PoseController, rigid_step
-from octospar.control.riccati import RiccatiRTI, c_source, step_jacobians
+from octospar.control.riccati import CFLAGS, RiccatiRTI, c_source, step_jacobians
 from octospar.export import pose_templates
-
-#: what octospar compiles the solver with (:func:`octospar.control.riccati.compile_source`)
-CFLAGS = "-O3"
 
 
 def write(controller: PoseController, out: Path, values: dict[str, Any]) -> list[str]:
@@ -48,7 +45,7 @@ def write(controller: PoseController, out: Path, values: dict[str, Any]) -> list
     lay = controller.layout.slices
     v = dict(values, N=solver.N, NR=solver.n, NX=13, max_iter=solver.max_iter, max_pass=solver.max_pass,
              lag=repr(solver.lag), cam=_array(solver.cam), lb=_array(solver.lb[: solver.n]),
-             ub=_array(solver.ub[: solver.n]), plan=_array(controller.horizon.plan), cflags=CFLAGS,
+             ub=_array(solver.ub[: solver.n]), plan=_array(controller.horizon.plan), cflags=" ".join(CFLAGS),
              **{f"o_{k}": lay[k].start for k in ("x", "f", "pending", "u_last", "wrench_ext", "ref", "u_ff",
                                                  "sqrt_Q", "sqrt_R", "sqrt_R_d")})  # fmt: skip
     files = {"octo_pose_rti.c": source, "octo_pose.c": pose_templates.DRIVER, "octospar_pose.h": pose_templates.HEADER,
