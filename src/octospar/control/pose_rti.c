@@ -16,6 +16,9 @@
 #define NR 8
 #define NZ (NX + NR)
 #define NS (NX + 2 * NR)
+/* the active set's tolerance: a free input beyond its bound by more [N], a fixed one whose multiplier has the
+ * wrong sign by more [cost/N]; rounding noise below it would make the set flip from pass to pass */
+#define AS_TOL 1e-9
 
 static double Xs[N + 1][NX], Fs[N + 1][NR], PHI[N][NX][NX], GF[N][NX][NR], GAP[N][NX];
 static double KK[N][NR][NS], KF[N][NR], LO[N][NR], HI[N][NR];
@@ -352,9 +355,10 @@ int pose_rti(const double* x0, const double* f0, const double* pending, const do
       for (int r = 0; r < NR; r++) {
         int* s = act + k * NR + r;
         int next = *s;
-        if (*s == 0) next = DU[k][r] < LO[k][r] ? -1 : DU[k][r] > HI[k][r] ? 1 : 0;
-        else if (*s < 0 && GRAD[k][r] < 0) next = 0;
-        else if (*s > 0 && GRAD[k][r] > 0) next = 0;
+        if (HI[k][r] - LO[k][r] <= 0) next = -1; /* lb = ub (a lost rotor): fixed, never freed */
+        else if (*s == 0) next = DU[k][r] < LO[k][r] - AS_TOL ? -1 : DU[k][r] > HI[k][r] + AS_TOL ? 1 : 0;
+        else if (*s < 0 && GRAD[k][r] < -AS_TOL) next = 0;
+        else if (*s > 0 && GRAD[k][r] > AS_TOL) next = 0;
         changed |= next != *s;
         *s = next;
       }
