@@ -119,6 +119,11 @@ def test_bench_quick_prints_json(cli):
     tuning = data["tune_speedup_2_workers"]
     assert tuning["trials"] == 4 and tuning["speedup"] > 0
     assert tuning["cpu_2_s"] > 0.5 * tuning["cpu_1_s"]  # the workers' CPU is counted, not only the study's
+    pose = data["mpc_pose"]
+    assert pose["free_moves"] == 40 and pose["decision_variables"] == 320 and pose["problems"] == 200
+    assert pose["blocked"]["plan_cost_ratio"]["median"] > 1.0  # 4 blocked moves plan worse than 40 free ones
+    assert set(data["realtime_factor"]) == {"pose", "cascade"} and data["pose_c_step"]["calls"] == 200
+    assert data["campaign_pose_2_workers"]["runs_per_minute_2"] > 0
 
 
 def test_bench_config_is_timed_not_only_validated(tmp_path, cli, monkeypatch):

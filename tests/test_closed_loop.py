@@ -276,4 +276,4 @@ def test_pose_weights_free_x_only_in_the_tube_and_hold_it_after_a_rotor_is_lost(
             ctrl.disable_rotor(2)
             weights["after"] = ctrl._p[ctrl.layout.slice("sqrt_Q")][3:6] ** 2
     assert weights["thesis"] == pytest.approx([s.Q_p_unwalled, *s.Q_p[1:]])
-    assert weights["spar"] == pytest.approx(s.Q_p) and weights["after"] == pytest.approx(s.Q_p)
+    assert weights["spar"] == pytest.approx(s.Q_p) and weights["after"] == pytest.approx(s.Q_p_after_fault)

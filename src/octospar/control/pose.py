@@ -143,12 +143,16 @@ class PoseController:
         self.a = math.exp(-s.sample_time_s / config.rotor.time_constant_s)
         self.incidents: list[tuple[float, str, dict]] = []
 
-    def _sqrt_Q(self, unwalled: bool, Q_v: float, Q_q: float) -> np.ndarray:
+    def _sqrt_Q(
+        self, unwalled: bool, Q_v: float, Q_q: float, Q_p: tuple[float, float, float] | None = None
+    ) -> np.ndarray:
         """Square roots of the state weights [v, p, w, q]; ``unwalled``: x has no walls (the thesis's tube),
-        so it gives way to the walled axes, where the tube narrows."""
+        so it gives way to the walled axes, where the tube narrows; ``Q_p`` (default the settings') when
+        x is walled."""
         s = self.settings
-        Q_p = (s.Q_p_unwalled, *s.Q_p[1:]) if unwalled else s.Q_p
-        return np.sqrt(np.r_[np.full(3, Q_v), Q_p, np.full(3, s.Q_w), np.full(3, Q_q)])
+        walled = Q_p or s.Q_p
+        position = (s.Q_p_unwalled, *walled[1:]) if unwalled else walled
+        return np.sqrt(np.r_[np.full(3, Q_v), position, np.full(3, s.Q_w), np.full(3, Q_q)])
 
     def due(self, tick: int) -> bool:
         """Whether the MPC solves at loop tick ``tick``."""
@@ -168,7 +172,7 @@ class PoseController:
         if round(t / self.tick_s) % self.every:
             return self.command
         s = self.settings
-        x = np.r_[estimate.v, estimate.p, estimate.w, estimate.q if estimate.q[0] >= 0 else -estimate.q]
+        x = np.concatenate((estimate.v, estimate.p, estimate.w, estimate.q if estimate.q[0] >= 0 else -estimate.q))
         lookahead = getattr(trajectory, "lookahead", None)  # the loop's Reference: one evaluation for all
         if lookahead is not None:
             ref, vel, acc = lookahead(t, s.Np, s.sample_time_s)
@@ -197,7 +201,8 @@ class PoseController:
         """Plan without rotor ``index`` (0-based) from now on.
 
         Its command is held at zero and the feed-forward is the least-norm allocation of the remaining
-        CAM; the other rotors keep their bounds, and x is held at ``Q_p``'s weight even in the tube.
+        CAM; the other rotors keep their bounds, and the position is held at ``Q_p_after_fault`` (default
+        ``Q_p``), x too even in the tube.
         Without one rotor no level hover keeps every other rotor's sign (``docs/faults.md``): the vehicle holds its
         position tilted, which the attitude weight ``Q_q_after_fault`` allows, while ``Q_v_after_fault``
         damps the drift that the tilting costs; the weights on the feed-forward (which now asks for
@@ -215,7 +220,7 @@ class PoseController:
         self.pending = [np.where(gone, 0.0, u) for u in self.pending]
         self.command = np.where(gone, 0.0, self.command)  # its last command, for the rate penalty
         s = self.settings
-        sqrt_Q = self._sqrt_Q(False, s.Q_v_after_fault, s.Q_q_after_fault)  # x held, too
+        sqrt_Q = self._sqrt_Q(False, s.Q_v_after_fault, s.Q_q_after_fault, s.Q_p_after_fault)  # x held, too
         self._p = self.layout.pack(self._p, sqrt_Q=sqrt_Q, sqrt_R=math.sqrt(s.R_after_fault),
                                    sqrt_R_d=math.sqrt(s.R_d_after_fault))  # fmt: skip
 

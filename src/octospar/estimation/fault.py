@@ -38,6 +38,13 @@ from octospar.model.quaternion import rotation_np
 from octospar.params import FaultDetection, Rotor, Vehicle
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a x b of two 3-vectors, as np.cross computes it (which costs about 30 times as much for one pair)."""
+    a0, a1, a2 = a
+    b0, b1, b2 = b
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+
+
 class WrenchResidual:
     """The body wrench an IMU sample shows, less the wrench the rotor commands give.
 
@@ -84,8 +91,8 @@ class WrenchResidual:
         world = self.m * (m.a + self.g) + self.drag * estimate.v
         force = rotation_np(estimate.q).T @ world
         w = 0.5 * (m.w + w_prev)
-        torque = self.J * (m.w - w_prev) / self.dt + np.cross(w, self.J * w)
-        return np.r_[force - self.cam[:3] @ forces, torque - self.cam[3:] @ (0.5 * (before + forces))]
+        torque = self.J * (m.w - w_prev) / self.dt + _cross(w, self.J * w)
+        return np.concatenate((force - self.cam[:3] @ forces, torque - self.cam[3:] @ (0.5 * (before + forces))))
 
 
 class FaultDetector:

@@ -38,7 +38,7 @@ class _KF:
         A[:3, :3] += T * jac_s
         A[:3, 3:] = T * np.diag(self.gain)
         s, d = self.x[:3], self.x[3:]
-        self.x = np.r_[s + T * (rate + self.gain * d), d]
+        self.x = np.concatenate((s + T * (rate + self.gain * d), d))
         self.P = A @ self.P @ A.T + self.Q
         if measured is None:
             return
@@ -107,7 +107,7 @@ class WrenchObserver:
                                              self.V, vel_meas, m.w, 1.0 if m.valid else 0.0, self._p)  # fmt: skip
             fk.x, fk.P, tk.x, tk.P = xf.copy(), Pf.copy(), xt.copy(), Pt.copy()
             self.f2, self.f1 = self.f1, f_p.copy()
-            return np.r_[fk.x[3:], tk.x[3:]]
+            return np.concatenate((fk.x[3:], tk.x[3:]))
         f_p = self.b0 * rotor_forces + self.a1 * self.f1 + self.a2 * self.f2
         self.f2, self.f1 = self.f1, f_p
         wrench = self.V @ f_p
@@ -121,4 +121,4 @@ class WrenchObserver:
             np.array([Jz - Jy, Jx - Jz, Jy - Jx]) / self.J)[:, None]  # fmt: skip
         self.force.step(self.dt, acc, vel_meas if m.valid else None, -np.eye(3) * v.drag_N_s_m / v.mass_kg)
         self.torque.step(self.dt, w_dot, m.w if m.valid else None, jac_w)
-        return np.r_[self.force.x[3:], self.torque.x[3:]]
+        return np.concatenate((self.force.x[3:], self.torque.x[3:]))

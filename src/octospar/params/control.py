@@ -191,35 +191,44 @@ class PoseMPCSettings:
             "single-shooting Gauss-Newton SQP"
         ),  # fmt: skip
     ] = "riccati"
+    # the weights for the 40 free moves (2026-12-17): a Bayesian study of reach in the spar (worst case x10 and
+    # x30, tuning seeds 0-2) raised the walled axes' weights and R_d to the edge of its space; these round values
+    # keep the stabilisation targets in the tube too (Q_p_unwalled 1e2 let x drift 0.4 m there)
     Q_p: Annotated[tuple[NonNeg, NonNeg, NonNeg], Field(description="weights on the x, y, z position errors")] = (
-        1e4, 1e4, 1e5)  # fmt: skip
+        1e6, 1e4, 1e6)  # fmt: skip
     Q_p_unwalled: Annotated[
         NonNeg | None,
         Field(description="weight on the x error where x has no walls (the thesis's tube); null: Q_p's"),
-    ] = 1e2
+    ] = 1e3
     Q_v: Annotated[float, Field(ge=0, description="weight on each velocity error")] = 1e2
     Q_q: Annotated[
         float,
         Field(
             ge=0, description="weight on each vector-part quaternion error (1e5 lost ~30 % of inertia-mismatch draws)"
         ),
-    ] = 1e4
+    ] = 3e4
     Q_w: Annotated[float, Field(ge=0, description="weight on each body rate")] = 10.0
     R: Annotated[float, Field(ge=0, description="weight on each rotor force's deviation from feed-forward")] = 1.0
-    R_d: Annotated[float, Field(ge=0, description="weight on each rotor force change")] = 10.0
+    R_d: Annotated[float, Field(ge=0, description="weight on each rotor force change")] = 300.0
     max_iter: Annotated[int, Field(ge=1, le=100, description="Gauss-Newton SQP iterations per solve (1: RTI)")] = 1
+    # the after-fault weights were chosen for the 40 free moves on tuning seeds 0-5 (stabilisation x10 in the
+    # tube, rotors 1, 2, 7, 8 lost at 5 s: worst peak error 0.116 m; Q_p's 1e6 after the loss gave 0.19 m)
+    Q_p_after_fault: Annotated[
+        tuple[NonNeg, NonNeg, NonNeg] | None,
+        Field(description="Q_p once a rotor is lost (x held in the tube too); null: Q_p's"),
+    ] = (1e5, 1e4, 1e5)
     Q_v_after_fault: Annotated[
         float, Field(ge=0, description="Q_v once a rotor is lost: damps the drift while the vehicle tilts")
-    ] = 1e3
+    ] = 3e3
     Q_q_after_fault: Annotated[
         float, Field(ge=0, description="Q_q once a rotor is lost: the vehicle must tilt to hover without it")
-    ] = 300.0
+    ] = 100.0
     R_after_fault: Annotated[
         float, Field(ge=0, description="R once a rotor is lost (its feed-forward then asks for reversals)")
     ] = 0.1
     R_d_after_fault: Annotated[
-        float, Field(ge=0, description="R_d once a rotor is lost: the others must take its load quickly")
-    ] = 1.0
+        float, Field(ge=0, description="R_d once a rotor is lost (with every move free, R_d's own value holds best)")
+    ] = 10.0
 
     @model_validator(mode="after")
     def _horizons(self):

@@ -70,12 +70,13 @@ def run(quick: bool = False, config: str | Path | None = None) -> dict[str, Any]
         "closed_loop_matched": in_subprocess("flight", "matched", 3.0 if quick else 60.0, 0),
         "closed_loop_cascade_spar": in_subprocess("flight", "octospar", 3.0 if quick else 60.0, 0, "cascade", "spar"),
         "closed_loop_pose_spar": in_subprocess("flight", "octospar", 3.0 if quick else 60.0, 0, "pose", "spar"),
-        "mpc_pose": in_subprocess("mpc_pose", 2.0 if quick else 20.0, 1 if quick else 3),
+        "mpc_pose": in_subprocess("mpc_pose", *((2.0, 1, False) if quick else (20.0, 3, True))),
         "new_weights": in_subprocess("new_weights", 2.0 if quick else 10.0),
         "attitude_c_step": in_subprocess("export_c", "octospar", 200 if quick else 5000),
         "pose_c_step": in_subprocess("export_pose", 200 if quick else 5000),
         "two_process_ceiling": in_subprocess("machine", *((2_000_000, 1) if quick else (20_000_000, 3))),
         "campaign_speedup_2_workers": in_subprocess("campaign", *((4, 1.0) if quick else (32, 10.0))),
+        "campaign_pose_2_workers": in_subprocess("campaign", *((4, 1.0) if quick else (32, 10.0)), "octospar", [2]),
         "tune_speedup_2_workers": in_subprocess(
             "tuning", *((4, 1.0, 1, "random", 1) if quick else (30, 20.0, 3, "random", 5))
         ),

@@ -45,8 +45,11 @@ def _blocked_to_free(U: np.ndarray, n: int, Nc: int, move_steps: int, Np: int) -
     return np.concatenate([np.asarray(held_inputs(U, k // move_steps, n, Nc)) for k in range(Np)])
 
 
-def mpc_pose_case(duration_s: float = 20.0, repeats: int = 3) -> dict[str, Any]:
+def mpc_pose_case(duration_s: float = 20.0, repeats: int = 3, compiled_blocked: bool = True) -> dict[str, Any]:
     """The pose NMPC on the problems of a ``duration_s`` [s] spar worst-case x10 flight, solved again.
+
+    ``compiled_blocked`` False runs the blocked formulation on CasADi's virtual machine (its plans are the
+    same, its times are not comparable), which spares the quick bench its 1-3 minute compile.
 
     Returns
     -------
@@ -61,7 +64,8 @@ def mpc_pose_case(duration_s: float = 20.0, repeats: int = 3) -> dict[str, Any]:
     solver = ctl.horizon.solver.solver if isinstance(ctl.horizon.solver, RecordingSolver) else ctl.horizon.solver
     cost = full_cost(ctl)
     n, s = ctl.vehicle.n_rotors, ctl.settings
-    blocked = PoseController(dataclasses.replace(ctl.config, pose_mpc=dataclasses.replace(s, **BLOCKED)),
+    sim = dataclasses.replace(ctl.config.simulation, compiled=compiled_blocked)
+    blocked = PoseController(dataclasses.replace(ctl.config, pose_mpc=dataclasses.replace(s, **BLOCKED), simulation=sim),
                              ctl.vehicle, ctl.tick_s)  # fmt: skip
     bs = blocked.settings
     ours: list[list[float]] = []
@@ -95,6 +99,7 @@ def mpc_pose_case(duration_s: float = 20.0, repeats: int = 3) -> dict[str, Any]:
         "p99_ms": q(ours, 99),
         "active_set_passes": {str(k): int(v) for k, v in enumerate(np.bincount(passes)) if v},
         "blocked": {
+            "compiled": compiled_blocked,
             "moves": bs.Nc,
             "move_steps": bs.move_steps,
             "p50_ms": q(theirs, 50),
