@@ -65,13 +65,16 @@ def test_tight_bounds_and_a_lost_rotor_are_honoured_exactly(recorded):
         solver.lb = np.where(np.tile(np.arange(8) == 2, 40), 0.0, lb)
         solver.ub = np.where(np.tile(np.arange(8) == 2, 40), 0.0, solver.ub)
         u0 = np.clip(u0, solver.lb, solver.ub)
-        plan, _, passes, status = solver.iterate(u0, p)
+        solver.max_pass = 1
+        assert solver.iterate(u0, p)[3] == 3  # one pass from all free cannot settle this active set
+        solver.max_pass = 40
+        plan, _, passes, status = solver.iterate(u0, p)  # from all free: no warm start
         exact, _ = dense_step(rj, u0, p, solver.lb, solver.ub)
         assert status == 0 and passes > 1
         assert np.all(plan.reshape(-1, 8)[:, 2] == 0.0) and np.all(plan <= solver.ub) and np.all(plan >= solver.lb)
         assert np.max(np.abs(plan - exact)) < 1e-6
     finally:
-        solver.lb, solver.ub = lb, ub
+        solver.lb, solver.ub, solver.max_pass = lb, ub, 20
 
 
 def test_a_non_finite_problem_is_reported_and_the_plan_kept(recorded):

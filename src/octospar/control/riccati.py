@@ -123,7 +123,7 @@ class RiccatiRTI:
     """
 
     def __init__(self, step: ca.Function, layout: VectorLayout, N: int, delay: int, cam: np.ndarray, lag: float,
-                 lb: np.ndarray, ub: np.ndarray, *, max_iter: int = 1, max_pass: int = 10):  # fmt: skip
+                 lb: np.ndarray, ub: np.ndarray, *, max_iter: int = 1, max_pass: int = 20):  # fmt: skip
         self.n, self.N, self.delay, self.layout = cam.shape[1], N, delay, layout
         lib = compile_source(c_source(step_jacobians(step), N, N, delay))
         if lib is None:
