@@ -277,3 +277,15 @@ def test_pose_weights_free_x_only_in_the_tube_and_hold_it_after_a_rotor_is_lost(
             weights["after"] = ctrl._p[ctrl.layout.slice("sqrt_Q")][3:6] ** 2
     assert weights["thesis"] == pytest.approx([s.Q_p_unwalled, *s.Q_p[1:]])
     assert weights["spar"] == pytest.approx(s.Q_p) and weights["after"] == pytest.approx(s.Q_p_after_fault)
+
+
+def test_reference_lookahead_is_preview_velocity_and_acceleration_in_one_evaluation():
+    cfg = scenario_config(preset("octospar"), "worst-case", disturbance=10.0, geometry="spar")
+    ref = Reference(cfg.blade, 0.5, 1.0, "centre_line", "trajectory")
+    for t in (0.5, 3.3, 17.0):  # before the ramp starts, and on it
+        preview, v, a = ref.lookahead(t, 40, 0.01)
+        ts = t + 0.01 * np.arange(40)
+        np.testing.assert_array_equal(preview, ref.preview(t, 40, 0.01))
+        np.testing.assert_array_equal(v, ref.velocity(ts))
+        np.testing.assert_array_equal(a, ref.acceleration(ts))
+    assert np.any(v != 0) and np.any(a != 0)

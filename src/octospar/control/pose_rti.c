@@ -7,10 +7,10 @@
  * The OCP state is s = [x (13), f (8 rotor forces), u_prev (8)]; the dead time's known commands are
  * applied before the OCP, so move j acts at prediction step j + D. One step: f~ = a f + b u (exact lag),
  * x+ = RK4(x, CAM f~), u_prev+ = u. The cost is octospar's residual squared: sqrt(Q) on the state error
- * after each step, sqrt(R) on u - u_ff, sqrt(R_d) on u - u_prev. The step linearises along the rollout
- * of the guess, solves the linear-quadratic problem by a Riccati recursion that uses the structure of the
- * step (the lag is diagonal, u_prev does not feed the dynamics), inside a primal-dual active-set method for
- * the input bounds. */
+ * after each step, sqrt(R) on u - u_ff, sqrt(R_d) on u - u_prev. The step linearises at the given states
+ * (multiple shooting, the gaps in the QP; or along the rollout of the guess) and solves the linear-quadratic
+ * problem by a Riccati recursion that uses the structure of the step (the lag is diagonal, u_prev does not
+ * feed the dynamics), inside a primal-dual active-set method for the input bounds. */
 
 #define NX 13
 #define NR 8

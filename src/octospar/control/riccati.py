@@ -1,11 +1,12 @@
 """The pose OCP with all moves free, solved by a structured Riccati recursion in C (``pose_mpc.solver: riccati``).
 
-One real-time iteration (RTI) of Gauss-Newton SQP is one call of a C function: the rollout of the guess,
-the step's Jacobians along it (CasADi-generated from the one rigid-body model), a backward Riccati
-recursion that exploits the step's structure (``pose_rti.c``), with the input bounds as a small box QP per
-stage, and the forward pass. The dead time's known commands are applied before the OCP, so the OCP's
-state is [x (13), f (8), u_prev (8)]. The C source is assembled once per model and horizon, compiled
-with gcc and cached on disk beside the other compiled functions.
+One real-time iteration (RTI) of Gauss-Newton SQP is one call of a C function: the step's Jacobians
+(CasADi-generated from the one rigid-body model) at the last plan's predicted states, shifted (multiple
+shooting; the first solve rolls out its guess), a backward Riccati recursion that exploits the step's
+structure (``pose_rti.c``) inside a primal-dual active-set method for the input bounds, and the forward
+pass. The dead time's known commands are applied before the OCP, so the OCP's state is [x (13), f (8),
+u_prev (8)]. The C source is assembled once per model and horizon, compiled with gcc and cached on disk
+beside the other compiled functions.
 """
 
 from __future__ import annotations
@@ -58,7 +59,7 @@ def c_source(lin: ca.Function, N: int, NP: int, delay: int) -> str:
     name = f"octo_lin_{key}"
     named = ca.Function(name, lin.sx_in(), lin.call(lin.sx_in()))
     with tempfile.TemporaryDirectory() as tmp:
-        gen = ca.CodeGenerator(f"{name}.c", {"with_header": False, "casadi_real": "double"})
+        gen = ca.CodeGenerator(f"{name}.c", {"with_header": False})
         gen.add(named)
         gen.generate(tmp + os.sep)
         generated = Path(tmp, f"{name}.c").read_text()
