@@ -143,6 +143,7 @@ def tune(
         overrides["base.config"] = str(config)
     workers = max(workers, 1)  # 0, as for campaign, is "none beside this process"
     s = load_tuning_spec(spec, overrides)
+    samplers = _samplers(compare) if compare is not None else None  # bad input writes no folder
     folder = out if out is not None else Path("runs") / f"tune-{s.name}"
     try:
         folder.mkdir(parents=True, exist_ok=True)
@@ -150,8 +151,8 @@ def tune(
     except OSError as exc:
         raise InputError(f"{folder}: cannot write the tuning folder ({exc.strerror or exc})", "out") from None
     source = str(spec) if spec is not None else "spec"
-    if compare is not None:
-        _compare(s, folder, compare, repeats, storage, resume, workers, scheduler, source, json_out)
+    if samplers is not None:
+        _compare(s, folder, samplers, repeats, storage, resume, workers, scheduler, source, json_out)
         return
     info = _run(s, folder, storage, resume, workers, scheduler, _seeds(validate, "--validate"), source, json_out)
     if json_out:
@@ -211,20 +212,24 @@ def _with_bar(s, folder: Path, storage, resume, workers, scheduler, validate, so
                     on_trial=on_trial)  # fmt: skip
 
 
-def _compare(s, folder: Path, samplers_text: str, repeats: int, storage, resume, workers, scheduler, source: str,
+def _samplers(text: str) -> list[str]:
+    """The samplers of ``--compare`` (raises InputError naming the bad one)."""
+    samplers = [x for x in text.replace(",", " ").split() if x]
+    if not samplers:
+        raise InputError(f"--compare: no sampler in {text!r}; choose from {', '.join(SAMPLERS)}")
+    try:
+        return [choice(SAMPLERS, "sampler")(x) for x in samplers]
+    except ValueError as exc:
+        raise InputError(f"--compare: {exc}") from None
+
+
+def _compare(s, folder: Path, samplers: list[str], repeats: int, storage, resume, workers, scheduler, source: str,
              quiet: bool) -> None:  # fmt: skip
     import json
 
     from octospar.report.tuning import best_so_far, comparison_figure
     from octospar.studies.tuning import compare
 
-    samplers = [x for x in samplers_text.replace(",", " ").split() if x]
-    if not samplers:
-        raise InputError(f"--compare: no sampler in {samplers_text!r}; choose from {', '.join(SAMPLERS)}")
-    try:
-        samplers = [choice(SAMPLERS, "sampler")(x) for x in samplers]
-    except ValueError as exc:
-        raise InputError(f"--compare: {exc}") from None
     result = compare(s, folder, samplers, repeats, storage=storage, resume=resume, workers=workers, scheduler=scheduler,
                      on_study=None if quiet else lambda name: console.print(f"study {name}"), source=source)  # fmt: skip
     curves = {k: [best_so_far(v) for v in runs] for k, runs in result["curves"].items()}
