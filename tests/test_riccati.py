@@ -1,6 +1,7 @@
 """The pose OCP's Riccati RTI (C) against the dense Gauss-Newton QP of the same linearisation."""
 
 import dataclasses
+import itertools
 
 import casadi as ca
 import numpy as np
@@ -91,3 +92,33 @@ def test_riccati_needs_every_move_free():
         load_config({"pose_mpc": {"Nc": 4, "move_steps": 2}})
     cfg = load_config({"pose_mpc": {"Nc": 4, "move_steps": 2, "solver": "condensed"}})
     assert dataclasses.asdict(cfg.pose_mpc)["solver"] == "condensed"
+
+
+def test_any_number_of_rotors():
+    """A six-rotor vehicle (the default one without two of its rotors): the same exactness, its own sizes."""
+    from octospar.control.pose import PoseController
+    from octospar.design import vehicle_of
+    from octospar.model.vehicle import VehicleModel
+
+    cfg = preset("octospar")
+    eight = vehicle_of(cfg)
+    keep = next(list(c) for c in itertools.combinations(range(8), 6) if np.linalg.matrix_rank(eight.cam[:, c]) == 6)
+    six = VehicleModel(**{**{f: getattr(eight, f) for f in eight.__dataclass_fields__},
+                          "directions": eight.directions[:, keep], "positions_m": eight.positions_m[:, keep],
+                          "cam": eight.cam[:, keep], "name": "six"})  # fmt: skip
+    ctl = PoseController(cfg.belief(), six, cfg.simulation.dt_s)
+    solver = ctl.horizon.solver
+    assert solver.n == 6 and solver.lb.size == 6 * 40
+    rng = np.random.default_rng(7)
+    x = np.r_[0.1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]
+    hover = ctl.horizon.plan[:6]
+    p = ctl.layout.pack(ctl._p.copy(), x=x, f=hover, pending=np.tile(hover, 2), u_last=hover,
+                        ref=np.tile([0, 0, 0, 0.05, 0.0, 0.0], 40), u_ff=np.tile(hover, 40))  # fmt: skip
+    u0 = np.clip(np.tile(hover, 40) + 0.01 * rng.standard_normal(240), solver.lb, solver.ub)
+    res = pose_residual(ctl.settings, ctl.config, six, ctl.delay)
+    U, P = ca.MX.sym("U", 240), ca.MX.sym("p", res.size1_in(1))
+    r = res(U, P)
+    plan, cost, _, status = solver.iterate(u0, p)
+    exact, rv = dense_step(ca.Function("rj", [U, P], [r, ca.jacobian(r, U)]), u0, p, solver.lb, solver.ub)
+    assert status == 0 and cost == pytest.approx(rv @ rv, rel=1e-10)
+    assert np.max(np.abs(plan - exact)) < 1e-7 * max(1.0, np.max(np.abs(exact - u0)))

@@ -1,10 +1,10 @@
 /* One Gauss-Newton real-time iteration of the pose OCP, all N moves free (octospar).
  *
  * Prepended by octospar.control.riccati: #defines N (moves = prediction steps), NP (steps with a state
- * cost), D (dead time [samples]), LIN (the CasADi-generated step and Jacobians (x, w, ext) -> (x+, dx+/dx,
+ * cost), D (dead time [samples]), NR (rotors), LIN (the CasADi-generated step and Jacobians (x, w, ext) -> (x+, dx+/dx,
  * dx+/dw)), LIN_SZ_IW and LIN_SZ_W (its work sizes), and that function's code.
  *
- * The OCP state is s = [x (13), f (8 rotor forces), u_prev (8)]; the dead time's known commands are
+ * The OCP state is s = [x (13), f (NR rotor forces), u_prev (NR)]; the dead time's known commands are
  * applied before the OCP, so move j acts at prediction step j + D. One step: f~ = a f + b u (exact lag),
  * x+ = RK4(x, CAM f~), u_prev+ = u. The cost is octospar's residual squared: sqrt(Q) on the state error
  * after each step, sqrt(R) on u - u_ff, sqrt(R_d) on u - u_prev. The step linearises at the given states
@@ -15,7 +15,6 @@
 #include <string.h>
 
 #define NX 13
-#define NR 8
 #define NZ (NX + NR)
 #define NS (NX + 2 * NR)
 /* the active set's tolerance: a free input beyond its bound by more [N], a fixed one whose multiplier has the
@@ -272,14 +271,15 @@ static void forward(double a) {
   }
 }
 
-/* Inputs: x0 (13), f0 (8), pending (D x 8), u_last (8), ext (6), ref (NP x 6: v, p), uff (N x 8), sqrt_q (12),
- * sqrt_r, sqrt_rd, lb, ub (8), cam (6 x 8, row-major), a (lag factor exp(-T/tau)); U (N x 8): the guess in,
- * the new plan out; X ((N + 1) x 13): the states to linearise at in (multiple shooting; NaN: the rollout of U,
- * single shooting), the new plan's predicted states out; act (N x 8): the active set to start from in (-1 at lb, 0 free, 1 at ub), the solution's
- * out. The box-constrained QP is solved by a primal-dual active-set method (Hintermueller, Ito and Kunisch
- * 2002), each pass one Riccati recursion, at most max_pass of them. info: [cost of the guess (the residual
- * squared), passes, status (0 ok, 1 a non-finite number, 2 a Hessian not positive definite, 3 the active set
- * still changed after max_pass: the plan is clamped into the bounds)]. */
+/* Inputs: x0 (13), f0 (NR), pending (D x NR), u_last (NR), ext (6), ref (NP x 6: v, p), uff (N x NR), sqrt_q
+ * (12), sqrt_r, sqrt_rd, lb, ub (NR), cam (6 x NR, row-major), a (lag factor exp(-T/tau)); U (N x NR): the
+ * guess in, the new plan out; X ((N + 1) x 13): the states to linearise at in (multiple shooting; NaN: the
+ * rollout of U, single shooting), the new plan's predicted states out; act (N x NR): the active set to start
+ * from in (-1 at lb, 0 free, 1 at ub), the solution's out. The box-constrained QP is solved by a primal-dual
+ * active-set method (Hintermueller, Ito and Kunisch 2002), each pass one Riccati recursion, at most max_pass
+ * of them. info: [cost at the linearisation point (the residual squared), passes, status (0 ok, 1 a
+ * non-finite number, 2 a Hessian not positive definite, 3 the active set still changed after max_pass: the
+ * plan is clamped into the bounds)]. */
 int pose_rti(const double* x0, const double* f0, const double* pending, const double* u_last, const double* ext,
              const double* ref, const double* uff, const double* sqrt_q, double sqrt_r, double sqrt_rd,
              const double* lb, const double* ub, const double* cam, double a, int max_pass, double* U, double* X,

@@ -53,7 +53,7 @@ def step_jacobians(step: ca.Function) -> ca.Function:
     return ca.Function("lin", [x, w, ext], [xn, ca.densify(ca.jacobian(xn, x)), ca.densify(ca.jacobian(xn, w))])
 
 
-def c_source(lin: ca.Function, N: int, NP: int, delay: int) -> str:
+def c_source(lin: ca.Function, N: int, NP: int, delay: int, n_rotors: int) -> str:
     """The whole RTI step as one C translation unit: the generated Jacobians, then ``pose_rti.c``."""
     key = hashlib.sha1(lin.serialize().encode()).hexdigest()[:12]
     name = f"octo_lin_{key}"
@@ -63,7 +63,7 @@ def c_source(lin: ca.Function, N: int, NP: int, delay: int) -> str:
         gen.add(named)
         gen.generate(tmp + os.sep)
         generated = Path(tmp, f"{name}.c").read_text()
-    head = (f"#include <math.h>\n#define N {N}\n#define NP {NP}\n#define D {delay}\n#define LIN {name}\n"
+    head = (f"#include <math.h>\n#define N {N}\n#define NP {NP}\n#define D {delay}\n#define NR {n_rotors}\n#define LIN {name}\n"
             f"#define LIN_SZ_IW {named.sz_iw()}\n#define LIN_SZ_W {named.sz_w()}\n")  # fmt: skip
     return generated + "\n" + head + resources.files("octospar.control").joinpath("pose_rti.c").read_text()
 
@@ -126,7 +126,7 @@ class RiccatiRTI:
     def __init__(self, step: ca.Function, layout: VectorLayout, N: int, delay: int, cam: np.ndarray, lag: float,
                  lb: np.ndarray, ub: np.ndarray, *, max_iter: int = 1, max_pass: int = 20):  # fmt: skip
         self.n, self.N, self.delay, self.layout = cam.shape[1], N, delay, layout
-        lib = compile_source(c_source(step_jacobians(step), N, N, delay))
+        lib = compile_source(c_source(step_jacobians(step), N, N, delay, self.n))
         if lib is None:
             raise RuntimeError("the pose NMPC's Riccati solver needs a C compiler (gcc or cc)")
         self._fn = lib.pose_rti

@@ -41,7 +41,7 @@ def write(controller: PoseController, out: Path, values: dict[str, Any]) -> list
     assert isinstance(solver, RiccatiRTI)
     s, cfg = controller.settings, controller.config
     source = c_source(step_jacobians(rigid_step(cfg, controller.vehicle, s.sample_time_s)), solver.N, solver.N,
-                      solver.delay)  # fmt: skip
+                      solver.delay, solver.n)  # fmt: skip
     lay = controller.layout.slices
     v = dict(values, N=solver.N, NR=solver.n, NX=13, max_iter=solver.max_iter, max_pass=solver.max_pass,
              lag=repr(solver.lag), cam=_array(solver.cam), lb=_array(solver.lb[: solver.n]),
