@@ -17,7 +17,6 @@ import logging
 import math
 import os
 import shutil
-import subprocess
 import tempfile
 import time
 from importlib import resources
@@ -27,11 +26,12 @@ import casadi as ca
 import numpy as np
 
 from octospar.control.solver import SolveInfo
-from octospar.model.codegen import cache_dir
+from octospar.model.codegen import build_library, cache_dir, content_key, content_named
 from octospar.model.layout import VectorLayout
 
 _log = logging.getLogger(__name__)
-_LIBS: dict[str, ctypes.CDLL] = {}
+#: per process, by the step's content key, horizon, dead time and rotor count: the loaded library (None: no compiler)
+_LIBS: dict[tuple[str, int, int, int], ctypes.CDLL | None] = {}
 
 
 def _has_avx2() -> bool:
@@ -55,9 +55,8 @@ def step_jacobians(step: ca.Function) -> ca.Function:
 
 def c_source(lin: ca.Function, N: int, NP: int, delay: int, n_rotors: int) -> str:
     """The whole RTI step as one C translation unit: the generated Jacobians, then ``pose_rti.c``."""
-    key = hashlib.sha1(lin.serialize().encode()).hexdigest()[:12]
-    name = f"octo_lin_{key}"
-    named = ca.Function(name, lin.sx_in(), lin.call(lin.sx_in()))
+    named = content_named(lin, "octo_lin")
+    name = named.name()
     with tempfile.TemporaryDirectory() as tmp:
         gen = ca.CodeGenerator(f"{name}.c", {"with_header": False})
         gen.add(named)
@@ -69,26 +68,21 @@ def c_source(lin: ca.Function, N: int, NP: int, delay: int, n_rotors: int) -> st
 
 
 def compile_source(source: str) -> ctypes.CDLL | None:
-    """Compile (once, cached by content) and load; None without a working C compiler."""
+    """Compile (once, cached by content and flags) and load; None without a working C compiler."""
     key = hashlib.sha1((source + " ".join(CFLAGS)).encode()).hexdigest()[:16]
-    if key in _LIBS:
-        return _LIBS[key]
     lib = cache_dir("mpc") / f"pose_rti_{key}.so"
     if not lib.exists():
         cc = shutil.which("gcc") or shutil.which("cc")
         if cc is None:
             return None
         with tempfile.TemporaryDirectory(dir=lib.parent) as tmp:
-            c_file, out = Path(tmp, "pose_rti.c"), Path(tmp, lib.name)
+            c_file = Path(tmp, "pose_rti.c")
             c_file.write_text(source)
-            proc = subprocess.run([cc, *CFLAGS, "-fPIC", "-shared", str(c_file), "-o", str(out), "-lm"],
-                                  capture_output=True, text=True)  # fmt: skip
-            if proc.returncode != 0:
-                _log.warning(f"{cc} could not compile the pose RTI: {(proc.stderr.strip().splitlines() or ['?'])[-1]}")
+            error = build_library(cc, c_file, Path(tmp, lib.name), lib, CFLAGS, ("-lm",))
+            if error is not None:
+                _log.warning(f"{cc} could not compile the pose RTI: {error}")
                 return None
-            os.replace(out, lib)
-    _LIBS[key] = ctypes.CDLL(str(lib))
-    return _LIBS[key]
+    return ctypes.CDLL(str(lib))
 
 
 _D = ctypes.POINTER(ctypes.c_double)
@@ -126,7 +120,10 @@ class RiccatiRTI:
     def __init__(self, step: ca.Function, layout: VectorLayout, N: int, delay: int, cam: np.ndarray, lag: float,
                  lb: np.ndarray, ub: np.ndarray, *, max_iter: int = 1, max_pass: int = 20):  # fmt: skip
         self.n, self.N, self.delay, self.layout = cam.shape[1], N, delay, layout
-        lib = compile_source(c_source(step_jacobians(step), N, N, delay, self.n))
+        key = (content_key(step), N, delay, self.n)
+        if key not in _LIBS:  # a new flight of the same model and horizon generates and compiles nothing
+            _LIBS[key] = compile_source(c_source(step_jacobians(step), N, N, delay, self.n))
+        lib = _LIBS[key]
         if lib is None:
             raise RuntimeError("the pose NMPC's Riccati solver needs a C compiler (gcc or cc)")
         self._fn = lib.pose_rti

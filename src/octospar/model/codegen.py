@@ -92,6 +92,20 @@ def _notice(stem: str, c_bytes: int, folder: Path) -> None:
         _log.info(f"compiling {what} to C ({c_bytes / 1e6:.1f} MB of code): 1-3 minutes, once")
 
 
+def build_library(
+    cc: str, c_file: Path, out: Path, lib: Path, flags: tuple[str, ...], libs: tuple[str, ...] = ()
+) -> str | None:
+    """Compile ``c_file`` into the shared library ``out`` and move it to ``lib`` (atomic: parallel workers
+    never load a half-written file); None, or the compiler's last line of error."""
+    proc = subprocess.run([cc, *flags, "-fPIC", "-shared", str(c_file), "-o", str(out), *libs],
+                          capture_output=True, text=True)  # fmt: skip
+    if proc.returncode != 0:
+        return (proc.stderr.strip().splitlines() or ["?"])[-1]
+    _COMPILED[0] += 1
+    os.replace(out, lib)
+    return None
+
+
 def _compile(fn: ca.Function, kind: str) -> ca.Function | None:
     """C-compile ``fn`` with gcc -O3 (and :data:`LEAN_FLAGS` for a large file), cached on disk by its name and
     CasADi's version; None if no compiler works.
@@ -119,15 +133,10 @@ def _compile(fn: ca.Function, kind: str) -> ca.Function | None:
             size = c_file.stat().st_size
             lean = LEAN_FLAGS if size > LARGE_C_BYTES else ()
             _notice(stem, size, lib.parent)
-            proc = subprocess.run([cc, "-O3", *lean, "-fPIC", "-shared", str(c_file), "-o", str(out)],
-                                  capture_output=True, text=True)  # fmt: skip
-            if proc.returncode != 0:
-                _uncompiled(
-                    f"{cc} could not compile {stem}.c ({(proc.stderr.strip().splitlines() or ['?'])[-1][:120]})"
-                )
+            error = build_library(cc, c_file, out, lib, ("-O3", *lean))
+            if error is not None:
+                _uncompiled(f"{cc} could not compile {stem}.c ({error[:120]})")
                 return None
-            _COMPILED[0] += 1
-            os.replace(out, lib)  # atomic: parallel workers never load a half-written file
     try:
         return ca.external(fn.name(), str(lib))
     except RuntimeError:
