@@ -26,11 +26,11 @@ import numpy as np
 from octospar.control.attitude import PARAMETERS, AttitudeMPC, prediction_step
 from octospar.control.cascade import CascadeController
 from octospar.control.mpc import RecedingHorizon
-from octospar.control.pose import PoseController
-from octospar.control.riccati import RiccatiRTI
+from octospar.control.pose import PoseController, rigid_step
+from octospar.control.riccati import CFLAGS, RiccatiRTI, c_source, step_jacobians
 from octospar.design import vehicle_of
 from octospar.errors import InputError
-from octospar.export import attitude_templates, pose_rti, programs, templates
+from octospar.export import attitude_templates, pose_templates, programs, templates
 from octospar.model.layout import VectorLayout
 from octospar.model.vehicle import VehicleModel
 from octospar.params import Config
@@ -170,6 +170,7 @@ def _values(t: _Target, prefix: str, fns: list[ca.Function]) -> dict[str, Any]:
         rj=fns[0].name(), qp=fns[1].name(), line=fns[2].name(), lb=_array(solver.lb[: t.horizon.nu]).strip(),
         ub=_array(solver.ub[: t.horizon.nu]).strip(), plan=_array(t.horizon.plan), p0=_array(t.base_p),
         table="\n".join(f"| `{n}` | {i} | {k} | {note} |" for n, i, k, note in rows),
+        cflags="-O2", objs=f"{prefix}_casadi.o {prefix}.o", deps=f"{prefix}_casadi.h",
         **{k: max(getattr(fn, k)() for fn in fns) for k in ("sz_arg", "sz_res", "sz_iw", "sz_w")},
         fields="", api="", init="", init_doc="", driver_doc="", plant_doc="", api_doc="", include="",
         in_doc=f"p[{t.layout.size}]", out_doc=f"u[{t.horizon.nu}] {t.unit}",
@@ -184,6 +185,26 @@ def _values(t: _Target, prefix: str, fns: list[ca.Function]) -> dict[str, Any]:
         v.update(attitude_templates.VALUES, init=init, tilt=_num(DEMO_TILT_RAD), retilt=DEMO_RETILT, b0=_num(k.b0),
                  a1=_num(k.a1), a2=_num(k.a2))  # fmt: skip
     return v
+
+
+def _riccati_source(c: PoseController) -> str:
+    """The C translation unit octospar itself compiles for ``c``'s Riccati RTI."""
+    solver, s = c.horizon.solver, c.settings
+    assert isinstance(solver, RiccatiRTI)
+    lin = step_jacobians(rigid_step(c.config, c.vehicle, s.sample_time_s))
+    return c_source(lin, solver.N, solver.N, solver.delay, solver.n)
+
+
+def _riccati_values(t: _Target, prefix: str) -> dict[str, Any]:
+    """What the pose RTI's templates (and the shared example and Makefile) substitute."""
+    solver, U = t.horizon.solver, prefix.upper()
+    assert isinstance(solver, RiccatiRTI)
+    return dict(t.extra, c=t.name, P=prefix, U=U, title=t.title, unit=t.unit, include="", np=t.layout.size,
+                in_doc=f"p[{t.layout.size}]", out_doc=f"u[{solver.n}] {t.unit}", offsets=_offsets(t, U)[1],
+                Ts=_num(t.Ts), N=solver.N, NR=solver.n, max_iter=solver.max_iter, max_pass=solver.max_pass,
+                lag=_num(solver.lag), cam=_array(solver.cam).strip(), lb=_array(solver.lb[: solver.n]).strip(),
+                ub=_array(solver.ub[: solver.n]).strip(), plan=_array(t.horizon.plan).strip(),
+                cflags=" ".join(CFLAGS), objs=f"{prefix}_rti.o {prefix}.o", deps="")  # fmt: skip
 
 
 def _build(out: Path) -> bool:
@@ -234,18 +255,19 @@ def export_c(controller: str, config: Config, out: Path, *, vehicle: VehicleMode
         raise InputError(f"{out}: cannot create the folder ({exc.strerror})", "out") from None
     t = _target(controller, config, vehicle_of(config) if vehicle is None else vehicle)
     prefix = f"octo_{controller}"
-    if t.pose is not None and isinstance(t.horizon.solver, RiccatiRTI):  # the solver octospar flies, its own C
-        values = dict(t.extra, np=t.layout.size, offsets=_offsets(t, prefix.upper())[1], Ts=_num(t.Ts))
-        pose_rti.write(t.pose, out, values)
-        built = build and _build(out)
-        return ExportResult(out, out / f"lib{prefix}.a" if built else None, out / ("example" if built else "example.c"),
-                            out / "octospar_pose.h")  # fmt: skip
-    v = _values(t, prefix, _generate(t, config, prefix, out))
-    own = attitude_templates if t.attitude is not None else None
     header = out / f"octospar_{controller}.h"
-    texts = {header.name: templates.HEADER, f"{prefix}.c": templates.DRIVER + (own.DRIVER if own else ""),
-             "example.c": programs.EXAMPLE.replace("${specific}", own.EXAMPLE if own else programs.SOLVE_EXAMPLE),
-             "Makefile": programs.MAKEFILE, "README.md": programs.README}  # fmt: skip
+    solve_example = programs.EXAMPLE.replace("${specific}", programs.SOLVE_EXAMPLE)
+    if t.pose is not None and isinstance(t.horizon.solver, RiccatiRTI):  # the solver octospar flies, its own C
+        v = _riccati_values(t, prefix)
+        (out / "octo_pose_rti.c").write_text(_riccati_source(t.pose), encoding="utf-8")
+        texts = {header.name: pose_templates.HEADER, f"{prefix}.c": pose_templates.DRIVER, "example.c": solve_example,
+                 "Makefile": programs.MAKEFILE, "README.md": pose_templates.README}  # fmt: skip
+    else:
+        v = _values(t, prefix, _generate(t, config, prefix, out))
+        own = attitude_templates if t.attitude is not None else None
+        texts = {header.name: templates.HEADER, f"{prefix}.c": templates.DRIVER + (own.DRIVER if own else ""),
+                 "example.c": programs.EXAMPLE.replace("${specific}", own.EXAMPLE) if own else solve_example,
+                 "Makefile": programs.MAKEFILE, "README.md": programs.README}  # fmt: skip
     for name, text in texts.items():
         (out / name).write_text(Template(text).substitute(v), encoding="utf-8")
     built = build and _build(out)

@@ -109,16 +109,16 @@ static double bench_call(int k) {
 MAKEFILE = """\
 # Builds lib${P}.a and the example with the C compiler alone (libc, libm): `make`, `make clean`.
 CC ?= cc
-CFLAGS ?= -O2
+CFLAGS ?= ${cflags}
 LIB = lib${P}.a
-OBJ = ${P}_casadi.o ${P}.o
+OBJ = ${objs}
 
 all: $$(LIB) example
 
 $$(LIB): $$(OBJ)
 \t$$(AR) rcs $$@ $$(OBJ)
 
-%.o: %.c octospar_${c}.h ${P}_casadi.h
+%.o: %.c octospar_${c}.h ${deps}
 \t$$(CC) $$(CFLAGS) -c $$< -o $$@
 
 example: example.c $$(LIB)
