@@ -157,24 +157,6 @@ def test_bench_bad_config_is_one_line_and_runs_nothing(tmp_path, cli, monkeypatc
     assert code == 2 and out == "" and err.count("\n") == 1 and "rotor.K_F_N" in err
 
 
-def test_every_command_takes_json():
-    import typer
-
-    from octospar.cli.main import app
-
-    def leaves(cmd, prefix=""):
-        subs = getattr(cmd, "commands", None)
-        if subs is None:
-            yield prefix.strip(), cmd
-            return
-        for name, sub in subs.items():
-            yield from leaves(sub, f"{prefix} {name}")
-
-    missing = [name for name, c in leaves(typer.main.get_command(app))
-               if "--json" not in [o for p in c.params for o in getattr(p, "opts", [])]]  # fmt: skip
-    assert not missing, f"commands without --json: {missing}"
-
-
 def test_config_show_json_round_trips(cli_json):
     from octospar.params import from_dict, preset
 

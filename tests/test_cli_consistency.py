@@ -316,3 +316,9 @@ def test_bench_times_a_preset_as_it_does_a_file(cli, monkeypatch):
     assert data["preset"] == "thesis" and data["config"] is None
     assert {case for case, _ in calls} == {"design", "plant", "estimation", "flight"}
     assert all(cfg == preset("thesis") for _, cfg in calls)  # every case times the thesis, not the default
+
+
+def test_every_command_takes_json():
+    missing = [name for name, c in commands()
+               if "--json" not in [o for p in c.params for o in getattr(p, "opts", [])]]  # fmt: skip
+    assert not missing, f"commands without --json: {missing}"
