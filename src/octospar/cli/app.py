@@ -83,14 +83,18 @@ ConfigOpt = Annotated[
     Path | None,
     typer.Option("--config", metavar="FILE", help="YAML config file; its sections override the preset."),
 ]
+
+
+def preset_option(help: str) -> Any:
+    """The ``--preset NAME`` option (its choices checked, "did you mean") with a command's own help."""
+    return typer.Option("--preset", metavar="NAME", parser=choice(PRESET_NAMES, "preset"), help=help)
+
+
 PresetOpt = Annotated[
     PresetName | None,
-    typer.Option(
-        "--preset",
-        metavar="NAME",
-        parser=choice(PRESET_NAMES, "preset"),
-        help=f"Base preset: {', '.join(PRESET_NAMES)} (default {DEFAULT_PRESET}); a --config file's own `preset:` "
-        "must not name another.",
+    preset_option(
+        f"Base preset: {', '.join(PRESET_NAMES)} (default {DEFAULT_PRESET}); a --config file's own `preset:` "
+        "must not name another."
     ),
 ]
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print machine-readable JSON instead of tables.")]

@@ -21,6 +21,7 @@ from octospar.cli.app import (
     config_for,
     emit,
     out_file,
+    preset_option,
     with_options,
 )
 from octospar.cli.app import console as _console
@@ -267,12 +268,9 @@ def bench(
     ] = None,
     preset_name: Annotated[
         PresetName | None,
-        typer.Option(
-            "--preset",
-            metavar="NAME",
-            parser=choice(PRESET_NAMES, "preset"),
-            help=f"Time this preset ({', '.join(PRESET_NAMES)}) "
-            "as --config does a file (with --config: the file's base; its own `preset:` must not name another).",
+        preset_option(
+            f"Time this preset ({', '.join(PRESET_NAMES)}) "
+            "as --config does a file (with --config: the file's base; its own `preset:` must not name another)."
         ),
     ] = None,
     quick: Annotated[bool, typer.Option("--quick", help="One repeat per case; skip the slowest case.")] = False,

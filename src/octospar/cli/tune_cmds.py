@@ -7,7 +7,7 @@ from typing import Annotated, Any, Literal
 
 import typer
 
-from octospar.cli.app import PRESET_NAMES, JsonOpt, PresetName, app, choice, console, emit, finite
+from octospar.cli.app import PRESET_NAMES, JsonOpt, PresetName, app, choice, console, emit, finite, preset_option
 from octospar.errors import InputError
 from octospar.params.environment import GEOMETRY_HELP
 
@@ -83,12 +83,7 @@ def tune(
     ] = None,
     preset: Annotated[
         PresetName | None,
-        typer.Option(
-            "--preset",
-            metavar="NAME",
-            parser=choice(PRESET_NAMES, "preset"),
-            help=f"Base preset: {', '.join(PRESET_NAMES)} (default: the spec's, octospar).",
-        ),
+        preset_option(f"Base preset: {', '.join(PRESET_NAMES)} (default: the spec's, octospar)."),
     ] = None,
     config: Annotated[
         Path | None, typer.Option("--config", metavar="FILE", help="Base config file (YAML), over --preset.")
