@@ -150,6 +150,11 @@ class RiccatiRTI:
                       ctypes.cast(self._act.ctypes.data, ctypes.POINTER(ctypes.c_int)), ptr(self._info))  # fmt: skip
         self._r, self._rr = s["sqrt_R"].start, s["sqrt_R_d"].start
 
+    def reset(self) -> None:
+        """Forget the last solve's active set and predicted states (the next solve starts as the first)."""
+        self.active[:] = 0
+        self.states[:] = np.nan
+
     def iterate(self, U: np.ndarray, p: np.ndarray, active: np.ndarray | None = None,
                 states: np.ndarray | None = None) -> tuple[np.ndarray, float, int, int]:  # fmt: skip
         """One RTI from the plan U, the active set ``active`` (default: all free) and the predicted states

@@ -20,9 +20,7 @@ import casadi as ca
 import numpy as np
 
 from octospar.control.pose import pose_residual
-from octospar.params import preset
-from octospar.studies.bench.closed_loop import RecordingSolver
-from octospar.studies.flights import fly
+from octospar.studies.bench import pose
 
 #: how each side solves the OCP (one real-time iteration of Gauss-Newton SQP per solve on both)
 FORMULATIONS = {
@@ -55,19 +53,11 @@ def record(path: str | Path, duration_s: float = 20.0, seed: int = 0) -> dict[st
         ``problems``, ``path`` and ``replay_max_N`` [N]: the largest difference between a re-solved plan,
         shifted, and the warm start the flight gave the next solve (0: the replay is the flight's).
     """
-    cfg = preset("octospar")
-    rec: dict[str, RecordingSolver] = {}
-
-    def instrument(loop) -> None:
-        h = loop.controller.horizon
-        rec["pose"] = h.solver = RecordingSolver(h.solver)
-
-    flight = fly(cfg, "worst-case", disturbance=10, duration_s=duration_s, geometry="spar", seed=seed,
-                 instrument=instrument)  # fmt: skip
-    ctl, solver = flight.loop.controller, rec["pose"].solver
+    ctl, problems = pose.record(duration_s, seed)
+    solver = ctl.horizon.solver
     n, N, v = ctl.vehicle.n_rotors, ctl.settings.Np, ctl.config.vehicle
-    P = np.array([p for p, _ in rec["pose"].problems])
-    U0 = np.array([u for _, u in rec["pose"].problems])
+    P = np.array([p for p, _ in problems])
+    U0 = np.array([u for _, u in problems])
     lb, ub = np.asarray(solver.lb).reshape(N, n), np.asarray(solver.ub).reshape(N, n)
     if not (np.all(lb == lb[0]) and np.all(ub == ub[0])):
         raise RuntimeError("the rotor bounds changed in flight (a rotor fault?); the peer assumes constant bounds")
@@ -91,7 +81,7 @@ def record(path: str | Path, duration_s: float = 20.0, seed: int = 0) -> dict[st
 
 def _resolve(solver, P: np.ndarray, U0: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """octospar's solver on every problem in flight order from its warm start: plans [N], times [s], statuses."""
-    solver.active[:] = 0  # the active set the flight started from
+    solver.reset()  # the active set and predicted states the flight started from
     out = [solver.solve(u0, p) for p, u0 in zip(P, U0)]
     return (np.array([U for U, _ in out]), np.array([i.solve_time_s for _, i in out]),
             np.array([i.status for _, i in out]))  # fmt: skip

@@ -20,7 +20,8 @@ BLOCKED: dict[str, Any] = {"Nc": 4, "move_steps": 2, "solver": "condensed"}
 
 
 def record(duration_s: float, seed: int = 0) -> tuple[PoseController, list[tuple[np.ndarray, np.ndarray]]]:
-    """Every (p, u0) the default preset's pose NMPC solves in a spar worst-case x10 flight of ``duration_s`` [s]."""
+    """Every (p, u0) the default preset's pose NMPC solves in a spar worst-case x10 flight of ``duration_s`` [s],
+    and its controller (its own solver back in place)."""
     rec: dict[str, Any] = {}
 
     def instrument(loop) -> None:
@@ -29,6 +30,7 @@ def record(duration_s: float, seed: int = 0) -> tuple[PoseController, list[tuple
 
     fly(preset("octospar"), "worst-case", disturbance=10, duration_s=duration_s, geometry="spar", seed=seed,
         instrument=instrument)  # fmt: skip
+    rec["ctl"].horizon.solver = rec["solver"].solver
     return rec["ctl"], rec["solver"].problems
 
 
@@ -61,7 +63,7 @@ def mpc_pose_case(duration_s: float = 20.0, repeats: int = 3, compiled_blocked: 
         plan's: median, p10, p90).
     """
     ctl, problems = record(duration_s)
-    solver = ctl.horizon.solver.solver if isinstance(ctl.horizon.solver, RecordingSolver) else ctl.horizon.solver
+    solver = ctl.horizon.solver
     cost = full_cost(ctl)
     n, s = ctl.vehicle.n_rotors, ctl.settings
     sim = dataclasses.replace(ctl.config.simulation, compiled=compiled_blocked)
@@ -73,6 +75,7 @@ def mpc_pose_case(duration_s: float = 20.0, repeats: int = 3, compiled_blocked: 
     ratios: list[float] = []
     passes: list[int] = []
     for rep in range(repeats):
+        solver.reset()  # each pass replays the flight from its first solve
         times, times_b = [], []
         plan_b = np.tile(np.asarray(blocked.horizon.plan[:n]), bs.Nc)
         for i, (p, u0) in enumerate(problems):
