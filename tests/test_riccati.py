@@ -11,26 +11,23 @@ from octospar.api import load_config
 from octospar.control.pose import pose_residual
 from octospar.errors import InputError
 from octospar.params import preset
-from octospar.studies.bench.closed_loop import RecordingSolver
-from octospar.studies.flights import fly
+from octospar.studies.bench.pose import record
+
+
+def residual_jacobian(settings, config, vehicle, delay) -> ca.Function:
+    """(U, p) -> (r, dr/dU) of the full pose OCP."""
+    res = pose_residual(settings, config, vehicle, delay)
+    U, p = ca.MX.sym("U", res.size1_in(0)), ca.MX.sym("p", res.size1_in(1))
+    r = res(U, p)
+    return ca.Function("rj", [U, p], [r, ca.jacobian(r, U)])
 
 
 @pytest.fixture(scope="module")
 def recorded():
-    """Problems of a 3 s spar worst-case x10 flight of the default preset, and its controller."""
-    rec = {}
-
-    def instrument(loop):
-        rec["ctl"] = loop.controller
-        rec["rec"] = loop.controller.horizon.solver = RecordingSolver(loop.controller.horizon.solver)
-
-    fly(preset("octospar"), "worst-case", disturbance=10, duration_s=3.0, geometry="spar", seed=10_201,
-        instrument=instrument)  # fmt: skip
-    ctl = rec["ctl"]
-    res = pose_residual(ctl.settings, ctl.config, ctl.vehicle, ctl.delay)
-    U, p = ca.MX.sym("U", res.size1_in(0)), ca.MX.sym("p", res.size1_in(1))
-    r = res(U, p)
-    return ctl, rec["rec"], ca.Function("rj", [U, p], [r, ca.jacobian(r, U)])
+    """A 3 s spar worst-case x10 flight of the default preset: its controller, the problems it solved, and the
+    residual's Jacobian."""
+    ctl, problems = record(3.0, seed=10_201)
+    return ctl, problems, residual_jacobian(ctl.settings, ctl.config, ctl.vehicle, ctl.delay)
 
 
 def dense_step(rj, u0, p, lb, ub):
@@ -44,10 +41,10 @@ def dense_step(rj, u0, p, lb, ub):
 
 
 def test_the_rti_is_the_exact_box_qp_step_of_the_full_ocp(recorded):
-    ctl, rec, rj = recorded
-    solver = rec.solver
+    ctl, problems, rj = recorded
+    solver = ctl.horizon.solver
     assert solver.N == 40 and ctl.settings.Nc == 40 and ctl.settings.move_steps == 1  # all 40 moves free
-    for p, u0 in rec.problems[5::25]:
+    for p, u0 in problems[5::25]:
         u0 = np.clip(u0, solver.lb, solver.ub)
         plan, cost, passes, status = solver.iterate(u0, p)
         exact, r = dense_step(rj, u0, p, solver.lb, solver.ub)
@@ -57,9 +54,9 @@ def test_the_rti_is_the_exact_box_qp_step_of_the_full_ocp(recorded):
 
 
 def test_tight_bounds_and_a_lost_rotor_are_honoured_exactly(recorded):
-    ctl, rec, rj = recorded
-    solver = rec.solver
-    p, u0 = rec.problems[-1]
+    ctl, problems, rj = recorded
+    solver = ctl.horizon.solver
+    p, u0 = problems[-1]
     lb, ub = solver.lb.copy(), solver.ub.copy()
     try:  # a tighter upper bound on every rotor and rotor 3 gone: many inputs on their bounds
         solver.ub = np.maximum(lb, np.minimum(ub, np.tile(np.median(u0.reshape(-1, 8), axis=0), 40) + 0.05))
@@ -79,11 +76,11 @@ def test_tight_bounds_and_a_lost_rotor_are_honoured_exactly(recorded):
 
 
 def test_a_non_finite_problem_is_reported_and_the_plan_kept(recorded):
-    _, rec, _ = recorded
-    p, u0 = rec.problems[0]
+    ctl, problems, _ = recorded
+    p, u0 = problems[0]
     bad = p.copy()
     bad[0] = np.nan
-    plan, info = rec.solver.solve(u0, bad)
+    plan, info = ctl.horizon.solver.solve(u0, bad)
     assert info.status == "nonfinite" and not info.success and np.all(np.isfinite(plan))
 
 
@@ -115,10 +112,7 @@ def test_any_number_of_rotors():
     p = ctl.layout.pack(ctl._p.copy(), x=x, f=hover, pending=np.tile(hover, 2), u_last=hover,
                         ref=np.tile([0, 0, 0, 0.05, 0.0, 0.0], 40), u_ff=np.tile(hover, 40))  # fmt: skip
     u0 = np.clip(np.tile(hover, 40) + 0.01 * rng.standard_normal(240), solver.lb, solver.ub)
-    res = pose_residual(ctl.settings, ctl.config, six, ctl.delay)
-    U, P = ca.MX.sym("U", 240), ca.MX.sym("p", res.size1_in(1))
-    r = res(U, P)
     plan, cost, _, status = solver.iterate(u0, p)
-    exact, rv = dense_step(ca.Function("rj", [U, P], [r, ca.jacobian(r, U)]), u0, p, solver.lb, solver.ub)
+    exact, rv = dense_step(residual_jacobian(ctl.settings, ctl.config, six, ctl.delay), u0, p, solver.lb, solver.ub)
     assert status == 0 and cost == pytest.approx(rv @ rv, rel=1e-10)
     assert np.max(np.abs(plan - exact)) < 1e-7 * max(1.0, np.max(np.abs(exact - u0)))
