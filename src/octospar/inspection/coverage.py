@@ -138,7 +138,7 @@ class Coverage:
         code = np.array([WALLS.index(name) for name in self.walls])[w]
         return code, (self.around_edges_m[cols] - lo) / span, (self.around_edges_m[cols + 1] - lo) / span
 
-    def wall_points(self, blade: Blade, column, u, y) -> np.ndarray:
+    def wall_points(self, blade: Blade, column, u, y, inset_m: float = 0.0) -> np.ndarray:
         """Points (..., 3) on the wall in the centre-line frame (ex, y, ez) [m].
 
         Parameters
@@ -151,11 +151,14 @@ class Coverage:
             Where across the column: 0 its start edge, 1 its end edge [-].
         y
             Depth(s) [m].
+        inset_m
+            Moved this far inside, along the wall's normal (across the section) [m].
         """
         code, s0, s1 = self._columns()
         column = np.asarray(column, dtype=int)
         s = s0[column] + np.asarray(u, dtype=float) * (s1 - s0)[column]
-        return _surface(blade, code[column], s, np.asarray(y, dtype=float), 0.0, 0.0)[0]
+        points, normals = _surface(blade, code[column], s, np.asarray(y, dtype=float), 0.0, 0.0)
+        return points + inset_m * normals
 
     def patch_centres(self, blade: Blade) -> np.ndarray:
         """The patches' centres (nd, na, 3) in the centre-line frame (ex, y, ez) [m], for drawing."""
