@@ -108,12 +108,27 @@ def test_pose_export_writes_the_sources(tmp_path):
     assert (tmp_path / "blocked" / "octo_pose_casadi.c").is_file()
 
 
-@needs_cc
-def test_exported_pose_nmpc_is_bitwise_the_python_one(tmp_path):
+class Turning:
+    """The flight's trajectory with an attitude: a yaw about z at 2.5 rad/s from level at t = 0."""
+
+    def __init__(self, trajectory):
+        self.trajectory = trajectory
+
+    def __getattr__(self, name):  # lookahead, preview, velocity, acceleration: the flight's
+        return getattr(self.trajectory, name)
+
+    def attitude(self, t):
+        t = np.asarray(t)
+        return np.stack([np.cos(1.25 * t), 0 * t, 0 * t, np.sin(1.25 * t)], axis=-1)
+
+
+def pose_problems(cfg: Config, attitude: bool) -> tuple[np.ndarray, np.ndarray]:
+    """The pose NMPC's p of every solve of 1.5 s of the spar's worst case x10 (its trajectory :class:`Turning`
+    if ``attitude``), and Python's [command, status, iterations]."""
     rows, out = [], []
 
     def instrument(loop) -> None:
-        solve = loop.controller.horizon.solve
+        solve, step = loop.controller.horizon.solve, loop.controller.step
 
         def recorded_solve(p):
             u, info = solve(p)
@@ -122,13 +137,25 @@ def test_exported_pose_nmpc_is_bitwise_the_python_one(tmp_path):
             return u, info
 
         loop.controller.horizon.solve = recorded_solve
+        if attitude:
+            loop.controller.step = lambda t, estimate, trajectory: step(t, estimate, Turning(trajectory))
 
-    cfg = preset("octospar")
     fly(cfg, "worst-case", disturbance=10, geometry="spar", duration_s=1.5, seed=10_202, instrument=instrument)
+    return np.array(rows), np.array(out)
+
+
+@needs_cc
+def test_exported_pose_nmpc_is_bitwise_the_python_one(tmp_path):
+    cfg = preset("octospar")
+    rows, out = pose_problems(cfg, attitude=False)
     result = export_c("pose", cfg, tmp_path)
-    c = replay(result.example, np.array(rows))
+    c = replay(result.example, rows)
     assert len(c) == len(out) >= 100
-    np.testing.assert_array_equal(c, np.array(out))  # every command bit for bit, statuses and iterations
+    np.testing.assert_array_equal(c, out)  # every command bit for bit, statuses and iterations
+    rows, out = pose_problems(cfg, attitude=True)  # the attitude reference, through q0 = 0 at 1.26 s
+    q = rows[:, 9:13]
+    assert np.sum(np.sum(q[1:] * q[:-1], axis=1) < 0) == 1  # x's quaternion changed hemisphere, once
+    np.testing.assert_array_equal(replay(result.example, rows), out)
     bench = json.loads(subprocess.run([str(result.example), "--bench", "50"], capture_output=True, text=True,
                                       check=True).stdout)  # fmt: skip
     assert bench["calls"] == 50 and 0 < bench["p50_us"] <= bench["p99_us"]

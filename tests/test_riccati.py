@@ -2,6 +2,7 @@
 
 import dataclasses
 import itertools
+import math
 
 import casadi as ca
 import numpy as np
@@ -50,6 +51,23 @@ def test_the_rti_is_the_exact_box_qp_step_of_the_full_ocp(recorded):
         exact, r = dense_step(rj, u0, p, solver.lb, solver.ub)
         assert status == 0 and passes >= 1
         assert cost == pytest.approx(r @ r, rel=1e-10)  # the C rollout's cost is the residual's
+        assert np.max(np.abs(plan - exact)) < 1e-7 * max(1.0, np.max(np.abs(exact - u0)))
+
+
+def test_the_rti_is_exact_with_an_attitude_reference_too(recorded):
+    """A yaw of 30 degrees about z turning at 0.3 rad/s, and a small roll: the reference's w and q[1:4] (the
+    last 6 of each stage's 12) enter the C recursion as the residual's."""
+    ctl, problems, rj = recorded
+    solver = ctl.horizon.solver
+    ref = np.zeros((40, 12))
+    ref[:, 6:] = [0.0, 0.0, 0.3, 0.02, 0.0, math.sin(math.radians(15))]
+    for p, u0 in problems[5::50]:
+        p = ctl.layout.pack(p.copy(), ref=np.c_[ctl.layout.split(p)["ref"].reshape(40, 12)[:, :6], ref[:, 6:]].ravel())
+        u0 = np.clip(u0, solver.lb, solver.ub)
+        plan, cost, passes, status = solver.iterate(u0, p)
+        exact, r = dense_step(rj, u0, p, solver.lb, solver.ub)
+        assert status == 0 and np.max(np.abs(plan - u0)) > 0.1  # the attitude's step is a large one
+        assert cost == pytest.approx(r @ r, rel=1e-10)
         assert np.max(np.abs(plan - exact)) < 1e-7 * max(1.0, np.max(np.abs(exact - u0)))
 
 
@@ -110,7 +128,7 @@ def test_any_number_of_rotors():
     x = np.r_[0.1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]
     hover = ctl.horizon.plan[:6]
     p = ctl.layout.pack(ctl._p.copy(), x=x, f=hover, pending=np.tile(hover, 2), u_last=hover,
-                        ref=np.tile([0, 0, 0, 0.05, 0.0, 0.0], 40), u_ff=np.tile(hover, 40))  # fmt: skip
+                        ref=np.tile([0, 0, 0, 0.05, 0.0, 0.0, *np.zeros(6)], 40), u_ff=np.tile(hover, 40))  # fmt: skip
     u0 = np.clip(np.tile(hover, 40) + 0.01 * rng.standard_normal(240), solver.lb, solver.ub)
     plan, cost, _, status = solver.iterate(u0, p)
     exact, rv = dense_step(residual_jacobian(ctl.settings, ctl.config, six, ctl.delay), u0, p, solver.lb, solver.ub)

@@ -9,8 +9,8 @@ then solves every problem in flight order, each warm-started from its own shifte
 
 The formulation: the dead time's known commands are applied before the OCP, whose state is then
 s = [x (13), f (8), u_prev (8)] (nx = 29, nu = 8) with discrete dynamics; NONLINEAR_LS on the residual
-[v, p, w, q_1:3] (against the reference), u (against the feed-forward) and u - u_prev; SQP_RTI, Gauss-Newton,
-HPIPM after partial condensing to 5 stages.
+[v, p, w, q_1:3] (against the reference's, 12 per stage), u (against the feed-forward) and u - u_prev;
+SQP_RTI, Gauss-Newton, HPIPM after partial condensing to 5 stages.
 
 Usage: ``python bench/peer/acados_pose.py RECORDED.npz OUT.npz [--build DIR]`` with ACADOS_SOURCE_DIR,
 ACADOS_PYTHON_INTERFACE_PATH, TERA_PATH and LD_LIBRARY_PATH set (``bench/peer/run.sh`` sets them).
@@ -77,17 +77,18 @@ def model_functions(c):
 def stage_targets(c, R: dict, i: int):
     """Problem i's initial state s0 (29, after the dead time), dead-time cost, yref (N, 28) and weights (N, 28)."""
     step, N, D = c["step"], int(c["N"]), int(c["delay"])
-    sqrt_Q, ref = R["sqrt_Q"][i], R["ref"][i].reshape(N, 6)
+    sqrt_Q, ref = R["sqrt_Q"][i], R["ref"][i].reshape(N, -1)  # [v, p, w, q_1:3] per stage (older files: [v, p])
+    ref = np.pad(ref, ((0, 0), (0, 12 - ref.shape[1])))
     x, f, ext = ca.DM(R["x"][i]), ca.DM(R["f"][i]), R["wrench_ext"][i]
     dead = 0.0
     for k in range(D):
         x, f = step(x, f, R["pending"][i][k * NU : (k + 1) * NU], ext)
         xa = np.asarray(x).ravel()
-        e = sqrt_Q * np.r_[xa[0:6] - ref[k], xa[6:9], xa[10:13]]
+        e = sqrt_Q * (np.r_[xa[0:9], xa[10:13]] - ref[k])
         dead += float(e @ e)
     s0 = np.r_[np.asarray(x).ravel(), np.asarray(f).ravel(), R["u_last"][i]]
     yref = np.zeros((N, 28))
-    yref[1 : N - D + 1, 0:6] = ref[D:N]  # stage j's state is x_{D+j}, the reference's row D + j - 1
+    yref[1 : N - D + 1, 0:12] = ref[D:N]  # stage j's state is x_{D+j}, the reference's row D + j - 1
     yref[:, 12:20] = R["u_ff"][i].reshape(N, NU)
     W = np.zeros((N, 28))
     W[1 : N - D + 1, 0:12] = sqrt_Q**2  # x_D is fixed; u_{N-D}.. move no state within the horizon

@@ -4,7 +4,8 @@ One OCP plans the N rotor force commands directly on the 13-state model with the
 first-order lag (time constant tau, exact discretisation) and the dead time (whole prediction
 steps, filled with the commands already issued). The prediction integrates the one rigid-body model
 with one RK4 step per sample; the disturbance wrench estimate is held over the horizon; the
-reference (position and velocity of the flown centre line, a level attitude) is previewed. The
+reference (position and velocity of the flown centre line; the attitude and its body rates where the
+trajectory has :meth:`~octospar.model.blocks.AttitudeTrajectory.attitude`, level otherwise) is previewed. The
 inputs are penalised as deviations from the feed-forward rotor forces (the least-norm allocation of
 the wrench that flies the reference), and bounded by the constrained allocator's per-rotor bounds,
 so no rotor reverses. ``solver: riccati`` (the default) plans all N_p moves free and solves one
@@ -19,6 +20,7 @@ from __future__ import annotations
 
 import logging
 import math
+from collections.abc import Callable
 from typing import Any, Literal
 
 import casadi as ca
@@ -31,16 +33,19 @@ from octospar.environment.blade import walled_axes
 from octospar.model import force_to_fly, rhs
 from octospar.model.blocks import Estimate, Trajectory
 from octospar.model.layout import VectorLayout
-from octospar.model.quaternion import rotation_np
+from octospar.model.quaternion import body_rate_np, rotation_np
 from octospar.model.vehicle import VehicleModel
 from octospar.params import Belief, PoseMPCSettings
+
+#: half the central difference of the attitude reference's body rates [s] (that of the loop's Reference)
+RATE_STEP_S = 0.05
 
 
 def parameter_layout(s: PoseMPCSettings, n: int, delay: int) -> VectorLayout:
     """State (13), rotor forces (n), commands in the dead time (delay x n), last command (n), external
-    wrench (6), reference [v, p] (N_p x 6), feed-forward forces (N_p x n), sqrt weights."""
+    wrench (6), reference [v, p, w, q[1:4]] (N_p x 12), feed-forward forces (N_p x n), sqrt weights."""
     return VectorLayout({"x": 13, "f": n, "pending": max(delay, 1) * n, "u_last": n, "wrench_ext": 6,
-                         "ref": 6 * s.Np, "u_ff": n * s.Np, "sqrt_Q": 12, "sqrt_R": 1, "sqrt_R_d": 1})  # fmt: skip
+                         "ref": 12 * s.Np, "u_ff": n * s.Np, "sqrt_Q": 12, "sqrt_R": 1, "sqrt_R_d": 1})  # fmt: skip
 
 
 def rigid_step(config: Belief, vehicle: VehicleModel, T: float) -> ca.Function:
@@ -87,11 +92,40 @@ def pose_residual(s: PoseMPCSettings, config: Belief, vehicle: VehicleModel, del
         u = planned(k)
         acting = pending[k] if k < delay else planned(k - delay)  # dead time: `delay` samples
         x, f = step(x, f, acting, ext)
-        ref = P["ref"][6 * k : 6 * k + 6]
-        err = ca.vertcat(x[0:6] - ref, x[6:9], x[10:13])  # q0 >= 0 hemisphere: q[1:4] = 0 is level
+        err = ca.vertcat(x[0:9], x[10:13]) - P["ref"][12 * k : 12 * k + 12]  # linear in x: Gauss-Newton as before
         change = u - (P["u_last"] if k == 0 else planned(k - 1))
         res += [P["sqrt_Q"] * err, P["sqrt_R"] * (u - P["u_ff"][n * k : n * (k + 1)]), P["sqrt_R_d"] * change]
     return ca.Function("pose_ocp", [U, p], [ca.vertcat(*res)])
+
+
+def attitude_reference(attitude: Callable[[np.ndarray], np.ndarray], ts: np.ndarray,
+                       h: float = RATE_STEP_S) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """The attitude reference over a preview: its quaternions and body rates.
+
+    Parameters
+    ----------
+    attitude
+        The trajectory's attitude, times (n,) [s] -> unit quaternions [q0, q1, q2, q3] (n, 4)
+        (:meth:`~octospar.model.blocks.AttitudeTrajectory.attitude`).
+    ts
+        The preview's times (n,) [s].
+    h
+        Half the central difference's span [s].
+
+    Returns
+    -------
+    q_ref : numpy.ndarray
+        (n, 4) [-]: the first in the q0 >= 0 hemisphere, each next one's sign that nearer the one before.
+    w_ref : numpy.ndarray
+        (n, 3) [rad/s]: the body rates 2 vec(conj(q) (x) dq/dt), dq/dt by central differences over +-h.
+    """
+    ts = np.asarray(ts, dtype=float)
+    n = len(ts)
+    q_minus, q, q_plus = np.asarray(attitude(np.concatenate([ts - h, ts, ts + h])), dtype=float).reshape(3, n, 4)
+    q = q / np.linalg.norm(q, axis=1, keepdims=True)
+    flips = np.r_[q[0, 0] < 0, np.sum(q[1:] * q[:-1], axis=1) < 0]  # the signs, continuous over the preview
+    q = np.where((np.cumsum(flips) % 2 == 1)[:, None], -q, q)
+    return q, body_rate_np(q_minus, q, q_plus, h)
 
 
 class PoseController:
@@ -172,7 +206,6 @@ class PoseController:
         if round(t / self.tick_s) % self.every:
             return self.command
         s = self.settings
-        x = np.concatenate((estimate.v, estimate.p, estimate.w, estimate.q if estimate.q[0] >= 0 else -estimate.q))
         lookahead = getattr(trajectory, "lookahead", None)  # the loop's Reference: one evaluation for all
         if lookahead is not None:
             ref, vel, acc = lookahead(t, s.Np, s.sample_time_s)
@@ -183,9 +216,20 @@ class PoseController:
                 trajectory.velocity(ts),
                 trajectory.acceleration(ts),
             )
+        full = np.zeros((s.Np, 12))  # [v, p] previewed, [w, q[1:4]] level unless the trajectory has an attitude
+        full[:, :6] = ref
+        attitude = getattr(trajectory, "attitude", None)
+        q = estimate.q
+        if attitude is None:
+            q = q if q[0] >= 0 else -q
+        else:  # at the position preview's times t + k T_s, k = 1..N_p
+            q_ref, full[:, 6:9] = attitude_reference(attitude, t + s.sample_time_s * np.arange(1, s.Np + 1))
+            full[:, 9:] = q_ref[:, 1:]
+            q = q if q @ q_ref[0] >= 0 else -q  # the reference's hemisphere: x - ref small where q is near q_ref
+        x = np.concatenate((estimate.v, estimate.p, estimate.w, q))
         u_ff = self._feedforward(acc, vel, x[9:13], estimate.wrench_ext)
         par = self.layout.pack(self._p.copy(), x=x, f=self.f_model, pending=np.ravel(self.pending),
-                               u_last=self.command, wrench_ext=estimate.wrench_ext, ref=np.ravel(ref),
+                               u_last=self.command, wrench_ext=estimate.wrench_ext, ref=np.ravel(full),
                                u_ff=np.ravel(u_ff))  # fmt: skip
         u, info = self.horizon.solve(par)
         if not info.success:

@@ -4,13 +4,14 @@
  * cost), D (dead time [samples]), NR (rotors), LIN (the CasADi-generated step and Jacobians (x, w, ext) -> (x+, dx+/dx,
  * dx+/dw)), LIN_SZ_IW and LIN_SZ_W (its work sizes), and that function's code.
  *
- * The OCP state is s = [x (13), f (NR rotor forces), u_prev (NR)]; the dead time's known commands are
- * applied before the OCP, so move j acts at prediction step j + D. One step: f~ = a f + b u (exact lag),
- * x+ = RK4(x, CAM f~), u_prev+ = u. The cost is octospar's residual squared: sqrt(Q) on the state error
- * after each step, sqrt(R) on u - u_ff, sqrt(R_d) on u - u_prev. The step linearises at the given states
- * (multiple shooting, the gaps in the QP; or along the rollout of the guess) and solves the linear-quadratic
- * problem by a Riccati recursion that uses the structure of the step (the lag is diagonal, u_prev does not
- * feed the dynamics), inside a primal-dual active-set method for the input bounds. */
+ * The OCP state is s = [x (13), f (NR rotor forces), u_prev (NR)]; the dead time's known commands are applied
+ * before the OCP, so move j acts at prediction step j + D. One step: f~ = a f + b u (exact lag),
+ * x+ = RK4(x, CAM f~), u_prev+ = u. The cost is octospar's residual squared: sqrt(Q) on the state error after
+ * each step ([v, p, w, q[1:4]] of x less the stage's reference), sqrt(R) on u - u_ff, sqrt(R_d) on
+ * u - u_prev. The step linearises at the given states (multiple shooting, the gaps in the QP; or along the
+ * rollout of the guess) and solves the linear-quadratic problem by a Riccati recursion that uses the
+ * structure of the step (the lag is diagonal, u_prev does not feed the dynamics), inside a primal-dual
+ * active-set method for the input bounds. */
 
 #include <string.h>
 
@@ -39,12 +40,11 @@ static int step(const double* x, const double* w, const double* ext, double* xn,
   return LIN(arg, res, lin_iw, lin_w, 0);
 }
 
-/* the state error entries that carry a cost: v, p (against the reference), w, q[1:4] */
+/* the state entries that carry a cost, each against its stage's reference: v, p, w, q[1:4] */
 static const int SEL[12] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 10, 11, 12};
 
-static double state_error(const double* x, const double* ref, int j) {
-  return x[SEL[j]] - (j < 6 ? ref[j] : 0.0);
-}
+/* ref: one stage's 12 entries [v, p, w, q[1:4]] */
+static double state_error(const double* x, const double* ref, int j) { return x[SEL[j]] - ref[j]; }
 
 /* Cholesky of the rows/cols `idx` (m of them) of the NR x NR matrix H into L (lower, m x m); 0 if not PD. */
 static int cholesky(const double H[NR][NR], const int* idx, int m, double L[NR][NR]) {
@@ -93,7 +93,7 @@ static int backward(const double* U, const double* u_last, const double* uff, co
     if (k + 1 + D <= NP) /* the state cost of s_{k+1} */
       for (int j = 0; j < 12; j++) {
         P[SEL[j]][SEL[j]] += W[j];
-        p[SEL[j]] += W[j] * state_error(Xs[k + 1], ref + 6 * (k + D), j);
+        p[SEL[j]] += W[j] * state_error(Xs[k + 1], ref + 12 * (k + D), j);
       }
     /* T = [PHI | GF] maps z = (x, f~) to x+; V+ as a quadratic in (z, u): H, Hzu, P's u block, hz, p's u part */
     /* the gap shifts V+'s gradient: p + P c (c in x only) */
@@ -271,15 +271,15 @@ static void forward(double a) {
   }
 }
 
-/* Inputs: x0 (13), f0 (NR), pending (D x NR), u_last (NR), ext (6), ref (NP x 6: v, p), uff (N x NR), sqrt_q
- * (12), sqrt_r, sqrt_rd, lb, ub (NR), cam (6 x NR, row-major), a (lag factor exp(-T/tau)); U (N x NR): the
- * guess in, the new plan out; X ((N + 1) x 13): the states to linearise at in (multiple shooting; NaN: the
- * rollout of U, single shooting), the new plan's predicted states out; act (N x NR): the active set to start
- * from in (-1 at lb, 0 free, 1 at ub), the solution's out. The box-constrained QP is solved by a primal-dual
- * active-set method (Hintermueller, Ito and Kunisch 2002), each pass one Riccati recursion, at most max_pass
- * of them. info: [cost at the linearisation point (the residual squared), passes, status (0 ok, 1 a
- * non-finite number, 2 a Hessian not positive definite, 3 the active set still changed after max_pass: the
- * plan is clamped into the bounds)]. */
+/* Inputs: x0 (13), f0 (NR), pending (D x NR), u_last (NR), ext (6), ref (NP x 12: each stage's v, p, w and
+ * q[1:4], that in x0's hemisphere), uff (N x NR), sqrt_q (12), sqrt_r, sqrt_rd, lb, ub (NR), cam (6 x NR,
+ * row-major), a (lag factor exp(-T/tau)); U (N x NR): the guess in, the new plan out; X ((N + 1) x 13): the
+ * states to linearise at in (multiple shooting; NaN: the rollout of U, single shooting), the new plan's
+ * predicted states out; act (N x NR): the active set to start from in (-1 at lb, 0 free, 1 at ub), the
+ * solution's out. The box-constrained QP is solved by a primal-dual active-set method (Hintermueller, Ito and
+ * Kunisch 2002), each pass one Riccati recursion, at most max_pass of them. info: [cost at the linearisation
+ * point (the residual squared), passes, status (0 ok, 1 a non-finite number, 2 a Hessian not positive
+ * definite, 3 the active set still changed after max_pass: the plan is clamped into the bounds)]. */
 int pose_rti(const double* x0, const double* f0, const double* pending, const double* u_last, const double* ext,
              const double* ref, const double* uff, const double* sqrt_q, double sqrt_r, double sqrt_rd,
              const double* lb, const double* ub, const double* cam, double a, int max_pass, double* U, double* X,
@@ -304,7 +304,7 @@ int pose_rti(const double* x0, const double* f0, const double* pending, const do
     if (step(x, w, ext, xn, 0, 0)) return -1;
     for (int i = 0; i < NX; i++) x[i] = xn[i];
     if (k < NP)
-      for (int j = 0; j < 12; j++) cost += W[j] * pow(state_error(x, ref + 6 * k, j), 2);
+      for (int j = 0; j < 12; j++) cost += W[j] * pow(state_error(x, ref + 12 * k, j), 2);
   }
   /* linearisation along the guess: the rollout of U (single shooting), or the states X (multiple shooting) */
   const int shoot = isfinite(X[NX]);
@@ -343,7 +343,7 @@ int pose_rti(const double* x0, const double* f0, const double* pending, const do
       }
     }
     if (k + D < NP)
-      for (int j = 0; j < 12; j++) cost += W[j] * pow(state_error(Xs[k + 1], ref + 6 * (k + D), j), 2);
+      for (int j = 0; j < 12; j++) cost += W[j] * pow(state_error(Xs[k + 1], ref + 12 * (k + D), j), 2);
   }
   info[0] = cost;
   if (!isfinite(cost)) {

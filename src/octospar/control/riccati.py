@@ -149,6 +149,7 @@ class RiccatiRTI:
         self._ptrs = (ptr(self._lb), ptr(self._ub), ptr(self.cam), ptr(self._U), ptr(self._X),
                       ctypes.cast(self._act.ctypes.data, ctypes.POINTER(ctypes.c_int)), ptr(self._info))  # fmt: skip
         self._r, self._rr = s["sqrt_R"].start, s["sqrt_R_d"].start
+        self._x_q = slice(s["x"].start + 9, s["x"].start + 13)  # x0's quaternion in p
 
     def reset(self) -> None:
         """Forget the last solve's active set and predicted states (the next solve starts as the first)."""
@@ -179,13 +180,15 @@ class RiccatiRTI:
 
     def solve(self, u0: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, SolveInfo]:
         """Solve from the guess ``u0`` (clipped into the bounds) and the last solve's predicted states, shifted
-        (multiple shooting; the first solve shoots from the rollout of ``u0``); the cost is that of the last
-        linearisation point."""
+        (multiple shooting; the first solve shoots from the rollout of ``u0``), their quaternions' sign that of
+        x0's; the cost is that of the last linearisation point."""
         t0 = time.perf_counter()
         U = np.minimum(np.maximum(np.asarray(u0, dtype=float), self.lb), self.ub)
         status, cost, it = "max_iter" if self.max_iter > 1 else "ok", math.nan, 0
         active = np.concatenate([self.active[1:], self.active[-1:]])  # shifted with the plan
         states = np.concatenate([self.states[1:], self.states[-1:]])
+        if states[0, 9:13] @ p[self._x_q] < 0:  # x0 changed hemisphere (q and -q): the nodes' quaternions follow
+            states[:, 9:13] *= -1
         for it in range(1, self.max_iter + 1):  # noqa: B007
             new, cost, passes, code = self.iterate(U, p, active, states)
             self.passes.append(passes)

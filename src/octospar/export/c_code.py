@@ -94,7 +94,7 @@ def _target(controller: str, config: Config, vehicle: VehicleModel) -> _Target:
         c = PoseController((config if s.solver == "riccati" else cfg).belief(), vehicle, s.sample_time_s)
         hover = c.P @ np.array([0.0, 0.0, cfg.vehicle.hover_force_N, 0.0, 0.0, 0.0])
         demo = c.layout.pack(c._p.copy(), x=np.r_[np.zeros(9), 1.0, 0.0, 0.0, 0.0], f=c.f_model,
-                             pending=np.ravel(c.pending), u_last=c.command, ref=_demo_reference(s.Np),
+                             pending=np.ravel(c.pending), u_last=c.command, ref=_demo_reference(s.Np, 12),
                              u_ff=np.tile(hover, s.Np))  # fmt: skip
         note = f"; f <- a f + (1 - a) u_acting, a = {c.a!r}; {c.delay} samples of dead time"
         return _Target("pose", "full-pose NMPC", c.horizon, c.layout, "pose.parameter_layout", c._p, s.Np,
@@ -116,9 +116,10 @@ def _target(controller: str, config: Config, vehicle: VehicleModel) -> _Target:
                    {"demo_p": _array(demo), "demo_doc": demo_doc, "p_note": note})  # fmt: skip
 
 
-def _demo_reference(Np: int) -> np.ndarray:
-    """[v_ref, p_ref] of the demo problems over the horizon: still, DEMO_OFFSET_M ahead."""
-    return np.tile([0.0, 0.0, 0.0, *DEMO_OFFSET_M], Np)
+def _demo_reference(Np: int, width: int = 6) -> np.ndarray:
+    """[v_ref, p_ref] of the demo problems over the horizon: still, DEMO_OFFSET_M ahead; ``width`` 12: the pose
+    NMPC's, [v_ref, p_ref, w_ref, q_ref[1:4]], level."""
+    return np.tile(np.r_[0.0, 0.0, 0.0, DEMO_OFFSET_M, np.zeros(width - 6)], Np)
 
 
 def _num(x: float) -> str:

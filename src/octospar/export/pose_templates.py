@@ -86,6 +86,10 @@ int octo_pose_solve(octo_pose_mpc *m, const double *p, double *u, octo_pose_info
   memcpy(act + (N - 1) * NU, m->active + (N - 1) * NU, NU * sizeof(int));
   memcpy(X, m->states + NX, N * NX * sizeof(double));
   memcpy(X + N * NX, m->states + N * NX, NX * sizeof(double));
+  double dot = 0; /* x0 changed hemisphere (q and -q): the nodes' quaternions follow */
+  for (int i = 9; i < 13; i++) dot += X[i] * p[OCTO_POSE_P_X + i];
+  if (dot < 0)
+    for (int i = 0; i < (N + 1) * NX; i++) X[i] = i % NX >= 9 ? -X[i] : X[i];
   for (int i = 0; i < N * NU; i++) U[i] = fmin(fmax(guess[i], m->lb[i % NU]), m->ub[i % NU]);
   int status = ${max_iter} > 1 ? 1 : 0, it = 0;
   for (int k = 1; k <= ${max_iter}; k++) {
@@ -137,4 +141,9 @@ export again after changing the config.
   `./example --bench N`.
 
 The caller packs p before every solve, as octospar's controller does (offsets in the header)${p_note}.
+The reference `ref` holds 12 numbers for each step k = 1..${N}: v_ref (3) [m/s], p_ref (3) [m], w_ref (3, body
+rates) [rad/s] and q_ref[1:4] (3), the vector part of the reference attitude (w, x, y, z); the stage cost
+penalises [v, p, w, q[1:4]] of the predicted state less these. A level attitude is w_ref = q_ref[1:4] = 0 and
+x's quaternion with q0 >= 0; otherwise the reference's quaternions are continuous over the horizon, the first
+with q0 >= 0, and x's the sign nearer the first.
 """

@@ -111,7 +111,12 @@ class DisturbanceObserver(Protocol):
 
 
 class Trajectory(Protocol):
-    """What to fly, known ahead (Assumption 24)."""
+    """What to fly, known ahead (Assumption 24).
+
+    A trajectory may also have the attitude to fly (:class:`AttitudeTrajectory`): the pose NMPC
+    (``loop.controller: pose``) then tracks that attitude and its body rates; without it the attitude
+    reference is level. Other controllers fly level regardless.
+    """
 
     def preview(self, t: float, n: int, step_s: float) -> np.ndarray:
         """[v_ref, p_ref] at t + k step_s, k = 1..n, shape (n, 6) [m/s, m]."""
@@ -123,6 +128,16 @@ class Trajectory(Protocol):
 
     def acceleration(self, t) -> np.ndarray:
         """The trajectory's acceleration at time(s) t, shape (..., 3) [m/s^2]."""
+        ...
+
+
+class AttitudeTrajectory(Trajectory, Protocol):
+    """A :class:`Trajectory` with an attitude reference (e.g. an inspection pointing a camera)."""
+
+    def attitude(self, t) -> np.ndarray:
+        """The attitude to fly at time(s) t [s]: unit quaternions [q0, q1, q2, q3] (q0 the scalar part, body to
+        inertial as the state's), shape (..., 4) [-]. Either sign will do. It should be smooth: the pose NMPC
+        takes the reference body rates from it by central differences over +-50 ms."""
         ...
 
 

@@ -48,3 +48,22 @@ def error(q: np.ndarray, q_ref: np.ndarray) -> np.ndarray:
     q_ref = np.broadcast_to(np.asarray(q_ref, dtype=float), q.shape)
     sign = np.where(np.sum(q * q_ref, axis=-1, keepdims=True) < 0, -1.0, 1.0)
     return sign * q - q_ref
+
+
+def product_np(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Hamilton product a (x) b of quaternions [q0, q1, q2, q3], broadcast over the leading axes, shape (..., 4)."""
+    a0, a1, a2, a3 = np.moveaxis(np.asarray(a, dtype=float), -1, 0)
+    b0, b1, b2, b3 = np.moveaxis(np.asarray(b, dtype=float), -1, 0)
+    return np.stack([a0 * b0 - a1 * b1 - a2 * b2 - a3 * b3, a0 * b1 + a1 * b0 + a2 * b3 - a3 * b2,
+                     a0 * b2 - a1 * b3 + a2 * b0 + a3 * b1, a0 * b3 + a1 * b2 - a2 * b1 + a3 * b0], axis=-1)  # fmt: skip
+
+
+def body_rate_np(q_minus: np.ndarray, q: np.ndarray, q_plus: np.ndarray, h: float) -> np.ndarray:
+    """Body rates w = 2 vec(conj(q) (x) dq/dt) [rad/s] of unit quaternions q (..., 4), dq/dt the central
+    difference (q_plus - q_minus) / (2 h) of the quaternions h [s] before and after, their signs aligned
+    with q's (either sign of q gives the same w); shape (..., 3)."""
+    q = np.asarray(q, dtype=float)
+    q_minus, q_plus = (np.asarray(n, dtype=float) for n in (q_minus, q_plus))
+    q_minus, q_plus = (np.where(np.sum(n * q, axis=-1, keepdims=True) < 0, -n, n) for n in (q_minus, q_plus))
+    conj = q * np.array([1.0, -1.0, -1.0, -1.0])
+    return 2 * product_np(conj, (q_plus - q_minus) / (2 * h))[..., 1:]

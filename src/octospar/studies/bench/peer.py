@@ -38,10 +38,10 @@ def record(path: str | Path, duration_s: float = 20.0, seed: int = 0) -> dict[st
         The .npz written: the OCP's constants (``T`` [s], ``tau`` [s], ``a`` [-], ``delay`` [samples],
         ``N``, ``mass`` [kg], ``inertia`` [kg m^2], ``drag`` [N s/m], ``gravity`` [m/s^2], ``CAM`` (6, 8),
         ``lb``/``ub`` (8,) [N]); per problem (rows): ``p`` and its parts by name (``x``, ``f``, ``pending``,
-        ``u_last``, ``wrench_ext``, ``ref``, ``u_ff``, ``sqrt_Q``, ``sqrt_R``, ``sqrt_R_d``), the warm start
-        ``u0`` [N], octospar's plan ``octo_plan`` [N] and solve time ``octo_time_s`` [s], ``octo_status``,
-        a random plan within the bounds ``U_check`` [N] and its cost ``cost_check`` [-]; ``residual``: the
-        OCP residual (U, p) -> r, serialised (CasADi).
+        ``u_last``, ``wrench_ext``, ``ref`` (12 per stage: [v, p, w, q[1:4]]), ``u_ff``, ``sqrt_Q``, ``sqrt_R``,
+        ``sqrt_R_d``), the warm start ``u0`` [N], octospar's plan ``octo_plan`` [N] and solve time
+        ``octo_time_s`` [s], ``octo_status``, a random plan within the bounds ``U_check`` [N] and its cost
+        ``cost_check`` [-]; ``residual``: the OCP residual (U, p) -> r, serialised (CasADi).
     duration_s
         Flight time [s] (the controller solves at 100 Hz).
     seed
