@@ -1,4 +1,4 @@
-"""The blade interior: the moving centre line, walls and collisions (§1.2, §2.2, E10, Tables B.1-B.2).
+"""The blade interior: the moving centre line, walls, obstacles and collisions (§1.2, §2.2, E10, Tables B.1-B.2).
 
 The walls are the flown geometry's (:func:`~octospar.environment.geometries.geometry_of`: the
 thesis's tube, the spar, a duct, a pipe or one's own), about a centre line that the blade's
@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from octospar.environment import obstacles
 from octospar.environment.geometries import geometry_of
 from octospar.params import Blade
 
@@ -64,7 +65,9 @@ def clearance_expr(blade: Blade, x, y, z, t):
     """
     g = geometry_of(blade)
     ex, ez = x - centre_expr(blade, y, t, 0), z - centre_expr(blade, y, t, 2)
-    return g.clearance_expr(ex, ez, y, vehicle_radius(blade))
+    walls = g.clearance_expr(ex, ez, y, vehicle_radius(blade))
+    solids = obstacles.clearance_expr(blade.obstacles, ex, y, ez, vehicle_radius(blade))
+    return walls if solids is None else ca.fmin(walls, solids)
 
 
 @dataclass(frozen=True)
@@ -89,10 +92,12 @@ def clearances(blade: Blade, t: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.
     -------
     dict
         ``ceiling`` and ``floor``, and ``wall +x`` and ``wall -x`` where the geometry has walls in x
-        (a circle's wall is named by the quadrant nearest the vehicle, +inf under the other names).
+        (a circle's wall is named by the quadrant nearest the vehicle, +inf under the other names),
+        and ``obstacle <label>`` for each of the blade's obstacles.
     """
     cx, cz = centre_line(blade, y, t)
-    return geometry_of(blade).gaps(x - cx, z - cz, y, vehicle_radius(blade))
+    out = geometry_of(blade).gaps(x - cx, z - cz, y, vehicle_radius(blade))
+    return out | obstacles.gaps(blade.obstacles, x - cx, y, z - cz, vehicle_radius(blade))
 
 
 def find_collision(blade: Blade, t: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.ndarray) -> Collision | None:

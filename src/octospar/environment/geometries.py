@@ -64,7 +64,7 @@ def use_geometry(blade: Blade, geometry: str | Path | None) -> Blade:
     """``blade`` flying ``geometry``: a built-in's name (or ``tube`` for ``thesis``), a geometry file, or None
     (the blade's own).
 
-    A file's geometry is carried in the returned config (``shape``, ``sections``, ``motion``), so a
+    A file's geometry is carried in the returned config (``shape``, ``sections``, ``motion``, ``obstacles``), so a
     flight saved with it flies again without the file. The name the blade already flies keeps it.
 
     Raises
@@ -76,7 +76,7 @@ def use_geometry(blade: Blade, geometry: str | Path | None) -> Blade:
         return blade
     name = ALIASES.get(str(geometry), str(geometry))
     if name in GEOMETRIES:
-        return dataclasses.replace(blade, geometry=name, shape=None, sections=None, motion=None)
+        return dataclasses.replace(blade, geometry=name, shape=None, sections=None, motion=None, obstacles=())
     if not Path(name).is_file():
         if Path(name).suffix.lower() in (".yaml", ".yml"):
             raise InputError(f"no such geometry file {name!r}", "geometry")
@@ -85,12 +85,13 @@ def use_geometry(blade: Blade, geometry: str | Path | None) -> Blade:
 
     own = load_geometry_file(Path(name))
     assert own.name is not None  # the loader names it (by default, the file's stem)
-    return dataclasses.replace(blade, geometry=own.name, shape=own.shape, sections=own.sections, motion=own.motion)
+    return dataclasses.replace(blade, geometry=own.name, shape=own.shape, sections=own.sections, motion=own.motion,
+                               obstacles=own.obstacles)  # fmt: skip
 
 
 def carry_geometry(blade: Blade, flown: Blade) -> Blade:
     """``blade`` with the geometry that ``flown`` flies (its name and, for one's own, its sections)."""
-    fields = ("geometry", "shape", "sections", "motion")
+    fields = ("geometry", "shape", "sections", "motion", "obstacles")
     return dataclasses.replace(blade, **{f: getattr(flown, f) for f in fields})
 
 

@@ -8,10 +8,15 @@
       - {depth_m: 0, diameter_m: 0.8}
       - {depth_m: 20, diameter_m: 0.8}
     motion: {deflection_x_m: 0.0, deflection_z_m: 0.0}   # optional: what it sets of the blade's motion
+    obstacles:                          # optional: solids inside, placed about the centre line
+      - {kind: cylinder, name: cable, start_m: [-0.4, 10, -0.2], end_m: [0, 10, -0.2], radius_m: 0.05}
+      - {kind: box, name: sensor, min_m: [0.2, 12, -0.4], max_m: [0.4, 12.3, -0.3]}
 
 A rectangle's sections give ``height_m`` (along z) and ``width_m`` (along x), and a circle's give
 ``diameter_m``. Every section may give ``centre_x_m`` and ``centre_z_m``, and only their changes from
-the first section count. Depths increase. The CSV has a header line naming these columns. The file
+the first section count. Depths increase. An obstacle (:class:`~octospar.params.environment.Obstacle`)
+is a box (``min_m``, ``max_m``) or a flat-ended cylinder (``start_m``, ``end_m``, ``radius_m``), its
+x and z measured from the centre line at its depth. The CSV has a header line naming these columns. The file
 is validated like a config: every error is one line naming the field, or the CSV's line.
 """
 
@@ -29,7 +34,7 @@ from pydantic.dataclasses import dataclass
 from octospar.errors import InputError, read_input
 from octospar.params._types import STRICT
 from octospar.params.config import describe_validation_error, reject_nan
-from octospar.params.environment import GEOMETRIES, Motion, Section, section_problem
+from octospar.params.environment import GEOMETRIES, Motion, Obstacle, Section, section_problem
 
 _SECTION = TypeAdapter(Section)
 COLUMNS = ("depth_m", "height_m", "width_m", "diameter_m", "centre_x_m", "centre_z_m")
@@ -44,6 +49,7 @@ class GeometryFile:
     sections: tuple[Section, ...] | None = None
     sections_csv: Annotated[str | None, Field(description="a CSV of the sections, relative to the file")] = None
     motion: Motion | None = None
+    obstacles: tuple[Obstacle, ...] = ()
 
 
 def _yaml(path: Path) -> Any:
@@ -125,4 +131,4 @@ def load_geometry_file(path: str | Path) -> GeometryFile:
     if problem is not None:
         index, what = problem
         raise InputError(f"{whole if index is None else where[index]}{what}")
-    return GeometryFile(shape=spec.shape, name=name, sections=sections, motion=spec.motion)
+    return GeometryFile(shape=spec.shape, name=name, sections=sections, motion=spec.motion, obstacles=spec.obstacles)

@@ -33,6 +33,54 @@ class Section:
     centre_z_m: Annotated[float, Field(ge=-100, le=100, description="centre z [m] (only changes count)")] = 0.0
 
 
+Coord = Annotated[float, Field(ge=-100, le=1000)]
+
+
+@dataclass(frozen=True, config=STRICT)
+class Obstacle:
+    """A solid inside a geometry (a cable run, a bulkhead's frame, a sensor): a box or a cylinder.
+
+    Its coordinates are (x, y, z) with y the depth and x, z measured from the centre line at that
+    depth, as the walls are, so it moves with the blade. A ``box`` spans ``min_m`` to ``max_m``; a
+    ``cylinder`` (flat ends) runs from ``start_m`` to ``end_m`` with ``radius_m``.
+    """
+
+    kind: Annotated[Literal["box", "cylinder"], Field(description="box or cylinder")]
+    name: Annotated[str | None, Field(max_length=40, description="its name in events and the replay")] = None
+    min_m: Annotated[tuple[Coord, Coord, Coord] | None, Field(description="box: lowest corner (x, y, z) [m]")] = None
+    max_m: Annotated[tuple[Coord, Coord, Coord] | None, Field(description="box: highest corner (x, y, z) [m]")] = None
+    start_m: Annotated[tuple[Coord, Coord, Coord] | None, Field(description="cylinder: axis start (x, y, z) [m]")] = (
+        None
+    )
+    end_m: Annotated[tuple[Coord, Coord, Coord] | None, Field(description="cylinder: axis end (x, y, z) [m]")] = None
+    radius_m: Annotated[float | None, Field(gt=0, le=50, description="cylinder: radius [m]")] = None
+
+    @model_validator(mode="after")
+    def _shape(self):
+        own = ("min_m", "max_m") if self.kind == "box" else ("start_m", "end_m", "radius_m")
+        other = ("start_m", "end_m", "radius_m") if self.kind == "box" else ("min_m", "max_m")
+        for f in own:
+            if getattr(self, f) is None:
+                raise ValueError(f"{f}: a {self.kind} needs it")
+        for f in other:
+            if getattr(self, f) is not None:
+                raise ValueError(f"{f}: a {self.kind} takes {', '.join(own)} only")
+        if self.kind == "box" and any(a >= b for a, b in zip(self.min_m, self.max_m)):  # type: ignore[arg-type]
+            raise ValueError(f"max_m: must exceed min_m on every axis (got {self.min_m} to {self.max_m})")
+        if self.kind == "cylinder" and self.start_m == self.end_m:
+            raise ValueError("end_m: must differ from start_m")
+        return self
+
+    @property
+    def label(self) -> str:
+        """Its name, or its kind."""
+        return self.name or self.kind
+
+    @model_serializer(mode="wrap")
+    def _without_unused(self, handler) -> dict[str, Any]:
+        return {k: v for k, v in handler(self).items() if v is not None}
+
+
 @dataclass(frozen=True, config=STRICT)
 class Motion:
     """The blade's motion where a geometry sets its own (null fields: the scenario's)."""
@@ -107,6 +155,10 @@ class Blade:
     motion: Annotated[
         Motion | None, Field(description="a geometry of one's own: the blade motion it sets (null: the scenario's)")
     ] = None
+    obstacles: Annotated[
+        tuple[Obstacle, ...],
+        Field(description="solids inside the geometry (boxes, cylinders) the vehicle must not touch"),
+    ] = ()
 
     @model_validator(mode="after")
     def _own_geometry(self):
@@ -133,6 +185,8 @@ class Blade:
     def _without_unused(self, handler) -> dict[str, Any]:
         """A built-in geometry's blade is written without the empty fields of one's own geometry."""
         out = handler(self)
+        if not out.get("obstacles"):
+            out.pop("obstacles", None)
         return {k: v for k, v in out.items() if v is not None or k not in ("shape", "sections", "motion")}
 
 
