@@ -280,6 +280,13 @@ def geometry_file_reference() -> str:
     return "\n".join(lines)
 
 
+def mission_spec_reference() -> str:
+    """The mission spec's fields, from its pydantic model."""
+    from octospar.inspection.spec import MissionSpec
+
+    return "\n".join(_schema_sections(MissionSpec.model_json_schema(), "mission spec", ""))
+
+
 def seeds_reference() -> str:
     """The reserved evaluation seeds, from :mod:`octospar.params.seeds`."""
     from octospar.params.seeds import EVALUATION_SEED_MIN
@@ -336,6 +343,7 @@ GENERATORS = {
     "tuning-spec": tuning_spec_reference,
     "seeds": seeds_reference,
     "geometry-file": geometry_file_reference,
+    "mission-spec": mission_spec_reference,
     "cli": cli_reference,
     "api": api_reference,
     "results": results_toctree,

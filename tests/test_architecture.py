@@ -19,8 +19,8 @@ SRC = Path(__file__).parents[1] / "src" / "octospar"
 #: each package may import only packages of a lower rank (errors is the floor)
 LAYERS = {
     "errors": 0, "params": 1, "model": 2, "environment": 3, "sensors": 3, "rotors": 3, "design": 4,
-    "sim": 5, "estimation": 5, "control": 5, "analysis": 5, "loop": 6, "export": 6, "studies": 7, "report": 8, "api": 9,
-    "cli": 10,
+    "sim": 5, "estimation": 5, "control": 5, "analysis": 5, "loop": 6, "export": 6, "studies": 7, "inspection": 8,
+    "report": 9, "api": 10, "cli": 11,
 }  # fmt: skip
 
 

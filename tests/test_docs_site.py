@@ -85,10 +85,11 @@ def parsed(path: Path) -> _Links:
 @needs_sphinx
 def test_the_site_has_every_section(site):
     names = {str(p.relative_to(site)) for p in pages(site)}
-    guides = {"design", "fly", "faults", "tune", "campaign", "replay", "export-c", "own-blocks", "own-blade"}
+    guides = {"design", "fly", "faults", "tune", "campaign", "inspect", "replay", "export-c", "own-blocks", "own-blade"}
     expected = {"index.html", "getting-started.html", "errata.html", "architecture.html", "faults.html", "spar.html",
                 "tuning.html", "reference/api.html", "reference/configuration.html", "reference/campaign-spec.html",
-                "reference/tuning-spec.html", "reference/geometry-file.html", "reference/cli.html"} | {f"guides/{g}.html" for g in guides}  # fmt: skip
+                "reference/tuning-spec.html", "reference/geometry-file.html", "reference/mission-spec.html",
+                "reference/cli.html"} | {f"guides/{g}.html" for g in guides}  # fmt: skip
     assert expected <= names, sorted(expected - names)
 
 
@@ -227,7 +228,14 @@ def test_the_spec_references_have_every_field(site):
     from octospar.params.environment import Motion, Section
 
     geometry = (site / "reference" / "geometry-file.html").read_text(encoding="utf-8")
-    for model in (GeometryFile, Section, Motion):
+    from octospar.inspection.spec import Camera, Limits, MissionSpec, Station
+    from octospar.params.environment import Obstacle
+
+    mission = (site / "reference" / "mission-spec.html").read_text(encoding="utf-8")
+    for model in (MissionSpec, Station, Limits, Camera):
+        for name, field in model.model_fields.items():
+            assert f'<span class="pre">{field.alias or name}</span>' in mission, f"{model.__name__}.{name}"
+    for model in (GeometryFile, Section, Motion, Obstacle):
         for name in model.__dataclass_fields__:
             assert f'<span class="pre">{name}</span>' in geometry, f"{model.__name__}.{name}"
     assert all(f'<span class="pre">{c}</span>' in geometry for c in COLUMNS)

@@ -26,10 +26,12 @@ _API = (
     "campaign",
     "design_vehicle",
     "fly",
+    "inspect",
     "load_config",
     "preset",
     "refly",
     "replay",
+    "safe_depth",
     "tune",
 )
 _BLOCKS = {"WrenchController": "octospar.control.custom"}

@@ -134,8 +134,18 @@ def fly(config: ConfigLike = None, scenario: str = "stabilization", *, geometry:
                 duration_s=duration_s, vehicle=vehicle, progress=progress, blocks=blocks or None)  # fmt: skip
 
 
-def refly(folder: str | Path) -> Flight:
-    """Fly a saved flight folder again from its files alone (config, vehicle, scenario, seed)."""
+def refly(folder: str | Path):
+    """Fly a saved flight folder again from its files alone (config, vehicle, scenario or mission, seed).
+
+    Returns
+    -------
+    Flight or InspectionFlight
+        A mission's folder (``octospar inspect``, ``InspectionFlight.save``) flies its mission again.
+    """
+    if (Path(folder) / "inspection.json").is_file():
+        from octospar.inspection.fly import refly_inspection
+
+        return refly_inspection(folder)
     from octospar.studies.flights import refly as _refly
 
     return _refly(Path(folder))
@@ -230,5 +240,65 @@ def tune(spec: str | Path | dict[str, Any], folder: str | Path | None = None, *,
     return _tune(s, where, resume=resume, workers=workers, validate_seeds=validate_seeds)
 
 
-__all__ = ["DEFAULT_PRESET", "Flight", "campaign", "design_vehicle", "fly", "load_config", "preset", "refly", "replay",
-           "tune"]  # fmt: skip
+def inspect(spec: str | Path | dict[str, Any], *, seed: int | None = None, coverage: bool = True):
+    """Plan, check and fly an inspection mission (a mission spec file or mapping).
+
+    Parameters
+    ----------
+    spec
+        A mission spec (YAML file or mapping; the format is in the inspection guide).
+    seed
+        The flight's seed (default the spec's).
+    coverage
+        Compute the camera's coverage of the walls.
+
+    Returns
+    -------
+    InspectionFlight
+        ``metrics`` (``status``: completed, collided, diverged, not home or unattainable), ``legs`` (per
+        leg), ``coverage``, ``result``; ``save(folder)`` writes a folder that ``replay`` draws.
+
+    Raises
+    ------
+    InputError
+        A bad spec: a field out of range, a station beyond the geometry or too narrow for the vehicle, no
+        path past the obstacles.
+    """
+    from octospar.inspection import load_mission, parse_mission
+    from octospar.inspection.fly import fly_inspection
+
+    base = Path(".") if isinstance(spec, dict) else Path(spec).parent
+    s = parse_mission(spec) if isinstance(spec, dict) else load_mission(spec)
+    return fly_inspection(s, base_dir=base, seed=seed, with_coverage=coverage)
+
+
+def safe_depth(spec: str | Path | dict[str, Any], folder: str | Path | None = None, *, probability: float = 0.95,
+               runs: int | None = None, workers: int | None = None, every: bool = False):  # fmt: skip
+    """The deepest of a mission's stations reached and returned from with a Wilson lower bound >= ``probability``.
+
+    Parameters
+    ----------
+    spec
+        A mission spec (file or mapping): its stations are the candidate depths, its ``mismatch`` the
+        model mismatch drawn per run, its ``seed`` the first run's seed.
+    folder
+        Where the runs are stored (default ``runs/safe-depth-NAME``; a second call resumes).
+    probability, runs, workers, every
+        See :func:`~octospar.inspection.safe_depth.find_safe_depth`.
+
+    Returns
+    -------
+    SafeDepth
+        ``safe_depth_m`` (None if not even the shallowest station is safe) and every depth flown.
+    """
+    from octospar.inspection import load_mission, parse_mission
+    from octospar.inspection.safe_depth import find_safe_depth
+
+    base = Path(".") if isinstance(spec, dict) else Path(spec).parent
+    s = parse_mission(spec) if isinstance(spec, dict) else load_mission(spec)
+    where = Path(folder) if folder is not None else Path("runs") / f"safe-depth-{s.name}"
+    return find_safe_depth(s, where, probability=probability, runs=runs, workers=workers, every=every, base_dir=base)
+
+
+__all__ = ["DEFAULT_PRESET", "Flight", "campaign", "design_vehicle", "fly", "inspect", "load_config", "preset",
+           "refly", "replay", "safe_depth", "tune"]  # fmt: skip

@@ -98,14 +98,21 @@ def refly(
     """Fly a saved flight again from its folder alone and compare with the saved metrics."""
     from octospar.studies.flights import refly as refly_folder
 
+    mission = (run_dir / "inspection.json").is_file()
+    if mission:  # a mission's folder (octospar inspect): its mission flies again
+        from octospar.inspection.fly import refly_inspection
+
+        refly_folder = refly_inspection  # type: ignore[assignment]
     flight = _with_progress(lambda p: refly_folder(run_dir, progress=p), f"re-fly {run_dir}", json_out)
     saved = json.loads((run_dir / "metrics.json").read_text()) if (run_dir / "metrics.json").is_file() else {}
     keys = ("distance_m", "collision_time_s", "peak_q_error", "peak_pos_error_m", "rms_pos_error_m", "sse")
+    if mission:
+        keys = ("status", "deepest_m", "min_clearance_m", "peak_pos_error_m", "peak_attitude_error_deg", "energy_J")
     same = {k: saved.get(k) == flight.metrics[k] for k in keys if k in saved}
     if json_out:
         emit({"metrics": flight.metrics, "same_as_saved": same})
         return
-    console.print(f"re-flown: reached y = {flight.metrics['distance_m']:.3f} m; "
+    console.print(f"re-flown: reached y = {flight.metrics['deepest_m' if mission else 'distance_m']:.3f} m; "
                   f"{'identical' if all(same.values()) else 'DIFFERENT'} metrics to the saved ones ({len(same)} compared)")  # fmt: skip
 
 

@@ -17,6 +17,7 @@ from octospar.cli import (  # noqa: F401  (register the commands)
     estimation_cmds,
     export_cmds,
     flight_cmds,
+    inspect_cmds,
     plant_cmds,
     tune_cmds,
 )
@@ -28,7 +29,8 @@ from octospar.params.config import describe_validation_error
 OPTION_OF = {"duration_s": "--duration", "disturbance": "--disturbance", "geometry": "--geometry",
              "wrench": "--wrench", "dropout": "--dropout", "controller": "--controller", "out": "--out",
              "scheduler": "--scheduler", "storage": "--storage", "resume": "--resume", "sampler": "--sampler",
-             "training": "--training", "preset": "--preset", "workers": "--workers"}  # fmt: skip
+             "training": "--training", "preset": "--preset", "workers": "--workers",
+             "probability": "--probability", "runs": "--runs"}  # fmt: skip
 
 
 class _Stderr(logging.Handler):

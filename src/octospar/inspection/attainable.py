@@ -1,0 +1,63 @@
+"""Checking a mission's reference against what the rotors can give, before it flies.
+
+At every 0.2 s of the reference, the body wrench that flies it (the force m (a + g e_z) + C_d v
+rotated into the reference attitude, no torque) must be realised by rotor forces within their bounds
+(:func:`~octospar.control.constrained.rotor_bounds`: each keeps its hover sign, no reversal). A linear
+programme per distinct wrench finds the largest margin t [N] with lb + t <= f <= ub - t and V f = w;
+a negative margin means the reference asks more than the rotors give. The torques the turns need,
+the random torques and the tracking errors are not counted: the margin is what is left for them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import linprog
+
+from octospar.control.constrained import rotor_bounds
+from octospar.inspection.trajectory import MissionTrajectory
+from octospar.model import force_to_fly
+from octospar.model.quaternion import rotation_np
+from octospar.model.vehicle import VehicleModel
+from octospar.params import Config
+
+STEP_S = 0.2
+
+
+@dataclass(frozen=True)
+class Attainability:
+    """The smallest rotor margin along the reference [N], and when it occurs [s]."""
+
+    margin_N: float
+    time_s: float
+
+    def to_dict(self) -> dict:
+        """JSON-ready."""
+        return {"margin_N": self.margin_N, "time_s": self.time_s}
+
+
+def margin(vehicle: VehicleModel, lb: np.ndarray, ub: np.ndarray, wrench: np.ndarray) -> float:
+    """Largest t [N] with lb + t <= f <= ub - t and V f = ``wrench`` (negative: out of reach)."""
+    n = vehicle.n_rotors
+    eye = np.eye(n)
+    res = linprog(np.r_[np.zeros(n), -1.0], A_ub=np.block([[eye, np.ones((n, 1))], [-eye, np.ones((n, 1))]]),
+                  b_ub=np.r_[ub, -lb], A_eq=np.hstack([vehicle.cam, np.zeros((6, 1))]), b_eq=wrench,
+                  bounds=[(None, None)] * (n + 1), method="highs")  # fmt: skip
+    return float(res.x[-1]) if res.status == 0 else -np.inf
+
+
+def check(config: Config, vehicle: VehicleModel, trajectory: MissionTrajectory) -> Attainability:
+    """The rotor margin along ``trajectory`` (every :data:`STEP_S`)."""
+    v = config.vehicle
+    lb, ub = rotor_bounds(vehicle, v.hover_force_N, config.allocator)
+    t = np.arange(0.0, trajectory.duration_s + 1e-9, STEP_S)
+    world = force_to_fly(trajectory.acceleration(t), trajectory.velocity(t), 0.0, mass=v.mass_kg,
+                         drag=v.drag_N_s_m, gravity=v.gravity_m_s2)  # fmt: skip
+    rot = np.array([rotation_np(q) for q in trajectory.attitude(t)])
+    body = np.einsum("nij,ni->nj", rot, world)  # R^T F
+    wrench = np.round(np.hstack([body, np.zeros((len(t), 3))]), 4)
+    unique, back = np.unique(wrench, axis=0, return_inverse=True)
+    margins = np.array([margin(vehicle, lb, ub, w) for w in unique])[np.ravel(back)]
+    k = int(np.argmin(margins))
+    return Attainability(float(margins[k]), float(t[k]))
