@@ -154,7 +154,7 @@ def test_the_inspection_replay_in_chromium_has_no_errors(inspected, tmp_path, br
 def test_the_coverage_mesh_covers_each_geometry_s_wall(plain, geometry):
     """The drawn cells' area is the wall's and the seen cells' the seen area (a circle as chords)."""
     from octospar.environment import use_geometry
-    from octospar.report.replay import _coverage_mesh
+    from octospar.report.replay_inspection import _coverage_mesh
 
     rec = load_flight(plain)
     rec = dataclasses.replace(
