@@ -20,7 +20,7 @@ SRC = Path(__file__).parents[1] / "src" / "octospar"
 LAYERS = {
     "errors": 0, "params": 1, "model": 2, "environment": 3, "sensors": 3, "rotors": 3, "design": 4,
     "sim": 5, "estimation": 5, "control": 5, "analysis": 5, "loop": 6, "export": 6, "studies": 7, "inspection": 8,
-    "report": 9, "api": 10, "cli": 11,
+    "codesign": 9, "report": 10, "api": 11, "cli": 12,
 }  # fmt: skip
 
 

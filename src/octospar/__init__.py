@@ -24,6 +24,7 @@ _API = (
     "DEFAULT_PRESET",
     "Flight",
     "campaign",
+    "codesign",
     "design_vehicle",
     "fly",
     "inspect",

@@ -300,5 +300,31 @@ def safe_depth(spec: str | Path | dict[str, Any], folder: str | Path | None = No
     return find_safe_depth(s, where, probability=probability, runs=runs, workers=workers, every=every, base_dir=base)
 
 
-__all__ = ["DEFAULT_PRESET", "Flight", "campaign", "design_vehicle", "fly", "inspect", "load_config", "preset",
-           "refly", "replay", "safe_depth", "tune"]  # fmt: skip
+def codesign(spec: str | Path | dict[str, Any], folder: str | Path | None = None, *, trials: int | None = None,
+             workers: int = 0) -> dict[str, Any]:  # fmt: skip
+    """Choose the vehicle's size, rotor directions and rotor by closed-loop flights (a co-design spec).
+
+    Parameters
+    ----------
+    spec
+        A co-design spec (YAML file or mapping; the format is in the co-design guide). Its seeds must be
+        below 10,000.
+    folder
+        The study folder (default ``runs/codesign-NAME``); a study already there is resumed.
+    trials
+        Trials in all, earlier runs' included (default: the spec's).
+    workers
+        Flights at once (more than 1: a Dask LocalCluster); 0 or 1: one after another in this process.
+
+    Returns
+    -------
+    dict
+        Counts, the Pareto front (each a trial folder with ``vehicle.json``), the base's design, timings.
+    """
+    from octospar.codesign.run import codesign as _codesign
+
+    return _codesign(spec, folder, trials=trials, workers=workers)
+
+
+__all__ = ["DEFAULT_PRESET", "Flight", "campaign", "codesign", "design_vehicle", "fly", "inspect", "load_config",
+           "preset", "refly", "replay", "safe_depth", "tune"]  # fmt: skip

@@ -13,6 +13,7 @@ from pydantic import ValidationError
 
 from octospar.cli import (  # noqa: F401  (register the commands)
     campaign_cmds,
+    codesign_cmds,
     design_cmds,
     estimation_cmds,
     export_cmds,

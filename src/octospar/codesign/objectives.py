@@ -1,0 +1,112 @@
+"""The objectives of a candidate, each from closed-loop flights or the thrust-stand data.
+
+* reach: the depth reached in the worst case x10 in the spar, the median over the spec's seeds [m];
+* survival: each rotor failing in turn in stabilisation x10 (``faults.kind: failure``), the largest
+  ``peak_pos_error_after_fault_m`` over the rotors and seeds; a flight that collides, diverges or
+  never sees its fault counts inf [m];
+* hover power: the sum over the rotors of the mechanical power (torque x omega, linear between the
+  rows of the rotor's thrust-stand log) at the least-norm hover forces [W].
+
+A candidate's flights are :func:`parts` (one dict per flight, picklable, so each is one Dask task)
+flown by :func:`fly_part` and put together by :func:`combine`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from typing import Any
+
+import numpy as np
+
+from octospar.codesign.space import BASE_ROTOR, Candidate, catalogue
+from octospar.codesign.spec import CodesignSpec
+from octospar.model.vehicle import VehicleModel
+from octospar.params import from_dict, to_dict
+from octospar.rotors.thrust_stand import ThrustStandData
+
+
+def rotor_power_W(forces_N: np.ndarray, data: ThrustStandData) -> np.ndarray:
+    """Mechanical power of each rotor at its force from a thrust-stand log [W].
+
+    Parameters
+    ----------
+    forces_N
+        Rotor forces [N]; their magnitude counts (a reversed rotor spins the other way).
+    data
+        The log: torque [N m] times omega = 2 pi RPM / 60 [rad/s], linear in thrust between its rows
+        (held at the last row beyond it).
+    """
+    power = data.torque_Nm * data.rpm * 2 * np.pi / 60
+    order = np.argsort(data.thrust_N)
+    return np.interp(np.abs(np.asarray(forces_N, dtype=float)), data.thrust_N[order], power[order])
+
+
+def hover_power_W(candidate: Candidate) -> float:
+    """Sum of the rotors' mechanical power at the least-norm hover forces pinv(V) [0, 0, m g, 0, 0, 0] [W]."""
+    v = candidate.vehicle
+    forces = v.pinv()[:, 2] * candidate.config.vehicle.hover_force_N
+    name = candidate.point.rotor if candidate.point.rotor in catalogue() else BASE_ROTOR
+    return float(rotor_power_W(forces, catalogue()[name][0]).sum())
+
+
+def parts(spec: CodesignSpec, candidate: Candidate) -> list[dict[str, Any]]:
+    """The flights of a candidate: the reach seeds, then rotor 1..N for each survival seed."""
+    config, vehicle = to_dict(candidate.config), candidate.vehicle.to_dict()
+    r, s = spec.reach, spec.survival
+    out = [{"kind": "reach", "seed": seed, "rotor": None, "scenario": "worst-case", "duration_s": r.duration_s,
+            "disturbance": r.disturbance, "geometry": r.geometry, "config": config, "vehicle": vehicle}
+           for seed in r.seeds]  # fmt: skip
+    for seed in s.seeds:
+        for rotor in range(1, candidate.vehicle.n_rotors + 1):
+            out.append({"kind": "survival", "seed": seed, "rotor": rotor, "scenario": "stabilization",
+                        "duration_s": s.duration_s, "disturbance": s.disturbance, "geometry": s.geometry,
+                        "fault_time_s": s.fault_time_s, "config": config, "vehicle": vehicle})  # fmt: skip
+    return out
+
+
+def fly_part(part: dict[str, Any]) -> dict[str, Any]:
+    """Fly one flight of :func:`parts`; returns its kind, rotor, seed, value, end reason and wall time.
+
+    The value is ``distance_m`` for reach, ``peak_pos_error_after_fault_m`` (inf unless the flight
+    completed with its fault) for survival.
+    """
+    from octospar.studies.flights import fly
+
+    cfg = from_dict(part["config"], source="candidate")
+    if part["kind"] == "survival":
+        cfg = dataclasses.replace(cfg, faults=dataclasses.replace(cfg.faults, rotor=part["rotor"], kind="failure",
+                                                                  time_s=part["fault_time_s"]))  # fmt: skip
+    vehicle = VehicleModel.from_dict(part["vehicle"])
+    t0 = time.perf_counter()
+    m = fly(cfg, part["scenario"], geometry=part["geometry"], disturbance=part["disturbance"],
+            duration_s=part["duration_s"], seed=part["seed"], vehicle=vehicle).metrics  # fmt: skip
+    if part["kind"] == "reach":
+        value = float(m["distance_m"])
+    else:
+        err = m["peak_pos_error_after_fault_m"]
+        value = float(err) if m["end_reason"] == "completed" and err is not None else math.inf
+    return {"kind": part["kind"], "rotor": part["rotor"], "seed": part["seed"], "value": value,
+            "end_reason": m["end_reason"], "wall_s": time.perf_counter() - t0}  # fmt: skip
+
+
+def combine(results: list[dict[str, Any]]) -> dict[str, Any]:
+    """The objectives from a candidate's flights: median reach, worst survival (and which rotor)."""
+    reach = [r["value"] for r in results if r["kind"] == "reach"]
+    surv = [r for r in results if r["kind"] == "survival"]
+    worst = max(surv, key=lambda r: r["value"]) if surv else None
+    errors = [r["end_reason"] for r in results if r["kind"] == "error"]
+    if errors:  # a flight that raised (or a worker that died): the trial fails
+        return {"reach_m": math.nan, "survival_m": math.nan, "worst_rotor": None, "error": errors[0],
+                "flights": len(results), "flight_wall_s": float(sum(r["wall_s"] for r in results))}  # fmt: skip
+    return {"reach_m": float(np.median(reach)) if reach else math.nan,
+            "survival_m": worst["value"] if worst else math.nan,
+            "worst_rotor": worst["rotor"] if worst else None,
+            "flights": len(results), "flight_wall_s": float(sum(r["wall_s"] for r in results))}  # fmt: skip
+
+
+def evaluate(spec: CodesignSpec, candidate: Candidate) -> dict[str, Any]:
+    """All objectives of one candidate, its flights one after another in this process."""
+    results = [fly_part(p) for p in parts(spec, candidate)]
+    return {**combine(results), "hover_power_W": hover_power_W(candidate), "results": results}

@@ -1,0 +1,104 @@
+"""The Pareto front of a co-design study: ``pareto.md`` (a table) and ``pareto.png`` (two panels).
+
+The front is the flown trials that passed every screen and that no other such trial dominates
+(at least as far, as small an error after a rotor-out, as little hover power, and better in one).
+The base's design (trial 0) is listed beside it, marked, whether or not it is on the front.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+
+import numpy as np
+import optuna
+from optuna.trial import FrozenTrial, TrialState
+
+from octospar.codesign.space import CONTINUOUS
+
+
+def _values(t: FrozenTrial) -> tuple[float, float, float]:
+    reach, surv, power = t.values
+    return float(reach), float(surv), float(power)
+
+
+def flown(study: optuna.Study) -> list[FrozenTrial]:
+    """The complete trials (flown, every objective known)."""
+    return [t for t in study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)) if t.values is not None]
+
+
+def front(study: optuna.Study) -> list[FrozenTrial]:
+    """The non-dominated flown trials among those that passed every screen, by trial number."""
+    ok = [t for t in flown(study) if not t.user_attrs.get("screen_failed")]
+    cost = np.array([[-v[0], v[1], v[2]] for v in map(_values, ok)]).reshape(-1, 3)
+    keep = []
+    for i, t in enumerate(ok):
+        dominated = np.any(np.all(cost <= cost[i], axis=1) & np.any(cost < cost[i], axis=1))
+        if not dominated:
+            keep.append(t)
+    return keep
+
+
+def _row(t: FrozenTrial, mark: str) -> str:
+    p, s = t.user_attrs.get("point", {}), t.user_attrs.get("screen", {})
+    reach, surv, power = _values(t)
+    cells = [f"{t.number}{mark}", *(f"{p.get(k, math.nan):.3f}" for k in CONTINUOUS), str(p.get("rotor", "")),
+             f"{reach:.2f}", "inf" if math.isinf(surv) else f"{surv:.3f}", f"{power:.1f}",
+             f"{s.get('sum_abs_V', math.nan):.3f}", f"`{t.user_attrs.get('folder', '')}`"]  # fmt: skip
+    return "| " + " | ".join(cells) + " |"
+
+
+def write_pareto(study: optuna.Study, folder: Path) -> tuple[Path, Path | None]:
+    """Write ``pareto.md`` and (with at least one flown trial) ``pareto.png`` in ``folder``; returns their paths."""
+    on_front = front(study)
+    numbers = {t.number for t in on_front}
+    thesis = [t for t in flown(study) if t.user_attrs.get("thesis")]
+    trials = study.get_trials(deepcopy=False)
+    screened = [t for t in trials if t.state == TrialState.PRUNED]
+    head = ["trial", *CONTINUOUS, "rotor", "reach [m]", "rotor-out error [m]", "hover power [W]", "Σ\\|V\\|", "folder"]
+    lines = [f"# Pareto front of {study.study_name}", "",
+             f"{len(trials)} trials: {len(flown(study))} flown, {len(screened)} screened out; "
+             f"{len(on_front)} on the front (* the base's own design, † on the front).", "",
+             "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]  # fmt: skip
+    for t in thesis:
+        lines.append(_row(t, "*" + ("†" if t.number in numbers else "")))
+        if t.user_attrs.get("screen_failed"):
+            lines.append(f"\nThe base's design fails a screen and was flown as the reference: "
+                         f"{t.user_attrs['screen_failed']}.\n")  # fmt: skip
+    lines += [_row(t, "†") for t in on_front if t.number not in {x.number for x in thesis}]
+    reasons: dict[str, int] = {}
+    for t in screened:
+        key = re.sub(r"-?\d+(\.\d+)?", "#", str(t.user_attrs.get("screened", "")))
+        reasons[key] = reasons.get(key, 0) + 1
+    if reasons:
+        lines += ["", "## Screened out", "", *(f"- {n} x {r}" for r, n in sorted(reasons.items(), key=lambda x: -x[1]))]
+    md = folder / "pareto.md"
+    md.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return md, _figure(flown(study), numbers, folder / "pareto.png")
+
+
+def _figure(trials: list[FrozenTrial], numbers: set[int], path: Path) -> Path | None:
+    if not trials:
+        return None
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    v = np.array([_values(t) for t in trials])
+    surv = np.where(np.isfinite(v[:, 1]), v[:, 1], np.nan)
+    on = np.array([t.number in numbers for t in trials])
+    base = np.array([bool(t.user_attrs.get("thesis")) for t in trials])
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
+    for ax, (x, y, xl, yl) in zip(axes, ((v[:, 0], surv, "reach [m]", "rotor-out error [m]"),
+                                         (v[:, 0], v[:, 2], "reach [m]", "hover power [W]"))):  # fmt: skip
+        ax.scatter(x[~on], y[~on], c="0.7", s=18, label="flown")
+        ax.scatter(x[on], y[on], c="C0", s=30, label="Pareto front")
+        ax.scatter(x[base], y[base], marker="*", c="C3", s=120, label="base design (trial 0)")
+        ax.set(xlabel=xl, ylabel=yl)
+        ax.grid(alpha=0.3)
+    axes[0].legend(loc="best", fontsize=8)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path

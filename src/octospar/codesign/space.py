@@ -1,0 +1,154 @@
+"""The design space: a point (size, rotor directions, rotor) to a candidate's config and vehicle.
+
+Parameters of a point (``Point``):
+
+* ``D_max_m``, the vehicle's largest diameter [m]. It sets ``blade.vehicle_radius_m = D_max / 2`` and
+  ``sizing.D_max_m``, and the rod length by Eq. 2.27's slope (dL_rod/dD_max = 1/2) anchored at the flown
+  vehicle: ``L_rod = L_rod,base + (D_max - D_max,base) / 2`` (0.113 m at 0.5 m for the thesis). Eq. 2.27
+  itself would give 0.1245 m at 0.5 m (E6); anchoring keeps the thesis point the vehicle that was flown,
+  and every other size differs from it only by what Eq. 2.27 says a size changes.
+* ``c_top``, ``c_bottom``, ``b_frac``: the rotor directions as the coefficients of the thesis's own
+  search (Table 2.2, :func:`octospar.design.cam.pair_directions`), made continuous and shared by the
+  pairs the vehicle's symmetry makes alike. A pair's first rotor points along (a, s_b b, s_c c) with
+  the pair's signs (s_c, s_b) of ``design.pair_signs``, c = ``c_top`` for the pairs above the centre
+  of mass (position z > 0) and ``c_bottom`` for those below, b = ``b_frac`` sqrt(1 - c^2) and
+  a = sqrt(1 - b^2 - c^2); the second rotor mirrors a. The thesis's design is c = 1/4, b_frac = 1/2
+  on its 5-level grid for every pair, so the family holds it; c trades the vertical authority (hover
+  efficiency) against the lateral, b the y-axis authority against the x-axis, and the top/bottom split
+  lets the rotors that share the weight differ from those that push down (the rotor-out margin).
+* ``rotor``: a set of the shipped catalogue (App. B.3). The base's HQ Prop 5045 keeps the config's
+  ``rotor`` section; another takes K_F and K_tau fitted to its log (Eq. 3.1-3.2), the dynamics kept.
+
+Mass and inertia follow the sizing model: Table 2.5's ``Frame`` line (the only line that scales with
+the frame; it has no rods or arms of its own) scales with L_rod, the rest is fixed, so
+``m = m_base + m_frame (L_rod / L_rod,base - 1)``. The motors of the catalogue have no masses in App. B.3,
+so a rotor choice changes no mass (not done yet). The inertia is the cube of Eq. 3.40 (side 2 L_rod /
+sqrt(3), so proportional to m L_rod^2) scaled so that the base point gives the base's flown inertia:
+``I = I_base (m / m_base) (L_rod / L_rod,base)^2`` per axis.
+
+The pose MPC's input weights are scaled, not retuned: ``R``, ``R_d``, ``R_after_fault`` and
+``R_d_after_fault`` times (K_F,base / K_F)^2, so a full-force command costs what it costs the base.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Any
+
+import numpy as np
+
+from octospar.design.cam import directions_from_pairs
+from octospar.errors import InputError
+from octospar.model.vehicle import VehicleModel
+from octospar.params import Config
+from octospar.rotors.fit import RotorFit, fit_rotor
+from octospar.rotors.thrust_stand import ThrustStandData
+
+#: the base's rotor (its config section is kept as it is)
+BASE_ROTOR = "HQ Prop 5045"
+#: the thesis's design in the family (Table 2.2's 5-level grid: c = 1/4, b = 1/2 of its span)
+THESIS_DIRECTIONS = {"c_top": 0.25, "c_bottom": 0.25, "b_frac": 0.5}
+CONTINUOUS = ("D_max_m", "c_top", "c_bottom", "b_frac")
+
+
+@dataclass(frozen=True)
+class Point:
+    """One candidate of the space; lengths in m, coefficients [-]."""
+
+    D_max_m: float
+    c_top: float
+    c_bottom: float
+    b_frac: float
+    rotor: str = BASE_ROTOR
+
+    def to_dict(self) -> dict[str, Any]:
+        """The point as Optuna parameters (and JSON)."""
+        return dataclasses.asdict(self)
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """A point made concrete: its config (flown as is) and its vehicle."""
+
+    point: Point
+    config: Config
+    vehicle: VehicleModel
+
+
+def thesis_point(base: Config) -> Point:
+    """The base config's own design as a point: its D_max, the thesis's directions and the HQ 5045."""
+    return Point(D_max_m=base.sizing.D_max_m, rotor=BASE_ROTOR, **THESIS_DIRECTIONS)
+
+
+@lru_cache(maxsize=1)
+def catalogue() -> dict[str, tuple[ThrustStandData, RotorFit]]:
+    """The shipped thrust-stand sets (App. B.3) by name: their data and fit (K_F, K_tau)."""
+    from octospar.rotors.selection import shipped_candidates
+
+    return {c.name: (c.data, fit_rotor(c.data, 1.0)) for c in shipped_candidates(1.0)}
+
+
+def directions(point: Point, base: Config) -> np.ndarray:
+    """Thrust directions X (3, N) of a point [-] (the family of the module docstring)."""
+    z_sign = np.asarray(base.vehicle.sign_pattern[2])
+    firsts = []
+    for g, (c_sign, b_sign) in enumerate(base.design.pair_signs):
+        c = point.c_top if z_sign[2 * g] > 0 else point.c_bottom
+        b = point.b_frac * np.sqrt(1.0 - c**2)
+        a = np.sqrt(max(1.0 - b**2 - c**2, 0.0))
+        firsts.append((a, b_sign * b, c_sign * c))
+    return directions_from_pairs(np.array(firsts))
+
+
+def rod_length(D_max_m: float, base: Config) -> float:
+    """L_rod of a size: Eq. 2.27's slope anchored at the base's flown rod (E6) [m]."""
+    return base.vehicle.rod_length_m + (D_max_m - base.sizing.D_max_m) / 2
+
+
+def frame_mass(base: Config) -> float:
+    """The mass budget's ``Frame`` line (Table 2.5) [kg]; 0 if the budget has none."""
+    return sum(c.units * c.unit_mass_kg for c in base.sizing.components if c.name.lower() == "frame")
+
+
+def candidate(point: Point, base: Config) -> Candidate:
+    """The config and vehicle of a point.
+
+    Raises
+    ------
+    InputError
+        A rod length <= 0, an unknown rotor, or directions whose CAM has rank < 6 (from
+        :class:`~octospar.model.vehicle.VehicleModel`).
+    """
+    L0, L = base.vehicle.rod_length_m, rod_length(point.D_max_m, base)
+    if L <= 0:
+        raise InputError(f"D_max_m = {point.D_max_m:g} m leaves no rod (L_rod = {L:.3g} m)", "D_max_m")
+    mass = base.vehicle.mass_kg + frame_mass(base) * (L / L0 - 1)
+    scale = (mass / base.vehicle.mass_kg) * (L / L0) ** 2
+    Ixx, Iyy, Izz = (float(i * scale) for i in base.vehicle.inertia_kg_m2)
+    inertia = (Ixx, Iyy, Izz)
+    rotor = base.rotor
+    if point.rotor != BASE_ROTOR:
+        sets = catalogue()
+        if point.rotor not in sets:
+            raise InputError(f"unknown rotor {point.rotor!r}; choose among: {', '.join(sets)}", "space.rotors")
+        fit = sets[point.rotor][1]
+        rotor = dataclasses.replace(base.rotor, K_F_N=fit.K_F_N, K_tau_Nm=fit.K_tau_Nm)
+    k = (base.rotor.K_F_N / rotor.K_F_N) ** 2
+    mpc = base.pose_mpc
+    pose_mpc = dataclasses.replace(mpc, R=mpc.R * k, R_d=mpc.R_d * k, R_after_fault=mpc.R_after_fault * k,
+                                   R_d_after_fault=mpc.R_d_after_fault * k)  # fmt: skip
+    cfg = dataclasses.replace(
+        base,
+        vehicle=dataclasses.replace(base.vehicle, mass_kg=mass, rod_length_m=L, inertia_kg_m2=inertia),
+        rotor=rotor,
+        sizing=dataclasses.replace(base.sizing, D_max_m=point.D_max_m),
+        blade=dataclasses.replace(base.blade, vehicle_radius_m=point.D_max_m / 2),
+        pose_mpc=pose_mpc,
+    )
+    name = (f"codesign D_max {point.D_max_m:.4g} m, c {point.c_top:.3g}/{point.c_bottom:.3g}, "
+            f"b {point.b_frac:.3g}, {point.rotor}")  # fmt: skip
+    vehicle = VehicleModel.from_geometry(directions(point, base), cfg.vehicle.positions(), rotor.K_F_N,
+                                         rotor.kappa_m, name=name)  # fmt: skip
+    return Candidate(point, cfg, vehicle)

@@ -1,0 +1,170 @@
+"""The co-design spec: a YAML file validated like a config (unknown keys are errors).
+
+::
+
+    name: spar
+    base: {preset: octospar}          # or {config: file.yaml}, and set: {dotted.path: value}
+    space:                            # [low, high] of each continuous parameter; the rotors to choose from
+      D_max_m: [0.36, 0.50]
+      c_top: [0.0, 0.6]
+      c_bottom: [0.0, 0.6]
+      b_frac: [0.0, 1.0]
+      rotors: [HQ Prop 5045, HQ Prop 5050, Gemfan 5050BN]
+    reach: {seeds: [1, 2, 3], duration_s: 60, disturbance: 10, geometry: spar}
+    survival: {seeds: [1], duration_s: 15, fault_time_s: 5, disturbance: 10, geometry: thesis}
+    screens: {condition_max: 7.5, casing_clearance_m: 0.0}
+    sampler: nsga2                    # or tpe (multi-objective TPE)
+    trials: 50
+    seed: 0
+
+Every flight seed chooses a design, so none may be reserved for evaluation (>= 10,000).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+from octospar.errors import InputError
+from octospar.params.config import describe_validation_error, reject_nan
+from octospar.params.seeds import reserved_message
+from octospar.studies.campaign.spec import BaseSpec, GeometryName, read_yaml
+
+_STRICT = ConfigDict(extra="forbid", allow_inf_nan=False, populate_by_name=True)
+Span = tuple[float, float]
+Seeds = Annotated[list[Annotated[int, Field(ge=0)]], Field(min_length=1, max_length=100)]
+
+
+def _span(value: Span, lo: float, hi: float) -> Span:
+    if not lo <= value[0] <= value[1] <= hi:
+        raise ValueError(f"must be [low, high] with {lo:g} <= low <= high <= {hi:g} (got {list(value)})")
+    return value
+
+
+def _no_reserved(seeds: list[int]) -> list[int]:
+    message = reserved_message(seeds)
+    if message is not None:
+        raise ValueError(message)
+    return seeds
+
+
+class Space(BaseModel):
+    """The design space: spans of the continuous parameters (see :mod:`octospar.codesign.space`) and the rotors."""
+
+    model_config = _STRICT
+    D_max_m: Span = (0.36, 0.50)
+    c_top: Span = (0.0, 0.6)
+    c_bottom: Span = (0.0, 0.6)
+    b_frac: Span = (0.0, 1.0)
+    rotors: Annotated[list[str], Field(min_length=1, max_length=20)] = ["HQ Prop 5045"]
+
+    @field_validator("D_max_m")
+    @classmethod
+    def _d(cls, v: Span) -> Span:
+        return _span(v, 0.05, 2.0)
+
+    @field_validator("c_top", "c_bottom")
+    @classmethod
+    def _c(cls, v: Span) -> Span:
+        return _span(v, 0.0, 0.99)
+
+    @field_validator("b_frac")
+    @classmethod
+    def _b(cls, v: Span) -> Span:
+        return _span(v, 0.0, 1.0)
+
+
+class Reach(BaseModel):
+    """The reach flight: the worst case in the spar, its depth the median over the seeds."""
+
+    model_config = _STRICT
+    seeds: Seeds = [1, 2, 3]
+    duration_s: Annotated[float, Field(gt=0, le=600, description="flight time [s]")] = 60.0
+    disturbance: Annotated[float, Field(ge=0, le=1e4, description="torque variance multiplier [-]")] = 10.0
+    geometry: GeometryName = "spar"
+
+    @field_validator("seeds")
+    @classmethod
+    def _seeds(cls, v: list[int]) -> list[int]:
+        return _no_reserved(v)
+
+
+class Survival(BaseModel):
+    """The rotor-out flights: stabilisation, each rotor failing in turn at ``fault_time_s``."""
+
+    model_config = _STRICT
+    seeds: Seeds = [1]
+    duration_s: Annotated[float, Field(gt=0, le=600, description="flight time [s]")] = 15.0
+    fault_time_s: Annotated[float, Field(ge=0, le=600, description="when the rotor fails [s]")] = 5.0
+    disturbance: Annotated[float, Field(ge=0, le=1e4, description="torque variance multiplier [-]")] = 10.0
+    geometry: GeometryName = "thesis"
+
+    @field_validator("seeds")
+    @classmethod
+    def _seeds(cls, v: list[int]) -> list[int]:
+        return _no_reserved(v)
+
+    @model_validator(mode="after")
+    def _fault_in_flight(self) -> Survival:
+        if self.fault_time_s >= self.duration_s:
+            raise ValueError(f"fault_time_s: must be before the flight ends at {self.duration_s:g} s "
+                             f"(got {self.fault_time_s:g})")  # fmt: skip
+        return self
+
+
+class Screens(BaseModel):
+    """Thresholds of the cheap screens (:mod:`octospar.codesign.screens`)."""
+
+    model_config = _STRICT
+    condition_max: Annotated[float, Field(gt=1, le=1e6, description="largest cond(V) of the normalised CAM")] = 7.5
+    casing_clearance_m: Annotated[
+        float, Field(ge=-0.2, le=0.1, description="least casing-casing gap [m]; negative: a common chord allowed")
+    ] = 0.0
+
+
+class CodesignSpec(BaseModel):
+    """A co-design study: the base config, the space, the flights, the screens, the sampler and the budget."""
+
+    model_config = _STRICT
+    name: Annotated[str, Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9._-]*$", max_length=80)] = "codesign"
+    base: BaseSpec = BaseSpec()
+    space: Space = Space()
+    reach: Reach = Reach()
+    survival: Survival = Survival()
+    screens: Screens = Screens()
+    sampler: Literal["nsga2", "tpe"] = "nsga2"
+    population: Annotated[int, Field(ge=2, le=1000, description="NSGA-II population size")] = 20
+    trials: Annotated[int, Field(ge=1, le=100_000, description="trials in all, the thesis's trial 0 among them")] = 50
+    seed: Annotated[int, Field(ge=0, description="the sampler's seed")] = 0
+
+
+def parse_codesign(data: Any, source: str = "codesign spec") -> CodesignSpec:
+    """Validate a co-design mapping.
+
+    Raises
+    ------
+    InputError
+        One line naming the first invalid field.
+    """
+    if data is None:
+        data = {}
+    if not isinstance(data, dict):
+        raise InputError(f"{source}: expected a mapping (space, reach, survival, ...), got {type(data).__name__}")
+    reject_nan(data, source)
+    try:
+        return CodesignSpec.model_validate(data)
+    except ValidationError as exc:
+        raise InputError(describe_validation_error(exc, source)) from None
+
+
+def load_codesign(path: str | Path) -> CodesignSpec:
+    """Read and validate a co-design spec file.
+
+    Raises
+    ------
+    InputError
+        Missing file, malformed YAML (with its line) or an invalid field (named).
+    """
+    return parse_codesign(read_yaml(Path(path), "codesign spec"), str(path))

@@ -1,0 +1,267 @@
+"""The co-design study: Optuna multi-objective search over the space, screens first, flights on Dask.
+
+The study process asks the sampler (NSGA-II, or multi-objective TPE) for a point, builds and screens
+its candidate (:mod:`octospar.codesign.screens`); a screened-out point is told PRUNED with its reason
+(user attr ``screened``) and costs no flight. A candidate that passes has its flights (:func:`~octospar.
+codesign.objectives.parts`) flown here, one after another, or as one Dask task each; when its last
+flight is back its folder ``trials/NNNN/{vehicle.json,config.yaml,metrics.json}`` is written and the study
+told (maximise reach, minimise the rotor-out error, minimise hover power). The storage is SQLite in the
+run folder, opened with ``load_if_exists``: a killed study resumes, its interrupted trials failed and
+their points queued again, no finished trial flown twice. Trial 0 is the base's own design (the thesis),
+flown even where a screen fails (noted), so it always stands beside the front.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import optuna
+from optuna.trial import FrozenTrial, TrialState
+
+from octospar.codesign.objectives import combine, fly_part, hover_power_W, parts
+from octospar.codesign.screens import screen_point
+from octospar.codesign.space import CONTINUOUS, Candidate, Point, thesis_point
+from octospar.codesign.spec import CodesignSpec
+from octospar.errors import InputError
+from octospar.params import Config, from_dict, to_yaml
+from octospar.studies.campaign.runner import dask_client, describe
+from octospar.studies.campaign.runs import base_layers, layered_config
+
+STUDY_DB = "study.sqlite3"
+DIRECTIONS = ("maximize", "minimize", "minimize")  # reach, survival error, hover power
+
+
+@dataclass
+class CodesignRun:
+    """What one invocation did: the study, the trials it screened and flew, the flights, the wall time."""
+
+    study: optuna.Study
+    folder: Path
+    screened: int = 0
+    flown: int = 0
+    flights: int = 0
+    wall_time_s: float = 0.0
+    notes: list[str] = field(default_factory=list)
+
+
+def base_config(spec: CodesignSpec, base_dir: Path = Path("."), source: str = "codesign spec") -> Config:
+    """The config every candidate starts from (the spec's ``base``)."""
+    name, layers = base_layers(spec, base_dir, source)
+    return from_dict(layered_config(name, layers, source), source=source)
+
+
+def distributions(spec: CodesignSpec) -> dict[str, optuna.distributions.BaseDistribution]:
+    """Optuna's distributions of the space: the four spans and the rotor choice."""
+    out: dict[str, optuna.distributions.BaseDistribution] = {
+        k: optuna.distributions.FloatDistribution(*getattr(spec.space, k)) for k in CONTINUOUS}  # fmt: skip
+    out["rotor"] = optuna.distributions.CategoricalDistribution(spec.space.rotors)
+    return out
+
+
+def sampler_for(spec: CodesignSpec, parallel: bool = False) -> optuna.samplers.BaseSampler:
+    """NSGA-II (``nsga2``, population ``spec.population``) or multi-objective TPE (``tpe``), seeded."""
+    if spec.sampler == "tpe":
+        return optuna.samplers.TPESampler(seed=spec.seed, multivariate=True, constant_liar=parallel)
+    return optuna.samplers.NSGAIISampler(seed=spec.seed, population_size=spec.population)
+
+
+def open_study(spec: CodesignSpec, folder: Path, parallel: bool = False) -> optuna.Study:
+    """Create or load the study in ``folder/study.sqlite3``; interrupted trials are failed and queued again.
+
+    Raises
+    ------
+    InputError
+        The storage cannot be opened, or the study was started with another spec (the budget aside).
+    """
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    storage = f"sqlite:///{folder / STUDY_DB}"
+    try:
+        study = optuna.create_study(study_name=spec.name, storage=storage, sampler=sampler_for(spec, parallel),
+                                    directions=list(DIRECTIONS), load_if_exists=True)  # fmt: skip
+    except Exception as exc:  # sqlalchemy and optuna raise their own types
+        raise InputError(f"cannot open {storage} ({describe(exc)})", "out") from None
+    fingerprint = spec.model_dump_json(exclude={"trials"})
+    started = study.user_attrs.get("spec")
+    if started is None:
+        study.set_user_attr("spec", fingerprint)
+    elif started != fingerprint:
+        raise InputError(f"{folder}: the study there was started with another spec; use the same spec "
+                         "(only trials may change) or another --out", "out")  # fmt: skip
+    for t in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
+        study._storage.set_trial_user_attr(t._trial_id, "interrupted", True)
+        study._storage.set_trial_state_values(t._trial_id, TrialState.FAIL)
+        if t.params:
+            study.enqueue_trial(t.params, user_attrs={"requeued_from": t.number, **_kept(t.user_attrs)})
+    return study
+
+
+def _kept(attrs: dict[str, Any]) -> dict[str, Any]:
+    return {"thesis": True} if attrs.get("thesis") else {}
+
+
+def counted(trial: FrozenTrial) -> bool:
+    """A trial that used up budget: finished, screened or failed, not interrupted by a killed study."""
+    done = (TrialState.COMPLETE, TrialState.PRUNED, TrialState.FAIL)
+    return trial.state in done and not trial.user_attrs.get("interrupted")
+
+
+def _jsonable(values: dict[str, Any]) -> dict[str, Any]:
+    return json.loads(json.dumps(values, default=float))
+
+
+def _write_trial(folder: Path, trial: optuna.Trial, cand: Candidate, metrics: dict[str, Any]) -> Path:
+    out = folder / "trials" / f"{trial.number:04d}"
+    out.mkdir(parents=True, exist_ok=True)
+    cand.vehicle.save(out / "vehicle.json")
+    (out / "config.yaml").write_text(to_yaml(cand.config), encoding="utf-8")
+    (out / "metrics.json").write_text(json.dumps(metrics, indent=2, default=float), encoding="utf-8")
+    return out
+
+
+def run_codesign(spec: CodesignSpec, folder: str | Path, *, base_dir: Path = Path("."), trials: int | None = None,
+                 workers: int = 0, scheduler: str | None = None, source: str = "codesign spec",
+                 on_trial: Callable[[FrozenTrial], None] | None = None) -> CodesignRun:  # fmt: skip
+    """Run (or resume) a study until ``trials`` (default the spec's) trials have finished in all.
+
+    Parameters
+    ----------
+    workers
+        0 or 1: the flights one after another in this process; more: at once on a Dask LocalCluster of
+        that many workers, one task per flight.
+    scheduler
+        ``tcp://host:port`` of a running Dask scheduler to use instead of a local cluster.
+    on_trial
+        Called with each trial when it is finished (screened or flown).
+
+    Raises
+    ------
+    InputError
+        A bad base, the base's own design outside the space's spans, or the storage.
+    """
+    from octospar.codesign.pareto import write_pareto
+
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    base = base_config(spec, base_dir, source)
+    dists = distributions(spec)
+    thesis = thesis_point(base).to_dict()
+    outside = [k for k, d in dists.items() if not d._contains(d.to_internal_repr(thesis[k]))]
+    if outside:
+        raise InputError(f"{source}: space.{outside[0]}: must contain the base's own design "
+                         f"({thesis[outside[0]]}), so that it is flown beside the front", "space")  # fmt: skip
+    parallel = workers > 1 or scheduler is not None
+    study = open_study(spec, folder, parallel)
+    if not study.trials:
+        study.enqueue_trial(thesis, user_attrs={"thesis": True})
+    run = CodesignRun(study, folder)
+    todo = max(0, (trials or spec.trials) - sum(counted(t) for t in study.get_trials(deepcopy=False)))
+    t0 = time.perf_counter()
+    cands: dict[int, tuple[optuna.Trial, Candidate]] = {}
+
+    def finished(trial: optuna.Trial) -> None:
+        if on_trial is not None:
+            on_trial(study.get_trials(deepcopy=False)[trial.number])
+
+    def ask() -> list[dict[str, Any]] | None:
+        """The next trial's flights, or None when it was screened out (and told)."""
+        trial = study.ask(dists)
+        point = Point(**trial.params)
+        cand, scr = screen_point(point, base, spec.screens.condition_max, spec.screens.casing_clearance_m)
+        trial.set_user_attr("point", point.to_dict())
+        trial.set_user_attr("screen", _jsonable(scr.values))
+        is_thesis = bool(trial.user_attrs.get("thesis"))
+        if cand is None or (not scr.passed and not is_thesis):
+            trial.set_user_attr("screened", scr.reason)
+            study.tell(trial, state=TrialState.PRUNED)
+            run.screened += 1
+            finished(trial)
+            return None
+        if not scr.passed:
+            trial.set_user_attr("screen_failed", scr.reason)  # the reference is flown all the same
+        cands[trial.number] = (trial, cand)
+        return [{**p, "trial": trial.number} for p in parts(spec, cand)]
+
+    def told(number: int, results: list[dict[str, Any]]) -> None:
+        trial, cand = cands.pop(number)
+        obj = combine(results)
+        obj["hover_power_W"] = hover_power_W(cand)
+        metrics = {"trial": number, "point": cand.point.to_dict(), **obj, "screen": trial.user_attrs["screen"],
+                   "screen_failed": trial.user_attrs.get("screen_failed"), "flights_detail": results,
+                   "mass_kg": cand.config.vehicle.mass_kg, "rod_length_m": cand.config.vehicle.rod_length_m,
+                   "inertia_kg_m2": list(cand.config.vehicle.inertia_kg_m2), "K_F_N": cand.vehicle.K_F_N}  # fmt: skip
+        out = _write_trial(folder, trial, cand, metrics)
+        for key in ("reach_m", "survival_m", "hover_power_W", "worst_rotor", "flights", "flight_wall_s"):
+            trial.set_user_attr(key, obj[key])
+        trial.set_user_attr("folder", str(out.relative_to(folder)))
+        values = [obj["reach_m"], obj["survival_m"], obj["hover_power_W"]]
+        if any(math.isnan(v) for v in values):
+            study.tell(trial, state=TrialState.FAIL)
+        else:
+            study.tell(trial, values)
+        run.flown += 1
+        run.flights += len(results)
+        finished(trial)
+
+    if todo and not parallel:
+        for _ in range(todo):
+            flights = ask()
+            if flights is not None:
+                told(flights[0]["trial"], [fly_part(p) for p in flights])
+    elif todo:
+        with dask_client(workers if scheduler is None else None, scheduler) as client:
+            slots = workers if scheduler is None else max(1, len(client.scheduler_info().get("workers", {})))
+            _on_dask(client, todo, slots, ask, told)
+    run.wall_time_s = time.perf_counter() - t0
+    write_pareto(study, folder)
+    return run
+
+
+def _on_dask(client: Any, todo: int, slots: int, ask: Callable[[], list[dict[str, Any]] | None],
+             told: Callable[[int, list[dict[str, Any]]], None]) -> None:  # fmt: skip
+    """Ask ``todo`` trials, one Dask task per flight, one flight queued beyond ``slots`` busy workers."""
+    from distributed import as_completed
+    from distributed.scheduler import KilledWorker
+
+    logging.getLogger("distributed").setLevel(logging.ERROR)
+    owner: dict[str, tuple[int, int]] = {}
+    waiting: dict[int, list[dict[str, Any] | None]] = {}
+    queue = as_completed()
+    asked = pending = 0
+
+    def top_up() -> None:
+        nonlocal asked, pending
+        while asked < todo and pending <= slots:
+            asked += 1
+            flights = ask()
+            if flights is None:
+                continue
+            number = flights[0]["trial"]
+            waiting[number] = [None] * len(flights)
+            for i, part in enumerate(flights):
+                future = client.submit(fly_part, part, pure=False)
+                owner[future.key] = (number, i)
+                queue.add(future)
+            pending += len(flights)
+
+    top_up()
+    for future in queue:
+        number, i = owner.pop(future.key)
+        try:
+            result = future.result()
+        except Exception as exc:  # KilledWorker: the worker died (after Dask's retries)
+            reason = "worker died" if isinstance(exc, KilledWorker) else describe(exc)
+            result = {"kind": "error", "rotor": None, "seed": None, "value": math.nan, "end_reason": reason,
+                      "wall_s": 0.0}  # fmt: skip
+        future.release()
+        pending -= 1
+        waiting[number][i] = result
+        if all(r is not None for r in waiting[number]):
+            told(number, [r for r in waiting.pop(number) if r is not None])
+        top_up()

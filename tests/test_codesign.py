@@ -1,0 +1,159 @@
+"""octospar codesign (issue 27): the space's thesis point, the sizing rules, the screens, the spec, a tiny study."""
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+
+from octospar.codesign import Point, candidate, parse_codesign, thesis_point
+from octospar.codesign.objectives import hover_power_W, rotor_power_W
+from octospar.codesign.screens import common_chord, screen, screen_point
+from octospar.codesign.space import catalogue
+from octospar.design import vehicle_of
+from octospar.errors import InputError
+from octospar.params import preset
+
+TINY = """name: tiny
+space: {D_max_m: [0.45, 0.5]}
+reach: {seeds: [1], duration_s: 1.0}
+survival: {seeds: [1], duration_s: 1.0, fault_time_s: 0.5}
+trials: 2
+"""
+
+
+def test_the_thesis_point_is_the_default_vehicle():
+    base = preset()
+    c = candidate(thesis_point(base), base)
+    v = vehicle_of(base)
+    np.testing.assert_allclose(c.vehicle.directions, v.directions, atol=1e-9, rtol=0)
+    np.testing.assert_allclose(c.vehicle.positions_m, v.positions_m, atol=1e-9, rtol=0)
+    np.testing.assert_allclose(c.vehicle.cam, v.cam, atol=1e-9, rtol=0)
+    assert abs(c.config.vehicle.mass_kg - 0.8422) < 1e-9 and abs(c.config.vehicle.rod_length_m - 0.113) < 1e-9
+    np.testing.assert_allclose(c.config.vehicle.inertia_kg_m2, (0.0028,) * 3, atol=1e-12)
+    assert c.config == base  # nothing else changed either, the MPC weights included
+
+
+def test_a_smaller_vehicle_is_lighter_with_a_shorter_rod_and_a_smaller_radius():
+    base = preset()
+    big = candidate(thesis_point(base), base)
+    small = candidate(dataclasses.replace(thesis_point(base), D_max_m=0.40), base)
+    assert small.config.vehicle.mass_kg < big.config.vehicle.mass_kg
+    assert small.config.vehicle.rod_length_m == pytest.approx(0.113 - 0.05)  # Eq. 2.27's slope, anchored (E6)
+    assert small.config.blade.vehicle_radius_m == pytest.approx(0.20) and small.config.sizing.D_max_m == 0.40
+    assert small.config.vehicle.mass_kg == pytest.approx(0.8422 + 0.152 * (0.063 / 0.113 - 1))  # the frame line
+    assert all(a < b for a, b in zip(small.config.vehicle.inertia_kg_m2, big.config.vehicle.inertia_kg_m2))
+    assert np.linalg.norm(small.vehicle.positions_m, axis=0) == pytest.approx(np.full(8, 0.063))
+
+
+def test_another_rotor_scales_the_input_weights_and_brings_its_own_power():
+    base = preset()
+    c = candidate(dataclasses.replace(thesis_point(base), rotor="Gemfan 5050BN"), base)
+    fit = catalogue()["Gemfan 5050BN"][1]
+    k = (base.rotor.K_F_N / fit.K_F_N) ** 2
+    assert c.vehicle.K_F_N == fit.K_F_N and c.vehicle.kappa_m == pytest.approx(fit.kappa_m)
+    for name in ("R", "R_d", "R_after_fault", "R_d_after_fault"):
+        assert getattr(c.config.pose_mpc, name) == pytest.approx(getattr(base.pose_mpc, name) * k)
+    assert c.config.pose_mpc.Q_v == base.pose_mpc.Q_v  # the state weights are kept
+    assert hover_power_W(c) != hover_power_W(candidate(thesis_point(base), base))
+
+
+def test_the_general_power_is_the_hq5045_one_for_its_log():
+    from octospar.inspection.fly import rotor_power_W as hq
+
+    f = np.array([0.5, 3.0, -4.1, 9.9])
+    np.testing.assert_allclose(rotor_power_W(f, catalogue()["HQ Prop 5045"][0]), hq(f))
+
+
+def test_common_chord_is_exact():
+    r = 1.0
+    c1, n1 = np.zeros(3), np.array([0.0, 0.0, 1.0])  # a disc in z = 0 and one in x = 0.6, centred 0.6 off
+    assert common_chord(c1, n1, np.array([0.6, 0.0, 0.0]), np.array([1.0, 0.0, 0.0]), r) == pytest.approx(1.6)
+    assert common_chord(c1, n1, np.array([0.6, 0.0, 0.0]) + [0, 0, 1.5], np.array([1.0, 0.0, 0.0]), r) == 0.0
+
+
+def test_the_screens_reject_crossing_casings_no_hover_and_a_low_rank_with_the_reason():
+    base = preset()
+    small = dataclasses.replace(thesis_point(base), D_max_m=0.40)
+    s = screen(candidate(small, base), 7.5)
+    assert not s.passed and "casings of rotors" in s.reason and s.values["casing_gap_m"] < 0
+    assert s.values["sum_abs_V"] == pytest.approx(18.0177528944, abs=1e-9)  # Eq. 2.19 of the thesis design
+    heavy = dataclasses.replace(base, vehicle=dataclasses.replace(base.vehicle, mass_kg=12.0))
+    _, s = screen_point(thesis_point(heavy), heavy, 7.5, casing_clearance_m=-0.1)
+    assert s.reason.startswith("no hover") and "rotor.K_F_N" in s.reason
+    cand, s = screen_point(Point(0.5, 0.0, 0.0, 0.0), base, 7.5)
+    assert cand is None and "rank 3 < 6" in s.reason
+    _, s = screen_point(Point(0.5, 0.3, 0.1, 0.2), base, 7.5)
+    assert s.reason.startswith("cond(V)")
+    # the thesis's own casings cross (at L_rod = 0.113 m, E6); with that much allowed it passes every screen
+    _, s = screen_point(thesis_point(base), base, 7.5, casing_clearance_m=-0.06)
+    assert s.passed and s.values["spar_depth_limit_m"] == pytest.approx(41.35, abs=0.05)
+
+
+def test_a_bad_spec_is_one_line_naming_the_field(tmp_path, cli):
+    for text, field in (("reach: {seeds: [1, 10001]}\n", "reach.seeds"), ("space: {D_max_m: [0.5, 0.3]}\n", "space.D_max_m"),
+                        ("survival: {duration_s: 2, fault_time_s: 3}\n", "survival"), ("smaple: tpe\n", "smaple")):  # fmt: skip
+        spec = tmp_path / "bad.yaml"
+        spec.write_text(text)
+        code, out, err = cli("codesign", str(spec), "--out", str(tmp_path / "o"))
+        assert code == 2 and out == "" and err.count("\n") == 1 and field in err, (text, err)
+    with pytest.raises(InputError, match="reserved for evaluation"):
+        parse_codesign({"survival": {"seeds": [10000]}})
+
+
+def test_a_tiny_study_runs_and_resumes_without_flying_again(tmp_path, cli):
+    import octospar
+
+    spec = tmp_path / "tiny.yaml"
+    spec.write_text(TINY)
+    out = tmp_path / "study"
+    code, text, err = cli("codesign", str(spec), "--out", str(out), "--workers", "0", "--json")
+    assert code == 0, err
+    info = json.loads(text)
+    assert info["trials"] == 2 and info["flown"] + info["screened"] == 2 and info["flights"] >= 9
+    base = info["base"]
+    assert base["trial"] == 0 and base["folder"] == "trials/0000" and "casings" in base["screen_failed"]
+    trial0 = out / "trials" / "0000"
+    assert {p.name for p in trial0.iterdir()} == {"vehicle.json", "config.yaml", "metrics.json"}
+    stamp = (trial0 / "metrics.json").stat().st_mtime_ns
+    assert (out / "pareto.md").is_file() and (out / "pareto.png").is_file()
+    assert "| 0* |" in (out / "pareto.md").read_text()
+    again = octospar.codesign(spec, out, workers=0)  # resumes: the budget is spent, nothing flies
+    assert again["flights"] == 0 and again["trials"] == 2 and (trial0 / "metrics.json").stat().st_mtime_ns == stamp
+    assert again["base"] == base
+
+
+def test_a_killed_trial_is_failed_and_its_point_asked_again(tmp_path):
+    import optuna
+
+    from octospar.codesign.run import codesign
+    from octospar.codesign.spec import load_codesign
+    from octospar.codesign.study import distributions, open_study
+
+    spec = tmp_path / "tiny.yaml"
+    spec.write_text(TINY.replace("trials: 2", "trials: 1"))
+    out = tmp_path / "study"
+    assert codesign(spec, out)["flown"] == 1  # the base's design
+    s = load_codesign(spec)
+    study = open_study(s, out)
+    point = {"D_max_m": 0.5, "c_top": 0.3, "c_bottom": 0.1, "b_frac": 0.2, "rotor": "HQ Prop 5045"}  # cond(V) 238
+    study.enqueue_trial(point)
+    study.ask(distributions(s))  # RUNNING, as a study killed with kill -9 leaves it
+    info = codesign(spec, out, trials=2)
+    trials = optuna.load_study(study_name="tiny", storage=f"sqlite:///{out / 'study.sqlite3'}").trials
+    assert trials[1].state == optuna.trial.TrialState.FAIL and trials[1].user_attrs["interrupted"]
+    assert trials[2].params == point and trials[2].state == optuna.trial.TrialState.PRUNED
+    assert trials[2].user_attrs["screened"].startswith("cond(V)") and info["flights"] == 0
+
+
+def test_the_shipped_spec_is_valid_and_holds_the_base_design():
+    from pathlib import Path
+
+    from octospar.codesign.spec import load_codesign
+    from octospar.codesign.study import base_config, distributions
+
+    path = Path(__file__).resolve().parents[1] / "configs" / "codesign" / "spar.yaml"
+    s = load_codesign(path)
+    point = thesis_point(base_config(s, path.parent)).to_dict()
+    for name, dist in distributions(s).items():
+        assert dist._contains(dist.to_internal_repr(point[name])), name
