@@ -16,12 +16,13 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from octospar.codesign.space import BASE_ROTOR, Candidate, catalogue
-from octospar.codesign.spec import CodesignSpec
+from octospar.codesign.spec import CodesignSpec, geometry_path
 from octospar.model.vehicle import VehicleModel
 from octospar.params import from_dict, to_dict
 from octospar.rotors.thrust_stand import ThrustStandData
@@ -51,17 +52,19 @@ def hover_power_W(candidate: Candidate) -> float:
     return float(rotor_power_W(forces, catalogue()[name][0]).sum())
 
 
-def parts(spec: CodesignSpec, candidate: Candidate) -> list[dict[str, Any]]:
-    """The flights of a candidate: the reach seeds, then rotor 1..N for each survival seed."""
+def parts(spec: CodesignSpec, candidate: Candidate, base_dir: Path = Path(".")) -> list[dict[str, Any]]:
+    """The flights of a candidate: the reach seeds, then rotor 1..N for each survival seed (geometry files
+    relative to ``base_dir``, the spec's folder)."""
     config, vehicle = to_dict(candidate.config), candidate.vehicle.to_dict()
     r, s = spec.reach, spec.survival
+    reach_geometry, survival_geometry = geometry_path(r.geometry, base_dir), geometry_path(s.geometry, base_dir)
     out = [{"kind": "reach", "seed": seed, "rotor": None, "scenario": "worst-case", "duration_s": r.duration_s,
-            "disturbance": r.disturbance, "geometry": r.geometry, "config": config, "vehicle": vehicle}
+            "disturbance": r.disturbance, "geometry": reach_geometry, "config": config, "vehicle": vehicle}
            for seed in r.seeds]  # fmt: skip
     for seed in s.seeds:
         for rotor in range(1, candidate.vehicle.n_rotors + 1):
             out.append({"kind": "survival", "seed": seed, "rotor": rotor, "scenario": "stabilization",
-                        "duration_s": s.duration_s, "disturbance": s.disturbance, "geometry": s.geometry,
+                        "duration_s": s.duration_s, "disturbance": s.disturbance, "geometry": survival_geometry,
                         "fault_time_s": s.fault_time_s, "config": config, "vehicle": vehicle})  # fmt: skip
     return out
 

@@ -67,12 +67,19 @@ def write_pareto(study: optuna.Study, folder: Path) -> tuple[Path, Path | None]:
             lines.append(f"\nThe base's design fails a screen and was flown as the reference: "
                          f"{t.user_attrs['screen_failed']}.\n")  # fmt: skip
     lines += [_row(t, "†") for t in on_front if t.number not in {x.number for x in thesis}]
-    reasons: dict[str, int] = {}
+    runs = study.user_attrs.get("runs", [])
+    if runs:
+        lines += ["", "## Cost", "", "| invocation | workers | flown | screened | flights | wall time [s] |",
+                  "|---|---|---|---|---|---|"]  # fmt: skip
+        lines += [f"| {k + 1} | {r['scheduler'] or r['workers']} | {r['flown']} | {r['screened']} | {r['flights']} | "
+                  f"{r['wall_time_s']:.1f} |" for k, r in enumerate(runs)]  # fmt: skip
+    reasons: dict[str, list[str]] = {}  # by the reason with its numbers as #, with one example
     for t in screened:
-        key = re.sub(r"-?\d+(\.\d+)?", "#", str(t.user_attrs.get("screened", "")))
-        reasons[key] = reasons.get(key, 0) + 1
+        text = str(t.user_attrs.get("screened", ""))
+        reasons.setdefault(re.sub(r"-?\d+(\.\d+)?(e[+-]?\d+)?", "#", text), []).append(text)
     if reasons:
-        lines += ["", "## Screened out", "", *(f"- {n} x {r}" for r, n in sorted(reasons.items(), key=lambda x: -x[1]))]
+        lines += ["", "## Screened out", ""]
+        lines += [f"- {len(v)} x {k} (e.g. {v[0]})" for k, v in sorted(reasons.items(), key=lambda x: -len(x[1]))]
     md = folder / "pareto.md"
     md.write_text("\n".join(lines) + "\n", encoding="utf-8")
     return md, _figure(flown(study), numbers, folder / "pareto.png")

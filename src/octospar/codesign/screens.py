@@ -116,7 +116,9 @@ def casing_gaps(candidate: Candidate) -> dict[str, Any]:
     return {"casing_gap_m": best, "casing_pair": list(pair), "casing_body_gap_m": body, "casing_body_rotor": rotor}
 
 
-def screen(candidate: Candidate, condition_max: float, casing_clearance_m: float = 0.0) -> Screening:
+def screen(
+    candidate: Candidate, condition_max: float, casing_clearance_m: float = 0.0, geometry: str = "spar"
+) -> Screening:
     """Run the screens in order; the first that fails gives the reason (the values so far are kept).
 
     Parameters
@@ -126,6 +128,9 @@ def screen(candidate: Candidate, condition_max: float, casing_clearance_m: float
     casing_clearance_m
         Least gap between two casings [m]; negative: the common chord two casings may share (to compare
         with the thesis's design, whose casings cross, E6). A casing inside the central case always fails.
+    geometry
+        The structure the reach is flown in (a built-in or a geometry file): the vehicle must fit it at
+        the start, and the depth where it narrows to D_max is reported.
     """
     cfg, v = candidate.config, candidate.vehicle
     V = cam(v.directions, cfg.vehicle.positions(normalised=True), v.kappa_m)
@@ -162,12 +167,12 @@ def screen(candidate: Candidate, condition_max: float, casing_clearance_m: float
                       f"(gap {values['casing_body_gap_m'] * 1e3:.1f} mm)")  # fmt: skip
         return out
     radius = cfg.sizing.D_max_m / 2
-    blade = use_geometry(cfg.blade, "spar")
+    blade = use_geometry(cfg.blade, geometry)
     depths = np.linspace(0.0, blade.length_m, 2461)
     room = np.asarray(half_width(blade, depths), dtype=float) - radius
     values["start_clearance_m"] = float(room[0])
     if room[0] <= 0:
-        out.reason = f"D_max = {cfg.sizing.D_max_m:g} m does not fit the spar at the start"
+        out.reason = f"D_max = {cfg.sizing.D_max_m:g} m does not fit the {blade.geometry} at the start"
         return out
     values["spar_depth_limit_m"] = float(depths[np.argmax(room <= 0)]) if (room <= 0).any() else float(depths[-1])
     try:
@@ -177,7 +182,9 @@ def screen(candidate: Candidate, condition_max: float, casing_clearance_m: float
     return out
 
 
-def screen_point(point: Point, base: Config, condition_max: float, casing_clearance_m: float = 0.0):
+def screen_point(
+    point: Point, base: Config, condition_max: float, casing_clearance_m: float = 0.0, geometry: str = "spar"
+) -> tuple[Candidate | None, Screening]:
     """Build a point's candidate and screen it: (candidate or None, :class:`Screening`).
 
     A point whose vehicle cannot be built (no rod, a CAM of rank < 6) fails with that reason.
@@ -186,4 +193,4 @@ def screen_point(point: Point, base: Config, condition_max: float, casing_cleara
         cand = candidate(point, base)
     except InputError as exc:
         return None, Screening(exc.detail)
-    return cand, screen(cand, condition_max, casing_clearance_m)
+    return cand, screen(cand, condition_max, casing_clearance_m, geometry)

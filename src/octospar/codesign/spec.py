@@ -140,6 +140,11 @@ class CodesignSpec(BaseModel):
     seed: Annotated[int, Field(ge=0, description="the sampler's seed")] = 0
 
 
+def geometry_path(name: str, base_dir: Path) -> str:
+    """A flight's ``geometry``: a built-in's name as it is, a geometry file relative to the spec's folder."""
+    return str(base_dir / name) if name.lower().endswith((".yaml", ".yml")) else name
+
+
 def parse_codesign(data: Any, source: str = "codesign spec") -> CodesignSpec:
     """Validate a co-design mapping.
 

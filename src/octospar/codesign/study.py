@@ -14,7 +14,6 @@ flown even where a screen fails (noted), so it always stands beside the front.
 from __future__ import annotations
 
 import json
-import logging
 import math
 import time
 from collections.abc import Callable
@@ -26,9 +25,10 @@ import optuna
 from optuna.trial import FrozenTrial, TrialState
 
 from octospar.codesign.objectives import combine, fly_part, hover_power_W, parts
+from octospar.codesign.parallel import on_dask
 from octospar.codesign.screens import screen_point
 from octospar.codesign.space import CONTINUOUS, Candidate, Point, thesis_point
-from octospar.codesign.spec import CodesignSpec
+from octospar.codesign.spec import CodesignSpec, geometry_path
 from octospar.errors import InputError
 from octospar.params import Config, from_dict, to_yaml
 from octospar.studies.campaign.runner import dask_client, describe
@@ -173,7 +173,8 @@ def run_codesign(spec: CodesignSpec, folder: str | Path, *, base_dir: Path = Pat
         """The next trial's flights, or None when it was screened out (and told)."""
         trial = study.ask(dists)
         point = Point(**trial.params)
-        cand, scr = screen_point(point, base, spec.screens.condition_max, spec.screens.casing_clearance_m)
+        cand, scr = screen_point(point, base, spec.screens.condition_max, spec.screens.casing_clearance_m,
+                                 geometry_path(spec.reach.geometry, base_dir))  # fmt: skip
         trial.set_user_attr("point", point.to_dict())
         trial.set_user_attr("screen", _jsonable(scr.values))
         is_thesis = bool(trial.user_attrs.get("thesis"))
@@ -186,7 +187,7 @@ def run_codesign(spec: CodesignSpec, folder: str | Path, *, base_dir: Path = Pat
         if not scr.passed:
             trial.set_user_attr("screen_failed", scr.reason)  # the reference is flown all the same
         cands[trial.number] = (trial, cand)
-        return [{**p, "trial": trial.number} for p in parts(spec, cand)]
+        return [{**p, "trial": trial.number} for p in parts(spec, cand, base_dir)]
 
     def told(number: int, results: list[dict[str, Any]]) -> None:
         trial, cand = cands.pop(number)
@@ -217,51 +218,12 @@ def run_codesign(spec: CodesignSpec, folder: str | Path, *, base_dir: Path = Pat
     elif todo:
         with dask_client(workers if scheduler is None else None, scheduler) as client:
             slots = workers if scheduler is None else max(1, len(client.scheduler_info().get("workers", {})))
-            _on_dask(client, todo, slots, ask, told)
+            on_dask(client, todo, slots, ask, told)
     run.wall_time_s = time.perf_counter() - t0
+    if todo:  # what each invocation cost, for pareto.md: flights, wall time, workers
+        runs = list(study.user_attrs.get("runs", []))
+        runs.append({"workers": workers, "scheduler": scheduler, "flown": run.flown, "screened": run.screened,
+                     "flights": run.flights, "wall_time_s": run.wall_time_s})  # fmt: skip
+        study.set_user_attr("runs", runs)
     write_pareto(study, folder)
     return run
-
-
-def _on_dask(client: Any, todo: int, slots: int, ask: Callable[[], list[dict[str, Any]] | None],
-             told: Callable[[int, list[dict[str, Any]]], None]) -> None:  # fmt: skip
-    """Ask ``todo`` trials, one Dask task per flight, one flight queued beyond ``slots`` busy workers."""
-    from distributed import as_completed
-    from distributed.scheduler import KilledWorker
-
-    logging.getLogger("distributed").setLevel(logging.ERROR)
-    owner: dict[str, tuple[int, int]] = {}
-    waiting: dict[int, list[dict[str, Any] | None]] = {}
-    queue = as_completed()
-    asked = pending = 0
-
-    def top_up() -> None:
-        nonlocal asked, pending
-        while asked < todo and pending <= slots:
-            asked += 1
-            flights = ask()
-            if flights is None:
-                continue
-            number = flights[0]["trial"]
-            waiting[number] = [None] * len(flights)
-            for i, part in enumerate(flights):
-                future = client.submit(fly_part, part, pure=False)
-                owner[future.key] = (number, i)
-                queue.add(future)
-            pending += len(flights)
-
-    top_up()
-    for future in queue:
-        number, i = owner.pop(future.key)
-        try:
-            result = future.result()
-        except Exception as exc:  # KilledWorker: the worker died (after Dask's retries)
-            reason = "worker died" if isinstance(exc, KilledWorker) else describe(exc)
-            result = {"kind": "error", "rotor": None, "seed": None, "value": math.nan, "end_reason": reason,
-                      "wall_s": 0.0}  # fmt: skip
-        future.release()
-        pending -= 1
-        waiting[number][i] = result
-        if all(r is not None for r in waiting[number]):
-            told(number, [r for r in waiting.pop(number) if r is not None])
-        top_up()
