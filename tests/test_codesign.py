@@ -102,7 +102,7 @@ def test_a_bad_spec_is_one_line_naming_the_field(tmp_path, cli):
 
 
 def test_a_tiny_study_runs_and_resumes_without_flying_again(tmp_path, cli):
-    import octospar
+    import octospar.api
 
     spec = tmp_path / "tiny.yaml"
     spec.write_text(TINY)
@@ -118,7 +118,7 @@ def test_a_tiny_study_runs_and_resumes_without_flying_again(tmp_path, cli):
     stamp = (trial0 / "metrics.json").stat().st_mtime_ns
     assert (out / "pareto.md").is_file() and (out / "pareto.png").is_file()
     assert "| 0* |" in (out / "pareto.md").read_text()
-    again = octospar.codesign(spec, out, workers=0)  # resumes: the budget is spent, nothing flies
+    again = octospar.api.codesign(spec, out, workers=0)  # resumes: the budget is spent, nothing flies
     assert again["flights"] == 0 and again["trials"] == 2 and (trial0 / "metrics.json").stat().st_mtime_ns == stamp
     assert again["base"] == base
 

@@ -108,6 +108,7 @@ def test_a_mission_flies_around_an_obstacle_and_comes_home(tmp_path):
     m = f.metrics
     assert m["status"] == "completed" and m["completed"], m
     assert m["min_clearance_m"] >= s.clearance_m
+    assert s.clearance_m <= m["min_obstacle_clearance_m"] < 0.2  # it passed close above the box
     p = f.result.x[:, 3:6]
     near = np.abs(p[:, 1] - 3.0) < 0.2
     assert p[near, 2].min() > 0.07 - 0.03  # above the box: its top, the radius and the margin, less tracking

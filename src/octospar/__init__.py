@@ -24,7 +24,6 @@ _API = (
     "DEFAULT_PRESET",
     "Flight",
     "campaign",
-    "codesign",
     "design_vehicle",
     "fly",
     "inspect",

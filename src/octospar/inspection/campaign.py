@@ -26,7 +26,7 @@ from octospar.studies.campaign.runs import Run, layered_config, nested, run_key
 from octospar.studies.campaign.spec import Draw
 
 #: what every mission run keeps
-KEPT = ("end_reason", "distance_m", "min_clearance_m", "peak_pos_error_m", "peak_attitude_error_deg", "time_s",
+KEPT = ("end_reason", "distance_m", "min_clearance_m", "min_obstacle_clearance_m", "peak_pos_error_m", "peak_attitude_error_deg", "time_s",
         "energy_J", "wall_time_s", "collision", "rotor_margin_N")  # fmt: skip
 
 

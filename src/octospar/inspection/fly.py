@@ -8,7 +8,8 @@ and the mission's obstacles added to the geometry's. The planner's reference
 vehicle is within ``home_tolerance_m`` of where it started and slower than ``hover_speed_m_s``; else
 ``collided``, ``diverged``, ``not home`` or ``unattainable`` (the check failed; nothing flew).
 
-Metrics per leg and for the whole mission: the minimum clearance to walls and obstacles [m], the peak
+Metrics per leg and for the whole mission: the minimum clearance to walls and obstacles [m] (and, for
+the whole, to the obstacles alone), the peak
 position error from the reference [m], the peak attitude error [deg] (the angle between the attitude
 and the reference's), the time [s] and the rotor energy [J] (the mechanical power Q ω of the HQ 5045
 thrust-stand log, at each rotor's force, integrated).
@@ -177,7 +178,9 @@ def fly_inspection(spec: MissionSpec, *, base_dir: Path = Path("."), seed: int |
     r.events = sorted(r.events + loop.events, key=lambda e: e.time_s)
     r.extra.update(**loop.recorder.arrays(), ref_p=traj.position(r.t))
     p, q = r.x[:, STATE.slice("p")], r.x[:, STATE.slice("q")]
-    clear = np.min(np.vstack(list(clearances(cfg.blade, r.t, p[:, 0], p[:, 1], p[:, 2]).values())), axis=0)
+    gaps = clearances(cfg.blade, r.t, p[:, 0], p[:, 1], p[:, 2])
+    clear = np.min(np.vstack(list(gaps.values())), axis=0)
+    solid = [g for name, g in gaps.items() if name.startswith("obstacle")]
     err = np.linalg.norm(p - r.extra["ref_p"], axis=1)
     att = _angle_deg(q, traj.attitude(r.t))
     power = rotor_power_W(r.rotor_forces).sum(axis=1)
@@ -190,6 +193,7 @@ def fly_inspection(spec: MissionSpec, *, base_dir: Path = Path("."), seed: int |
     metrics = {**base, "status": status, "completed": status == "completed", "end_reason": r.end_reason.value,
                "collision": None if hit is None else {"time_s": hit.time_s, **hit.data},
                "deepest_m": float(p[:, 1].max()), "min_clearance_m": float(clear.min()),
+               "min_obstacle_clearance_m": float(np.min(solid)) if solid else None,
                "peak_pos_error_m": float(err[r.t >= spec.start_s].max()) if r.t[-1] >= spec.start_s else 0.0,
                "peak_attitude_error_deg": float(att.max()), "time_s": float(r.t[-1]),
                "energy_J": float(sum(leg["energy_J"] for leg in legs)),

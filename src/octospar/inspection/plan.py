@@ -20,7 +20,7 @@ from octospar.environment.blade import vehicle_radius
 from octospar.environment.geometry import Sections, Tube
 from octospar.errors import InputError
 from octospar.inspection.spec import MissionSpec
-from octospar.inspection.trajectory import PEAK_ACCELERATION, Leg, MissionTrajectory, move_time
+from octospar.inspection.trajectory import PEAK_ACCELERATION, Leg, MissionTrajectory, min_jerk, move_time
 from octospar.params import Blade
 
 #: depth step of the planned path's checks [m]
@@ -104,8 +104,7 @@ def plan_offsets(blade: Blade, spec: MissionSpec, deepest_m: float) -> tuple[np.
         o = _detour(blade, start, min(end, deepest_m), (lo, hi), margin, names)
         up = (ys - start) / max(lo - start, STEP_M)
         down = (end - ys) / length
-        w = np.clip(np.minimum(up, down), 0.0, 1.0)
-        offsets += (w**3 * (10 - 15 * w + 6 * w**2))[:, None] * o
+        offsets += min_jerk(np.minimum(up, down))[:, None] * o
     return ys, offsets
 
 
