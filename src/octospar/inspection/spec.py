@@ -103,8 +103,12 @@ class MissionSpec(BaseModel):
     way_back: Annotated[Literal["direct", "revisit"], Field(alias="return", description="the way back out")] = "direct"
     start_s: Annotated[float, Field(ge=0, le=60, description="hover before setting off [s]")] = 1.0
     hover_s: Annotated[float, Field(ge=0.5, le=60, description="hover back at the start before it counts [s]")] = 3.0
-    home_tolerance_m: Annotated[float, Field(gt=0, le=1, description="'back at the start' within this [m]")] = 0.1
-    hover_speed_m_s: Annotated[float, Field(gt=0, le=1, description="'hovers' below this speed [m/s]")] = 0.1
+    home_tolerance_m: Annotated[
+        float, Field(gt=0, le=1, description="'back at the start': within this over the last second [m]")
+    ] = 0.1
+    hover_speed_m_s: Annotated[
+        float, Field(gt=0, le=1, description="'hovers': the last second's mean speed below this [m/s]")
+    ] = 0.1
     obstacles: tuple[Obstacle, ...] = ()
     camera: Camera = Camera()
     seed: Annotated[int, Field(ge=0, description="the flight's seed; run k of a campaign flies seed + k")] = 0
