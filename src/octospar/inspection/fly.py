@@ -4,9 +4,9 @@ The mission's config is its ``base`` with the scenario's blade and torques (:fun
 and the mission's obstacles added to the geometry's. The planner's reference
 (:func:`~octospar.inspection.plan.plan`) is checked against the rotors first
 (:func:`~octospar.inspection.attainable.check`), then flown by the configured loop. The flight ends
-``completed`` when it flew to its end without touching a wall or an obstacle and, over its last second,
-the vehicle stayed within ``home_tolerance_m`` of where it started at a mean speed below
-``hover_speed_m_s`` (one sample's speed is the sensors' and the torques' noise); else
+``completed`` when it flew to its end without touching a wall or an obstacle and, over its last second
+(or the whole hover home, if shorter), the vehicle stayed within ``home_tolerance_m`` of where it
+started at a mean speed below ``hover_speed_m_s`` (one sample's speed is noise); else
 ``collided``, ``diverged``, ``not home`` or ``unattainable`` (the check failed; nothing flew).
 
 Metrics per leg and for the whole mission: the minimum clearance to walls and obstacles [m] (and, for
@@ -124,7 +124,7 @@ def _leg_metrics(traj: MissionTrajectory, r: SimResult, clear: np.ndarray, err: 
     return out
 
 
-#: the end of the hover home that judges "back at the start and hovers" [s]
+#: the end of the hover home that judges "back at the start and hovers" (at most the hover) [s]
 SETTLE_S = 1.0
 
 
@@ -133,7 +133,7 @@ def _status(spec: MissionSpec, r: SimResult, traj: MissionTrajectory) -> str:
         return "collided"
     if r.end_reason is not EndReason.COMPLETED:
         return "diverged"
-    last = r.t >= r.t[-1] - SETTLE_S  # one sample's speed is noise: the last second's mean judges
+    last = r.t >= r.t[-1] - min(SETTLE_S, spec.hover_s)  # one sample's speed is noise: the mean judges
     p, v = r.x[last][:, STATE.slice("p")], r.x[last][:, STATE.slice("v")]
     home = np.linalg.norm(p - traj.position(r.t[-1]), axis=1).max() <= spec.home_tolerance_m
     still = np.linalg.norm(v, axis=1).mean() <= spec.hover_speed_m_s
