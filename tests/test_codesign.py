@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from octospar.codesign import Point, candidate, parse_codesign, thesis_point
-from octospar.codesign.objectives import hover_power_W, rotor_power_W
+from octospar.codesign.objectives import hover_power_W
 from octospar.codesign.screens import common_chord, screen, screen_point
 from octospar.codesign.space import catalogue
 from octospar.design import vehicle_of
@@ -62,7 +62,7 @@ def test_the_general_power_is_the_hq5045_one_for_its_log():
     from octospar.inspection.fly import rotor_power_W as hq
 
     f = np.array([0.5, 3.0, -4.1, 9.9])
-    np.testing.assert_allclose(rotor_power_W(f, catalogue()["HQ Prop 5045"][0]), hq(f))
+    np.testing.assert_allclose(catalogue()["HQ Prop 5045"][0].power_W(f), hq(f))
 
 
 def test_common_chord_is_exact():

@@ -25,23 +25,6 @@ from octospar.codesign.space import BASE_ROTOR, Candidate, catalogue
 from octospar.codesign.spec import CodesignSpec, geometry_path
 from octospar.model.vehicle import VehicleModel
 from octospar.params import from_dict, to_dict
-from octospar.rotors.thrust_stand import ThrustStandData
-
-
-def rotor_power_W(forces_N: np.ndarray, data: ThrustStandData) -> np.ndarray:
-    """Mechanical power of each rotor at its force from a thrust-stand log [W].
-
-    Parameters
-    ----------
-    forces_N
-        Rotor forces [N]; their magnitude counts (a reversed rotor spins the other way).
-    data
-        The log: torque [N m] times omega = 2 pi RPM / 60 [rad/s], linear in thrust between its rows
-        (held at the last row beyond it).
-    """
-    power = data.torque_Nm * data.rpm * 2 * np.pi / 60
-    order = np.argsort(data.thrust_N)
-    return np.interp(np.abs(np.asarray(forces_N, dtype=float)), data.thrust_N[order], power[order])
 
 
 def hover_power_W(candidate: Candidate) -> float:
@@ -49,7 +32,7 @@ def hover_power_W(candidate: Candidate) -> float:
     v = candidate.vehicle
     forces = v.pinv()[:, 2] * candidate.config.vehicle.hover_force_N
     name = candidate.point.rotor if candidate.point.rotor in catalogue() else BASE_ROTOR
-    return float(rotor_power_W(forces, catalogue()[name][0]).sum())
+    return float(catalogue()[name][0].power_W(forces).sum())
 
 
 def parts(spec: CodesignSpec, candidate: Candidate, base_dir: Path = Path(".")) -> list[dict[str, Any]]:

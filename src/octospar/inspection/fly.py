@@ -48,6 +48,7 @@ from octospar.studies.flights import scenario_config
 
 if TYPE_CHECKING:
     from octospar.inspection.coverage import Coverage
+    from octospar.rotors.thrust_stand import ThrustStandData
 
 
 def mission_config(spec: MissionSpec, base_dir: Path = Path("."), source: str = "mission") -> Config:
@@ -70,18 +71,16 @@ def mission_config(spec: MissionSpec, base_dir: Path = Path("."), source: str = 
 
 
 @lru_cache(maxsize=1)
-def _power_table() -> tuple[np.ndarray, np.ndarray]:
+def _hq5045() -> ThrustStandData:
     from octospar.rotors.thrust_stand import read_thrust_stand_csv
 
     with resources.as_file(resources.files("octospar") / "data" / "rotors" / "hq-5045.csv") as path:
-        data = read_thrust_stand_csv(path)
-    return data.thrust_N, data.torque_Nm * data.rpm * 2 * np.pi / 60
+        return read_thrust_stand_csv(path)
 
 
 def rotor_power_W(forces_N: np.ndarray) -> np.ndarray:
-    """Mechanical power of each rotor at its force (the HQ 5045 log, linear between its rows) [W]."""
-    thrust, power = _power_table()
-    return np.interp(np.abs(forces_N), thrust, power)
+    """Mechanical power of each rotor at its force (the HQ 5045 log, :meth:`ThrustStandData.power_W`) [W]."""
+    return _hq5045().power_W(forces_N)
 
 
 @dataclass

@@ -62,6 +62,14 @@ class ThrustStandData:
     motor_efficiency_pct: np.ndarray | None
     source: str
 
+    def power_W(self, forces_N) -> np.ndarray:
+        """Mechanical power Q omega (omega = 2 pi RPM / 60) of a rotor at each force, linear in thrust
+        between the log's rows and held beyond the last [W]; a force's magnitude counts (a reversed
+        rotor spins the other way)."""
+        power = self.torque_Nm * self.rpm * 2 * np.pi / 60
+        order = np.argsort(self.thrust_N)
+        return np.interp(np.abs(np.asarray(forces_N, dtype=float)), self.thrust_N[order], power[order])
+
 
 def _columns(header: list[str]) -> dict[tuple[str, str], int]:
     found: dict[tuple[str, str], int] = {}
