@@ -18,9 +18,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from octospar.environment import centre_line
+from octospar.loop.reference import Differentiated
 from octospar.params import Blade
 
-_H = 0.05  # s, difference step of the velocity and acceleration
 #: peak speed and acceleration of the unit minimum-jerk move over unit time
 PEAK_SPEED, PEAK_ACCELERATION = 1.875, 5.773502691896258
 
@@ -66,7 +66,7 @@ class Leg:
 
 
 @dataclass(frozen=True, eq=False)
-class MissionTrajectory:
+class MissionTrajectory(Differentiated):
     """The mission's reference as a :class:`~octospar.model.blocks.Trajectory` (with ``attitude``).
 
     Parameters
@@ -119,23 +119,10 @@ class MissionTrajectory:
         ox, oz = self.offset(s)
         return np.stack([cx + ox, s, cz + oz], axis=-1)
 
-    def velocity(self, t) -> np.ndarray:
-        """d/dt of :meth:`position`, shape (..., 3) [m/s]."""
-        t = np.asarray(t, dtype=float)
-        return (self.position(t + _H) - self.position(t - _H)) / (2 * _H)
-
-    def acceleration(self, t) -> np.ndarray:
-        """d²/dt² of :meth:`position`, shape (..., 3) [m/s²]."""
-        t = np.asarray(t, dtype=float)
-        return (self.position(t + _H) - 2 * self.position(t) + self.position(t - _H)) / _H**2
-
     def lookahead(self, t: float, n: int, step_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """:meth:`preview`, and the velocity [m/s] and acceleration [m/s²] at t + k step_s, k = 0..n-1,
         from one evaluation of the position."""
-        ts = t + step_s * np.arange(n + 1)
-        p_minus, p, p_plus = self.position(np.concatenate([ts - _H, ts, ts + _H])).reshape(3, n + 1, 3)
-        v = (p_plus - p_minus) / (2 * _H)
-        return np.hstack([v[1:], p[1:]]), v[:-1], ((p_plus - 2 * p + p_minus) / _H**2)[:-1]
+        return self._lookahead(t, n, step_s, True)
 
     def preview(self, t: float, n: int, step_s: float) -> np.ndarray:
         """[v_ref, p_ref] at t + k step_s, k = 1..n, shape (n, 6) [m/s, m]."""

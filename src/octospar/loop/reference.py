@@ -58,8 +58,38 @@ def _rate_knots(pauses: list[tuple[float, float]], stop_s: float) -> tuple[np.nd
     return np.array(knots), np.array(rates)
 
 
+class Differentiated:
+    """Velocity, acceleration and a preview controller's lookahead as central differences over +-50 ms of
+    the subclass's ``position(t) -> (..., 3)`` [m]."""
+
+    def position(self, t) -> np.ndarray:  # pragma: no cover - the subclass's
+        raise NotImplementedError
+
+    def velocity(self, t) -> np.ndarray:
+        """d/dt of :meth:`position`, shape (..., 3) [m/s]."""
+        t = np.asarray(t, dtype=float)
+        return (self.position(t + _H) - self.position(t - _H)) / (2 * _H)
+
+    def acceleration(self, t) -> np.ndarray:
+        """d²/dt² of :meth:`position`, shape (..., 3) [m/s²]."""
+        t = np.asarray(t, dtype=float)
+        return (self.position(t + _H) - 2 * self.position(t) + self.position(t - _H)) / _H**2
+
+    def _lookahead(self, t: float, n: int, step_s: float, with_velocity: bool):
+        """[v_ref (zero unless ``with_velocity``), p_ref] at t + k step_s, k = 1..n, and the velocity [m/s]
+        and acceleration [m/s²] at k = 0..n-1, each (n, .), from one evaluation of the position."""
+        ts = t + step_s * np.arange(n + 1)
+        p_minus, p, p_plus = self.position(np.concatenate([ts - _H, ts, ts + _H])).reshape(3, n + 1, 3)
+        v = (p_plus - p_minus) / (2 * _H)
+        out = np.zeros((n, 6))
+        out[:, 3:] = p[1:]
+        if with_velocity:
+            out[:, :3] = v[1:]
+        return out, v[:-1], ((p_plus - 2 * p + p_minus) / _H**2)[:-1]
+
+
 @dataclass(frozen=True)
-class Reference:
+class Reference(Differentiated):
     """Reference position (and its derivatives) as a function of time."""
 
     blade: Blade
@@ -103,27 +133,10 @@ class Reference:
         moving = t >= self.t_wait_s
         return np.stack([np.where(moving, x, 0.0), y, np.where(moving, z, 0.0)], axis=-1)
 
-    def velocity(self, t) -> np.ndarray:
-        """d/dt of :meth:`position`, shape (..., 3) [m/s]."""
-        t = np.asarray(t, dtype=float)
-        return (self.position(t + _H) - self.position(t - _H)) / (2 * _H)
-
-    def acceleration(self, t) -> np.ndarray:
-        """d²/dt² of :meth:`position`, shape (..., 3) [m/s²]."""
-        t = np.asarray(t, dtype=float)
-        return (self.position(t + _H) - 2 * self.position(t) + self.position(t - _H)) / _H**2
-
     def lookahead(self, t: float, n: int, step_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """What a preview controller needs, from one evaluation of the position: :meth:`preview`, and the
         velocity [m/s] and acceleration [m/s²] at t + k step_s, k = 0..n-1, each shape (n, 3)."""
-        ts = t + step_s * np.arange(n + 1)
-        p_minus, p, p_plus = self.position(np.concatenate([ts - _H, ts, ts + _H])).reshape(3, n + 1, 3)
-        v = (p_plus - p_minus) / (2 * _H)
-        out = np.zeros((n, 6))
-        out[:, 3:] = p[1:]
-        if self.velocity_mode == "trajectory":
-            out[:, :3] = v[1:]
-        return out, v[:-1], ((p_plus - 2 * p + p_minus) / _H**2)[:-1]
+        return self._lookahead(t, n, step_s, self.velocity_mode == "trajectory")
 
     def preview(self, t: float, n: int, step_s: float) -> np.ndarray:
         """[p'_ref, p_ref] at t + k step_s, k = 1..n, shape (n, 6) (Assumption 24)."""
