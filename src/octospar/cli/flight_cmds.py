@@ -78,7 +78,7 @@ def fly(
         raise InputError(f"--duration: must be > 0 s (got {duration:g})")
     model = vehicle_for(vehicle, cfg)
     kwargs = dict(disturbance=disturbance, geometry=geometry, seed=seed, duration_s=duration, vehicle=model)
-    flight = _with_progress(lambda p: fly_scenario(cfg, scenario, progress=p, **kwargs), f"{scenario} x{disturbance:g}",
+    flight = with_progress(lambda p: fly_scenario(cfg, scenario, progress=p, **kwargs), f"{scenario} x{disturbance:g}",
                             json_out)  # fmt: skip
     _report(flight, cfg, model, out, duration, json_out)
 
@@ -103,7 +103,7 @@ def refly(
         from octospar.inspection.fly import refly_inspection
 
         refly_folder = refly_inspection  # type: ignore[assignment]
-    flight = _with_progress(lambda p: refly_folder(run_dir, progress=p), f"re-fly {run_dir}", json_out)
+    flight = with_progress(lambda p: refly_folder(run_dir, progress=p), f"re-fly {run_dir}", json_out)
     saved = json.loads((run_dir / "metrics.json").read_text()) if (run_dir / "metrics.json").is_file() else {}
     keys = ("distance_m", "collision_time_s", "peak_q_error", "peak_pos_error_m", "rms_pos_error_m", "sse")
     if mission:
@@ -145,7 +145,8 @@ def replay(
         console.print(f"replay written to {path} ({path.stat().st_size / 1e6:.1f} MB)")
 
 
-def _with_progress(run, label: str, quiet: bool):
+def with_progress(run, label: str, quiet: bool):
+    """``run(progress)`` under a transient progress bar labelled ``label`` (no bar when ``quiet``)."""
     if quiet:
         return run(None)
     from rich.progress import Progress

@@ -8,6 +8,7 @@ from typing import Annotated, Any
 import typer
 
 from octospar.cli.app import JsonOpt, app, console, emit
+from octospar.cli.flight_cmds import with_progress
 from octospar.errors import InputError
 
 SpecArg = Annotated[Path, typer.Argument(metavar="SPEC", help="Mission spec (YAML): stations, limits, the way back.")]
@@ -65,7 +66,7 @@ def inspect(
 
     cfg = mission_config(s, spec.parent, str(spec))
     try:
-        flight = _progress(lambda p: fly_inspection(s, config=cfg, seed=seed, progress=p), json_out)
+        flight = with_progress(lambda p: fly_inspection(s, config=cfg, seed=seed, progress=p), "mission", json_out)
     except InputError as exc:
         raise InputError(f"{spec}: {exc}") from None
     m = flight.metrics
@@ -87,16 +88,6 @@ def inspect(
     console.print(f"{s.name}: {m['status']}; deepest {m['deepest_m']:.2f} m, min clearance {m['min_clearance_m']:.3f} m, "
                   f"peak error {m['peak_pos_error_m']:.3f} m, {m['time_s']:.1f} s, {m['energy_J'] / 1e3:.1f} kJ, "
                   f"coverage {cov}; {m['realtime_factor']:.1f}x real time; folder {folder}")  # fmt: skip
-
-
-def _progress(run, quiet: bool):
-    if quiet:
-        return run(None)
-    from rich.progress import Progress
-
-    with Progress(console=console, transient=True) as bar:
-        task = bar.add_task("mission", total=1.0)
-        return run(lambda f: bar.update(task, completed=f))
 
 
 def _print_legs(legs: list[dict[str, Any]]) -> None:

@@ -22,7 +22,7 @@ from octospar.inspection.spec import MissionSpec, Station
 from octospar.params import from_dict
 from octospar.studies.campaign import store
 from octospar.studies.campaign.runner import describe, result_row
-from octospar.studies.campaign.runs import Run, layered_config, nested, run_key
+from octospar.studies.campaign.runs import Run, layered_config, nested, run_key, sample
 from octospar.studies.campaign.spec import Draw
 
 #: what every mission run keeps
@@ -32,16 +32,7 @@ KEPT = ("end_reason", "distance_m", "min_clearance_m", "min_obstacle_clearance_m
 
 def draw(axis: str, spec: Draw, seed: int, k: int) -> Any:
     """The k-th value of a random axis, reproducible from the campaign's seed and the axis's name."""
-    rng = np.random.default_rng([seed, zlib.crc32(axis.encode()), k])
-    shape = spec.size or 1
-    if spec.uniform is not None:
-        v = [float(x) for x in rng.uniform(*spec.uniform, size=shape)]
-    elif spec.normal is not None:
-        v = [float(x) for x in rng.normal(*spec.normal, size=shape)]
-    else:
-        assert spec.choice is not None
-        v = [spec.choice[int(i)] for i in rng.integers(len(spec.choice), size=shape)]
-    return v if spec.size else v[0]
+    return sample(spec, np.random.default_rng([seed, zlib.crc32(axis.encode()), k]))
 
 
 def to_depth(spec: MissionSpec, depth_m: float) -> MissionSpec:

@@ -8,7 +8,6 @@ others grey); the obstacles and the camera's optical axis and cone move with the
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
@@ -21,7 +20,7 @@ from octospar.errors import InputError
 from octospar.inspection.coverage import Coverage
 from octospar.model.quaternion import rotation_np
 from octospar.params.environment import Obstacle
-from octospar.report.run_folder import FlightRecord
+from octospar.report.run_folder import FlightRecord, read_json
 
 #: an inspection flight's own file in its folder
 INSPECTION_FILE = "inspection.json"
@@ -46,15 +45,7 @@ def read_inspection(folder: Path) -> dict[str, Any] | None:
         The file is not readable JSON or not an object.
     """
     path = Path(folder) / INSPECTION_FILE
-    if not path.is_file():
-        return None
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise InputError(f"{path}: not readable JSON ({exc})") from None
-    if not isinstance(data, dict):
-        raise InputError(f"{path}: expected a JSON object")
-    return data
+    return read_json(path) if path.is_file() else None
 
 
 def _solid(ob: Obstacle, n: int = 16) -> tuple[np.ndarray, np.ndarray]:

@@ -64,7 +64,8 @@ class FlightRecord:
     vehicle: VehicleModel
 
 
-def _json(path: Path) -> dict[str, Any]:
+def read_json(path: Path) -> dict[str, Any]:
+    """A JSON object from a file of a folder; unreadable or not an object is an :class:`InputError` naming it."""
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
@@ -109,8 +110,8 @@ def load_flight(folder: Path) -> FlightRecord:
         raise InputError(f"{folder}: not a flight folder ({missing[0]} missing){hint}")
     saved, vehicle, scenario, args = read_flight_folder(folder)
     config = scenario_config(saved, scenario, disturbance=args["disturbance"], geometry=args["geometry"])
-    events = _json(folder / "events.json").get("events", [])
-    metrics = _json(folder / "metrics.json") if (folder / "metrics.json").is_file() else {}
+    events = read_json(folder / "events.json").get("events", [])
+    metrics = read_json(folder / "metrics.json") if (folder / "metrics.json").is_file() else {}
     s = _series(folder / "timeseries.npz", vehicle.cam.shape[1])
     idx = {n: i for i, n in enumerate(STATE_NAMES)}
     col = lambda *names: np.column_stack([s[n] for n in names])  # noqa: E731

@@ -86,21 +86,23 @@ def merge(base: dict[str, Any], override: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
+def sample(draw: Draw, rng: np.random.Generator) -> Any:
+    """One value of a random axis from ``rng``: a number, or a list of ``draw.size``."""
+    shape = draw.size or 1
+    if draw.uniform is not None:
+        v = [float(x) for x in rng.uniform(*draw.uniform, size=shape)]
+    elif draw.normal is not None:
+        v = [float(x) for x in rng.normal(*draw.normal, size=shape)]
+    else:
+        assert draw.choice is not None
+        v = [draw.choice[int(i)] for i in rng.integers(len(draw.choice), size=shape)]
+    return v if draw.size else v[0]
+
+
 def draws(spec: CampaignSpec, name: str, draw: Draw) -> list[Any]:
     """The ``spec.samples`` values of a random axis, reproducible from ``spec.seed`` and its name."""
     rng = np.random.default_rng([spec.seed, zlib.crc32(name.encode())])
-    out: list[Any] = []
-    for _ in range(spec.samples):
-        shape = draw.size or 1
-        if draw.uniform is not None:
-            v = [float(x) for x in rng.uniform(*draw.uniform, size=shape)]
-        elif draw.normal is not None:
-            v = [float(x) for x in rng.normal(*draw.normal, size=shape)]
-        else:
-            assert draw.choice is not None
-            v = [draw.choice[int(i)] for i in rng.integers(len(draw.choice), size=shape)]
-        out.append(v if draw.size else v[0])
-    return out
+    return [sample(draw, rng) for _ in range(spec.samples)]
 
 
 def _axes(spec: CampaignSpec, source: str) -> tuple[dict[str, list[Any]], dict[str, list[Any]]]:
