@@ -33,6 +33,7 @@ from octospar.errors import InputError
 from octospar.params import Config, from_dict, to_yaml
 from octospar.studies.campaign.runner import dask_client, describe
 from octospar.studies.campaign.runs import base_layers, layered_config
+from octospar.studies.tuning.study import requeue_interrupted
 
 STUDY_DB = "study.sqlite3"
 DIRECTIONS = ("maximize", "minimize", "minimize")  # reach, survival error, hover power
@@ -94,11 +95,7 @@ def open_study(spec: CodesignSpec, folder: Path, parallel: bool = False) -> optu
     elif started != fingerprint:
         raise InputError(f"{folder}: the study there was started with another spec; use the same spec "
                          "(only trials may change) or another --out", "out")  # fmt: skip
-    for t in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
-        study._storage.set_trial_user_attr(t._trial_id, "interrupted", True)
-        study._storage.set_trial_state_values(t._trial_id, TrialState.FAIL)
-        if t.params:
-            study.enqueue_trial(t.params, user_attrs={"requeued_from": t.number, **_kept(t.user_attrs)})
+    requeue_interrupted(study, _kept)
     return study
 
 

@@ -111,12 +111,19 @@ def open_study(spec: TuningSpec, storage: str, *, resume: bool, sampler: optuna.
     elif started != fingerprint:
         raise InputError(f"study {name!r} was started with another spec; resume it with the same settings "
                          "or choose another --out", "resume")  # fmt: skip
+    requeue_interrupted(study)
+    return study
+
+
+def requeue_interrupted(study: optuna.Study, keep: Callable[[dict[str, Any]], dict[str, Any]] | None = None) -> None:
+    """Fail the trials a killed study left RUNNING (user attr ``interrupted``) and queue their parameters
+    again (``requeued_from``, and what ``keep`` returns of their user attrs)."""
     for t in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
         study._storage.set_trial_user_attr(t._trial_id, "interrupted", True)
         study._storage.set_trial_state_values(t._trial_id, TrialState.FAIL)
         if t.params:  # killed while flying; one killed while its parameters were drawn never flew
-            study.enqueue_trial(t.params, user_attrs={"requeued_from": t.number})
-    return study
+            kept = keep(t.user_attrs) if keep is not None else {}
+            study.enqueue_trial(t.params, user_attrs={"requeued_from": t.number, **kept})
 
 
 def counted(trial: FrozenTrial) -> bool:
