@@ -74,9 +74,10 @@ def test_common_chord_is_exact():
 
 def test_the_screens_reject_crossing_casings_no_hover_and_a_low_rank_with_the_reason():
     base = preset()
-    small = dataclasses.replace(thesis_point(base), D_max_m=0.40)
+    small = dataclasses.replace(thesis_point(base), D_max_m=0.38)  # rotors placed by the sizing (Fig. 2.11)
     s = screen(candidate(small, base), 7.5)
-    assert not s.passed and "casings of rotors" in s.reason and s.values["casing_gap_m"] < 0
+    assert not s.passed and "casings of rotors 1 and 3 cross" in s.reason
+    assert s.values["casing_gap_m"] == pytest.approx(-0.048, abs=5e-4)
     assert s.values["sum_abs_V"] == pytest.approx(18.0177528944, abs=1e-9)  # Eq. 2.19 of the thesis design
     heavy = dataclasses.replace(base, vehicle=dataclasses.replace(base.vehicle, mass_kg=12.0))
     _, s = screen_point(thesis_point(heavy), heavy, 7.5, casing_clearance_m=-0.1)
@@ -85,9 +86,14 @@ def test_the_screens_reject_crossing_casings_no_hover_and_a_low_rank_with_the_re
     assert cand is None and "rank 3 < 6" in s.reason
     _, s = screen_point(Point(0.5, 0.3, 0.1, 0.2), base, 7.5)
     assert s.reason.startswith("cond(V)")
-    # the thesis's own casings cross (at L_rod = 0.113 m, E6); with that much allowed it passes every screen
-    _, s = screen_point(thesis_point(base), base, 7.5, casing_clearance_m=-0.06)
-    assert s.passed and s.values["spar_depth_limit_m"] == pytest.approx(41.35, abs=0.05)
+    # placed as the sizing places them the thesis's casings clear (at the flown L_rod = 0.113 m they would cross, E6)
+    _, s = screen_point(thesis_point(base), base, 7.5)
+    assert s.passed and s.values["casing_gap_m"] == pytest.approx(0.0615, abs=5e-4)
+    assert s.values["spar_depth_limit_m"] == pytest.approx(41.35, abs=0.05)
+    # the hull of its casings spans 0.35 m level, not the sphere's 0.5 m: the spar narrows to it 6 m deeper
+    hulled = dataclasses.replace(base, blade=dataclasses.replace(base.blade, hull="casings"))
+    _, s = screen_point(thesis_point(hulled), hulled, 7.5)
+    assert s.passed and s.values["spar_depth_limit_m"] == pytest.approx(47.475, abs=0.05)
 
 
 def test_a_bad_spec_is_one_line_naming_the_field(tmp_path, cli):
@@ -112,12 +118,12 @@ def test_a_tiny_study_runs_and_resumes_without_flying_again(tmp_path, cli):
     info = json.loads(text)
     assert info["trials"] == 2 and info["flown"] + info["screened"] == 2 and info["flights"] >= 9
     base = info["base"]
-    assert base["trial"] == 0 and base["folder"] == "trials/0000" and "casings" in base["screen_failed"]
+    assert base["trial"] == 0 and base["folder"] == "trials/0000" and base["screen_failed"] is None
     trial0 = out / "trials" / "0000"
     assert {p.name for p in trial0.iterdir()} == {"vehicle.json", "config.yaml", "metrics.json"}
     stamp = (trial0 / "metrics.json").stat().st_mtime_ns
     assert (out / "pareto.md").is_file() and (out / "pareto.png").is_file()
-    assert "| 0* |" in (out / "pareto.md").read_text()
+    assert "| 0*† |" in (out / "pareto.md").read_text()  # the base, alone flown, is on the front
     again = octospar.api.codesign(spec, out, workers=0)  # resumes: the budget is spent, nothing flies
     assert again["flights"] == 0 and again["trials"] == 2 and (trial0 / "metrics.json").stat().st_mtime_ns == stamp
     assert again["base"] == base

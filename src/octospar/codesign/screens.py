@@ -3,14 +3,16 @@
 In order: the CAM's rank and condition number (Eq. 2.14, on the normalised CAM as the design search
 judges it), hover within the rotors' force without a rotor in the sign-keeping band (no hover without
 reversal), the casings (discs of D_casing = D_rotor + 2 L_slack about each rotor, normal to its thrust)
-clear of each other and of the central case (a cube of side L_cube), the vehicle inside the spar at the
-start, and the attainable-set LPs of the constrained allocator. The values reported beside the verdict:
+clear of each other and of the central case (a cube of side L_cube), placed as the sizing places them (the
+casings touching D_max, Fig. 2.11; the flown moment arm is shorter, E6), the vehicle inside the spar at the
+start (its D_max sphere, or its level hull's span with ``blade.hull: casings``), and the attainable-set LPs of the constrained allocator. The values reported beside the verdict:
 the thesis's sum |V| (Eq. 2.19), cond(V), the least hover force, the smallest casing gap, and the depth
 at which the spar narrows to the vehicle (an upper bound of the reach).
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -22,6 +24,7 @@ from octospar.control.constrained import attainable_bounds
 from octospar.design.cam import cam, condition_number
 from octospar.environment import use_geometry
 from octospar.environment.blade import half_width
+from octospar.environment.hull import casings, hull_of
 from octospar.errors import InputError
 from octospar.params import Config
 
@@ -97,7 +100,10 @@ def casing_gaps(candidate: Candidate) -> dict[str, Any]:
     """
     s = candidate.config.sizing
     radius = (s.D_rotor_m + 2 * s.L_slack_m) / 2
-    P, X = candidate.vehicle.positions_m, candidate.vehicle.directions
+    X = candidate.vehicle.directions
+    # where the sizing puts the rotors (Fig. 2.11: the casings touch D_max), not the flown moment arm (E6)
+    P = casings(s.D_max_m / 2, candidate.config.vehicle.positions(normalised=True), s.D_rotor_m, s.L_slack_m,
+                s.L_cube_m).centres_m[1:].T  # fmt: skip
     n = P.shape[1]
     discs = [disc_points(P[:, i], X[:, i], radius) for i in range(n)]
     best, pair = np.inf, (0, 0)
@@ -166,8 +172,9 @@ def screen(
         out.reason = (f"the casing of rotor {values['casing_body_rotor']} meets the central case "
                       f"(gap {values['casing_body_gap_m'] * 1e3:.1f} mm)")  # fmt: skip
         return out
-    radius = cfg.sizing.D_max_m / 2
     blade = use_geometry(cfg.blade, geometry)
+    hull = hull_of(dataclasses.replace(cfg, blade=blade))
+    radius = cfg.sizing.D_max_m / 2 if hull is None else max(hull.extent_m(0), hull.extent_m(2))  # level
     depths = np.linspace(0.0, blade.length_m, 2461)
     room = np.asarray(half_width(blade, depths), dtype=float) - radius
     values["start_clearance_m"] = float(room[0])

@@ -16,6 +16,7 @@ import numpy as np
 
 from octospar.environment import obstacles
 from octospar.environment.geometries import geometry_of
+from octospar.environment.hull import Hull
 from octospar.params import Blade
 
 
@@ -58,16 +59,22 @@ def centre_expr(blade: Blade, y, t, axis: int):
     return geometry_of(blade).centre(d, y, axis, sym=True)
 
 
-def clearance_expr(blade: Blade, x, y, z, t):
+def clearance_expr(blade: Blade, x, y, z, t, q=None, hull: Hull | None = None):
     """Symbolic distance from the vehicle's hull to the nearest wall [m] (<= 0: touching).
 
-    A cheap screen inside the compiled plant; :func:`find_collision` decides the exact sample.
+    A cheap screen inside the compiled plant; :func:`find_collision` decides the exact sample. ``hull``
+    (with the attitude ``q``) replaces the sphere of ``vehicle_radius_m`` (:mod:`~octospar.environment.hull`).
     """
     g = geometry_of(blade)
-    ex, ez = x - centre_expr(blade, y, t, 0), z - centre_expr(blade, y, t, 2)
-    walls = g.clearance_expr(ex, ez, y, vehicle_radius(blade))
-    solids = obstacles.clearance_expr(blade.obstacles, ex, y, ez, vehicle_radius(blade))
-    return walls if solids is None else ca.fmin(walls, solids)
+    spheres = [(x, y, z, vehicle_radius(blade))] if hull is None else hull.points(x, y, z, q)
+    out = []
+    for px, py, pz, r in spheres:
+        ex, ez = px - centre_expr(blade, py, t, 0), pz - centre_expr(blade, py, t, 2)
+        out.append(g.clearance_expr(ex, ez, py, r))
+        solids = obstacles.clearance_expr(blade.obstacles, ex, py, ez, r)
+        if solids is not None:
+            out.append(solids)
+    return out[0] if len(out) == 1 else ca.fmin(out[0], out[1]) if len(out) == 2 else ca.mmin(ca.vertcat(*out))
 
 
 @dataclass(frozen=True)
@@ -80,13 +87,19 @@ class Collision:
     index: int
 
 
-def clearances(blade: Blade, t: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.ndarray) -> dict[str, np.ndarray]:
+def clearances(blade: Blade, t: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.ndarray, q: np.ndarray | None = None,
+               hull: Hull | None = None) -> dict[str, np.ndarray]:  # fmt: skip
     """Distance from the vehicle's hull to each wall [m] (<= 0: touching), by wall name.
 
     Parameters
     ----------
     t, x, y, z
         Time [s] and inertial position [m] samples, equal length.
+    q
+        Attitude quaternions (4, n) [-], with ``hull``.
+    hull
+        The vehicle's spheres (:func:`~octospar.environment.hull.hull_of`); None: the sphere of
+        ``vehicle_radius_m`` about the centre of mass.
 
     Returns
     -------
@@ -95,21 +108,34 @@ def clearances(blade: Blade, t: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.
         (a circle's wall is named by the quadrant nearest the vehicle, +inf under the other names),
         and ``obstacle <label>`` for each of the blade's obstacles.
     """
-    cx, cz = centre_line(blade, y, t)
-    out = geometry_of(blade).gaps(x - cx, z - cz, y, vehicle_radius(blade))
-    return out | obstacles.gaps(blade.obstacles, x - cx, y, z - cz, vehicle_radius(blade))
+    if hull is None:
+        cx, cz = centre_line(blade, y, t)
+        out = geometry_of(blade).gaps(x - cx, z - cz, y, vehicle_radius(blade))
+        return out | obstacles.gaps(blade.obstacles, x - cx, y, z - cz, vehicle_radius(blade))
+    if q is None:
+        raise ValueError("a hull needs the attitude q")
+    merged: dict[str, np.ndarray] = {}
+    for px, py, pz, r in hull.points(x, y, z, q):
+        cx, cz = centre_line(blade, py, t)
+        gaps = geometry_of(blade).gaps(px - cx, pz - cz, py, r) | obstacles.gaps(blade.obstacles, px - cx, py,
+                                                                                  pz - cz, r)  # fmt: skip
+        merged = gaps if not merged else {k: np.minimum(merged[k], v) for k, v in gaps.items()}
+    return merged
 
 
-def find_collision(blade: Blade, t: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.ndarray) -> Collision | None:
+def find_collision(blade: Blade, t: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.ndarray,
+                   q: np.ndarray | None = None, hull: Hull | None = None) -> Collision | None:  # fmt: skip
     """First sample at which the vehicle touches a wall, or None.
 
     Parameters
     ----------
     t, x, y, z
         Time [s] and inertial position [m] samples, equal length.
+    q, hull
+        The attitude (4, n) and the vehicle's spheres, as :func:`clearances` takes them.
     """
     first, which = None, None
-    for name, gap in clearances(blade, t, x, y, z).items():
+    for name, gap in clearances(blade, t, x, y, z, q, hull).items():
         idx = np.flatnonzero(gap <= 0)
         if idx.size and (first is None or idx[0] < first):
             first, which = int(idx[0]), name

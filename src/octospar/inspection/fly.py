@@ -31,6 +31,7 @@ import numpy as np
 
 from octospar.design import vehicle_of
 from octospar.environment import clearances
+from octospar.environment.hull import hull_of
 from octospar.errors import InputError
 from octospar.inspection.attainable import Attainability, check
 from octospar.inspection.plan import plan
@@ -165,7 +166,7 @@ def fly_inspection(spec: MissionSpec, *, base_dir: Path = Path("."), seed: int |
     """
     cfg = mission_config(spec, base_dir) if config is None else config
     vehicle = vehicle_of(cfg) if vehicle is None else vehicle
-    traj = plan(cfg.blade, spec)
+    traj = plan(cfg.blade, spec, hull_of(cfg))
     reach = check(cfg, vehicle, traj)
     seed = spec.seed if seed is None else seed
     deepest = max(s.depth_m for s in spec.stations)
@@ -183,7 +184,7 @@ def fly_inspection(spec: MissionSpec, *, base_dir: Path = Path("."), seed: int |
     r.events = sorted(r.events + loop.events, key=lambda e: e.time_s)
     r.extra.update(**loop.recorder.arrays(), ref_p=traj.position(r.t))
     p, q = r.x[:, STATE.slice("p")], r.x[:, STATE.slice("q")]
-    gaps = clearances(cfg.blade, r.t, p[:, 0], p[:, 1], p[:, 2])
+    gaps = clearances(cfg.blade, r.t, p[:, 0], p[:, 1], p[:, 2], q.T, hull_of(cfg))
     clear = np.min(np.vstack(list(gaps.values())), axis=0)
     solid = [g for name, g in gaps.items() if name.startswith("obstacle")]
     err = np.linalg.norm(p - r.extra["ref_p"], axis=1)

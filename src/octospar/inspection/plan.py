@@ -12,12 +12,15 @@ the clearance margin, or obstacles that leave no path with it ("no path exists")
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from octospar.environment import geometry_of
 from octospar.environment import obstacles as obs
 from octospar.environment.blade import vehicle_radius
 from octospar.environment.geometry import Sections, Tube
+from octospar.environment.hull import Hull
 from octospar.errors import InputError
 from octospar.inspection.spec import MissionSpec
 from octospar.inspection.trajectory import PEAK_ACCELERATION, Leg, MissionTrajectory, min_jerk, move_time
@@ -28,13 +31,22 @@ STEP_M = 0.02
 _GRID = 41
 
 
-def clearance(blade: Blade, ex, y, ez) -> np.ndarray:
+def clearance(blade: Blade, ex, y, ez, hull: Hull | None = None) -> np.ndarray:
     """Distance from the hull at offset (ex, ez) from the centre line and depth y to the nearest wall or
-    obstacle [m] (the geometry standing still)."""
-    g, r = geometry_of(blade), vehicle_radius(blade)
+    obstacle [m] (the geometry standing still; ``hull`` level, None: the sphere of ``vehicle_radius_m``)."""
+    g = geometry_of(blade)
     ex, y, ez = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (ex, y, ez)))
-    gaps = list(g.gaps(ex, ez, y, r).values()) + list(obs.gaps(blade.obstacles, ex, y, ez, r).values())
+    spheres = [(np.zeros(3), vehicle_radius(blade))] if hull is None else zip(hull.centres_m, hull.radii_m, strict=True)
+    gaps = []
+    for c, r in spheres:
+        x_, y_, z_ = ex + c[0], y + c[1], ez + c[2]
+        gaps += list(g.gaps(x_, z_, y_, r).values()) + list(obs.gaps(blade.obstacles, x_, y_, z_, r).values())
     return np.min(np.stack(gaps), axis=0)
+
+
+def _reach(blade: Blade, hull: Hull | None) -> float:
+    """How far the vehicle reaches from its centre across the section [m] (the level hull's larger span)."""
+    return vehicle_radius(blade) if hull is None else max(hull.extent_m(0), hull.extent_m(2))
 
 
 def geometry_end(blade: Blade) -> float:
@@ -46,7 +58,8 @@ def geometry_end(blade: Blade) -> float:
     return float(g.depth_m[-1])
 
 
-def _detour(blade: Blade, lo: float, hi: float, core: tuple[float, float], margin: float, names: str) -> np.ndarray:
+def _detour(blade: Blade, lo: float, hi: float, core: tuple[float, float], margin: float, names: str,
+            hull: Hull | None = None) -> np.ndarray:  # fmt: skip
     """The offset (x, z) [m] with the largest clearance over depths lo..hi (ties: the larger over the
     obstacles' own depths ``core``)."""
     hx, hz = geometry_of(blade).half_sizes(lo)
@@ -54,7 +67,7 @@ def _detour(blade: Blade, lo: float, hi: float, core: tuple[float, float], margi
     ex, ez = np.meshgrid(np.linspace(-hx, hx, _GRID), np.linspace(-hz, hz, _GRID), indexing="ij")
     worst, inner = np.full(ex.shape, np.inf), np.full(ex.shape, np.inf)
     for y in np.arange(lo, hi + STEP_M / 2, STEP_M):
-        c = clearance(blade, ex, y, ez)
+        c = clearance(blade, ex, y, ez, hull)
         worst = np.minimum(worst, c)
         if core[0] <= y <= core[1]:
             inner = np.minimum(inner, c)
@@ -65,11 +78,13 @@ def _detour(blade: Blade, lo: float, hi: float, core: tuple[float, float], margi
     return np.array([ex[k], ez[k]])
 
 
-def plan_offsets(blade: Blade, spec: MissionSpec, deepest_m: float) -> tuple[np.ndarray, np.ndarray]:
-    """The path's offset from the centre line (n, 2) [m] at depths 0..``deepest_m`` (n,) [m]."""
+def plan_offsets(blade: Blade, spec: MissionSpec, deepest_m: float,
+                 hull: Hull | None = None) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """The path's offset from the centre line (n, 2) [m] at depths 0..``deepest_m`` (n,) [m] (``hull``: as
+    :func:`clearance` takes it)."""
     ys = np.arange(0.0, deepest_m + STEP_M, STEP_M)
     offsets = np.zeros((len(ys), 2))
-    r, margin = vehicle_radius(blade), spec.clearance_m
+    r, margin = _reach(blade, hull), spec.clearance_m
     hx, hz = geometry_of(blade).half_sizes(0.0)
 
     def ramp_for(offset: float) -> float:  # a blend over it asks at most half the acceleration limit
@@ -98,10 +113,10 @@ def plan_offsets(blade: Blade, spec: MissionSpec, deepest_m: float) -> tuple[np.
             merged.append((lo, hi, labels))
     for lo, hi, labels in merged:
         names = ", ".join(dict.fromkeys(labels))
-        o = _detour(blade, max(lo - ramp, 0.0), min(hi + ramp, deepest_m), (lo, hi), margin, names)
+        o = _detour(blade, max(lo - ramp, 0.0), min(hi + ramp, deepest_m), (lo, hi), margin, names, hull)
         length = ramp_for(float(np.linalg.norm(o)))  # as long as this offset needs, and again for it
         start, end = max(lo - length, 0.0), hi + length
-        o = _detour(blade, start, min(end, deepest_m), (lo, hi), margin, names)
+        o = _detour(blade, start, min(end, deepest_m), (lo, hi), margin, names, hull)
         up = (ys - start) / max(lo - start, STEP_M)
         down = (end - ys) / length
         offsets += min_jerk(np.minimum(up, down))[:, None] * o
@@ -150,7 +165,7 @@ def _look(spec: MissionSpec, look) -> tuple[tuple[float, float, float], float] |
     return (float(axis[0]), float(axis[1]), float(axis[2])), angle
 
 
-def plan(blade: Blade, spec: MissionSpec) -> MissionTrajectory:
+def plan(blade: Blade, spec: MissionSpec, hull: Hull | None = None) -> MissionTrajectory:
     """The mission's reference, checked against the geometry.
 
     Parameters
@@ -159,6 +174,9 @@ def plan(blade: Blade, spec: MissionSpec) -> MissionTrajectory:
         The blade flown, with the mission's obstacles among its own.
     spec
         The mission.
+    hull
+        The vehicle's hull (:func:`~octospar.environment.hull.hull_of`), level; None: the sphere of
+        ``vehicle_radius_m``.
 
     Raises
     ------
@@ -171,13 +189,13 @@ def plan(blade: Blade, spec: MissionSpec) -> MissionTrajectory:
     for i, st in enumerate(spec.stations):
         if st.depth_m > end:
             raise InputError(f"{st.depth_m:g} m is beyond the geometry's end ({end:g} m)", f"stations.{i}.depth_m")
-        wall = min(geometry_of(blade).gaps(0.0, 0.0, st.depth_m, vehicle_radius(blade)).values())
+        wall = clearance(dataclasses.replace(blade, obstacles=()), 0.0, st.depth_m, 0.0, hull)
         if wall < margin:
             raise InputError(f"the vehicle does not fit at {st.depth_m:g} m: it keeps {float(wall):+.3f} m from the "
                              f"walls, less than clearance_m {margin:g} m", f"stations.{i}.depth_m")  # fmt: skip
     deepest = max(st.depth_m for st in spec.stations)
-    ys, offsets = plan_offsets(blade, spec, deepest)
-    along = clearance(blade, offsets[:, 0], ys, offsets[:, 1])
+    ys, offsets = plan_offsets(blade, spec, deepest, hull)
+    along = clearance(blade, offsets[:, 0], ys, offsets[:, 1], hull)
     k = int(np.argmin(along))
     if along[k] < margin:
         raise InputError(f"no path exists with clearance_m {margin:g} m: at {ys[k]:.2f} m the planned path keeps "

@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from octospar.design import vehicle_of
+from octospar.environment.hull import hull_of
 from octospar.errors import InputError
 from octospar.inspection.attainable import check
 from octospar.inspection.campaign import execute_mission, mission_runs, to_depth
@@ -113,7 +114,7 @@ def find_safe_depth(spec: MissionSpec, folder: Path, *, probability: float = 0.9
     depths = sorted({s.depth_m for s in spec.stations})
     cfg = mission_config(spec, base_dir)
     vehicle = vehicle_of(cfg)
-    reach = {d: check(cfg, vehicle, plan(cfg.blade, to_depth(spec, d))) for d in depths}  # every candidate plans
+    reach = {d: check(cfg, vehicle, plan(cfg.blade, to_depth(spec, d), hull_of(cfg))) for d in depths}  # every candidate plans
     config = to_dict(cfg)
     folder.mkdir(parents=True, exist_ok=True)
     db = str((folder / RESULTS).resolve())

@@ -146,6 +146,11 @@ class Blade:
     vehicle_radius_m: Annotated[
         float, Field(ge=0, le=5, description="vehicle radius, D_max/2, where the vehicle is not a point [m]")
     ] = 0.25
+    hull: Annotated[
+        Literal["sphere", "casings"],
+        Field(description="what meets the walls: sphere, one of vehicle_radius_m; casings, the central case and a "
+              "sphere about each rotor's casing inside it, turning with the attitude (environment.hull)"),
+    ] = "sphere"
     shape: Annotated[
         Literal["rectangle", "circle"] | None, Field(description="a geometry of one's own: its cross-section")
     ] = None

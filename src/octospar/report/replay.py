@@ -23,6 +23,7 @@ import plotly.io as pio
 from plotly.utils import PlotlyJSONEncoder
 
 from octospar.environment import centre_line, clearances, geometry_of
+from octospar.environment.hull import hull_of
 from octospar.model.quaternion import rotation_np
 from octospar.report.replay_inspection import _r, _xyz, inspection_traces, mission_line, moving_extras, read_inspection
 from octospar.report.run_folder import FlightRecord, load_flight
@@ -78,7 +79,7 @@ def _sizes(rec: FlightRecord, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _series(rec: FlightRecord) -> dict[str, np.ndarray]:
-    gaps = clearances(rec.config.blade, rec.t, rec.p[:, 0], rec.p[:, 1], rec.p[:, 2])
+    gaps = clearances(rec.config.blade, rec.t, rec.p[:, 0], rec.p[:, 1], rec.p[:, 2], rec.q.T, hull_of(rec.config))
     return {"error": np.linalg.norm(rec.p - rec.ref_p, axis=1), "clearance": np.min(np.vstack(list(gaps.values())), 0)}
 
 

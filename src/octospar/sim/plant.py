@@ -18,6 +18,7 @@ import numpy as np
 from octospar.environment.blade import centre_expr, clearance_expr
 from octospar.environment.geometries import geometry_of
 from octospar.environment.ground_effect import extra_force_z, rotor_wall_wrench
+from octospar.environment.hull import hull_of
 from octospar.model import N_STATES, rhs
 from octospar.model.codegen import FastFunction
 from octospar.model.layout import STATE
@@ -119,7 +120,7 @@ def build_step(config: Config, vehicle: VehicleModel) -> ca.Function:
     nan_if_nonfinite = ca.sum1(x_next - x_next)  # 0 for finite numbers, NaN otherwise
     alarm = ca.fabs(qn - 1) - QUAT_NORM_LIMIT + nan_if_nonfinite
     if config.simulation.collisions:
-        clearance = clearance_expr(config.blade, x_next[3], x_next[4], x_next[5], t + dt)
+        clearance = clearance_expr(config.blade, x_next[3], x_next[4], x_next[5], t + dt, x_next[Q], hull_of(config))
         alarm = ca.fmax(alarm, CLEARANCE_SCREEN_M - clearance) + nan_if_nonfinite
     aux = ca.vertcat(fz0, tz0, qn - 1, k1[0:3], alarm)
     return ca.Function("plant_step", [xa, u, tau_d], [ca.vertcat(x_next, f_out, since_new, t + dt), aux])

@@ -19,6 +19,7 @@ from typing import Protocol
 import numpy as np
 
 from octospar.environment import TorqueProcess, find_collision
+from octospar.environment.hull import hull_of
 from octospar.model.layout import STATE
 from octospar.model.vehicle import VehicleModel
 from octospar.params import Config
@@ -73,6 +74,7 @@ class Simulator:
         self.config = config
         self.vehicle = vehicle
         self.plant = PlantStepper(config, vehicle)
+        self.hull = hull_of(config)
         dt = config.simulation.dt_s
         self.steps_per_tick = max(1, int(round(1.0 / (config.sensors.rate_hz * dt))))
         # "ideal" inputs act at once: no rotor lag and no dead time
@@ -265,7 +267,7 @@ class Simulator:
             return n, None
         # the alarm also screens for walls; the exact test decides on the samples it flags
         lay = self.plant.layout
-        hit = find_collision(self.config.blade, xs[lay.time], xs[3], xs[4], xs[5])
+        hit = find_collision(self.config.blade, xs[lay.time], xs[3], xs[4], xs[5], xs[9:13], self.hull)
         if hit is not None:
             t_hit = round((start + hit.index + 1) * dt, 9)
             events.append(Event(EventKind.COLLISION, t_hit, {"y_m": hit.y_m, "wall": hit.wall}))
