@@ -4,7 +4,8 @@
 name: spar
 base: {preset: octospar}
 space:
-  D_max_m: [0.36, 0.50]          # the vehicle's largest diameter [m]; L_rod follows Eq. 2.27's slope (E6)
+  D_max_m: [0.40, 0.50]          # the vehicle's largest diameter [m]; L_rod follows Eq. 2.27's slope (E6)
+  D_max_step_m: 0.01             # on a 1 cm grid: each size compiles its own pose solver once
   c_top: [0.0, 0.6]              # vertical coefficient of the pairs above the centre of mass
   c_bottom: [0.0, 0.6]           # ... and below
   b_frac: [0.0, 1.0]             # b as a share of its span sqrt(1 - c^2) (Table 2.2)
@@ -14,5 +15,5 @@ survival: {seeds: [1], duration_s: 15, fault_time_s: 5, disturbance: 10, geometr
 screens: {condition_max: 7.5, casing_clearance_m: 0.0}
 sampler: nsga2
 population: 20
-trials: 200
+trials: 100
 seed: 0

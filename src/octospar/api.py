@@ -301,7 +301,7 @@ def safe_depth(spec: str | Path | dict[str, Any], folder: str | Path | None = No
 
 
 def codesign(spec: str | Path | dict[str, Any], folder: str | Path | None = None, *, trials: int | None = None,
-             workers: int = 0) -> dict[str, Any]:  # fmt: skip
+             workers: int = 0, scheduler: str | None = None) -> dict[str, Any]:  # fmt: skip
     """Choose the vehicle's size, rotor directions and rotor by closed-loop flights (a co-design spec).
 
     Parameters
@@ -315,6 +315,8 @@ def codesign(spec: str | Path | dict[str, Any], folder: str | Path | None = None
         Trials in all, earlier runs' included (default: the spec's).
     workers
         Flights at once (more than 1: a Dask LocalCluster); 0 or 1: one after another in this process.
+    scheduler
+        A running Dask scheduler's address (``tcp://HOST:PORT``), instead of a local cluster.
 
     Returns
     -------
@@ -323,7 +325,7 @@ def codesign(spec: str | Path | dict[str, Any], folder: str | Path | None = None
     """
     from octospar.codesign.run import codesign as _codesign
 
-    return _codesign(spec, folder, trials=trials, workers=workers)
+    return _codesign(spec, folder, trials=trials, workers=workers, scheduler=scheduler)
 
 
 __all__ = ["DEFAULT_PRESET", "Flight", "campaign", "codesign", "design_vehicle", "fly", "inspect", "load_config",

@@ -30,6 +30,9 @@ def codesign(
             "in this process.",
         ),
     ] = 0,
+    scheduler: Annotated[
+        str | None, typer.Option("--scheduler", metavar="URL", help="Use a running Dask scheduler (tcp://HOST:PORT).")
+    ] = None,
     json_out: JsonOpt = False,
 ) -> None:
     """Search the design space (screens first, then flights); resumes the study in --out; writes pareto.md/png."""
@@ -42,7 +45,7 @@ def codesign(
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise InputError(f"{folder}: cannot write the folder ({exc.strerror or exc})", "out") from None
-    info = run(spec, folder, trials=trials, workers=workers)
+    info = run(spec, folder, trials=trials, workers=workers, scheduler=scheduler)
     if json_out:
         emit(info)
         return

@@ -45,6 +45,7 @@ def _row(t: FrozenTrial, mark: str) -> str:
     reach, surv, power = _values(t)
     cells = [f"{t.number}{mark}", *(f"{p.get(k, math.nan):.3f}" for k in CONTINUOUS), str(p.get("rotor", "")),
              f"{reach:.2f}", "inf" if math.isinf(surv) else f"{surv:.3f}", f"{power:.1f}",
+             f"{t.user_attrs.get('hover_time_min', math.nan):.1f}",
              f"{s.get('sum_abs_V', math.nan):.3f}", f"`{t.user_attrs.get('folder', '')}`"]  # fmt: skip
     return "| " + " | ".join(cells) + " |"
 
@@ -56,7 +57,17 @@ def write_pareto(study: optuna.Study, folder: Path) -> tuple[Path, Path | None]:
     thesis = [t for t in flown(study) if t.user_attrs.get("thesis")]
     trials = study.get_trials(deepcopy=False)
     screened = [t for t in trials if t.state == TrialState.PRUNED]
-    head = ["trial", *CONTINUOUS, "rotor", "reach [m]", "rotor-out error [m]", "hover power [W]", "Σ\\|V\\|", "folder"]
+    head = [
+        "trial",
+        *CONTINUOUS,
+        "rotor",
+        "reach [m]",
+        "rotor-out error [m]",
+        "hover power [W]",
+        "hover time [min]",
+        "Σ\\|V\\|",
+        "folder",
+    ]
     lines = [f"# Pareto front of {study.study_name}", "",
              f"{len(trials)} trials: {len(flown(study))} flown, {len(screened)} screened out; "
              f"{len(on_front)} on the front (* the base's own design, † on the front).", "",

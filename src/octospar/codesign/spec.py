@@ -59,6 +59,9 @@ class Space(BaseModel):
     c_bottom: Span = (0.0, 0.6)
     b_frac: Span = (0.0, 1.0)
     rotors: Annotated[list[str], Field(min_length=1, max_length=20)] = ["HQ Prop 5045"]
+    D_max_step_m: Annotated[
+        float, Field(ge=0, le=0.5, description="D_max's grid [m] (0: continuous); every size compiles its own solver")
+    ] = 0.01
 
     @field_validator("D_max_m")
     @classmethod
@@ -124,6 +127,23 @@ class Screens(BaseModel):
     ] = 0.0
 
 
+class Battery(BaseModel):
+    """The battery a hover flight time is given for: usable energy times the drive's efficiency over the
+    hover power. The defaults are assumptions, not the thesis's: Table 2.5 gives the battery only as
+    196 g, about a 4S 1500 mAh LiPo (22.2 Wh); an efficiency of 1 makes the time an upper bound."""
+
+    model_config = _STRICT
+    energy_Wh: Annotated[float, Field(gt=0, le=1e4, description="nominal energy [Wh]")] = 22.2
+    usable_fraction: Annotated[float, Field(gt=0, le=1, description="share of it flown before landing [-]")] = 0.8
+    drive_efficiency: Annotated[
+        float, Field(gt=0, le=1, description="mechanical over electrical power of motor and ESC [-]")
+    ] = 1.0
+
+    def hover_minutes(self, power_W: float) -> float:
+        """Hover time on this battery at a mechanical hover power [W] [min]."""
+        return self.energy_Wh * self.usable_fraction * self.drive_efficiency * 60.0 / power_W
+
+
 class CodesignSpec(BaseModel):
     """A co-design study: the base config, the space, the flights, the screens, the sampler and the budget."""
 
@@ -134,6 +154,7 @@ class CodesignSpec(BaseModel):
     reach: Reach = Reach()
     survival: Survival = Survival()
     screens: Screens = Screens()
+    battery: Battery = Battery()
     sampler: Literal["nsga2", "tpe"] = "nsga2"
     population: Annotated[int, Field(ge=2, le=1000, description="NSGA-II population size")] = 20
     trials: Annotated[int, Field(ge=1, le=100_000, description="trials in all, the thesis's trial 0 among them")] = 50

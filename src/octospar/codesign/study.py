@@ -62,6 +62,12 @@ def distributions(spec: CodesignSpec) -> dict[str, optuna.distributions.BaseDist
     """Optuna's distributions of the space: the four spans and the rotor choice."""
     out: dict[str, optuna.distributions.BaseDistribution] = {
         k: optuna.distributions.FloatDistribution(*getattr(spec.space, k)) for k in CONTINUOUS}  # fmt: skip
+    lo, hi = spec.space.D_max_m
+    step = spec.space.D_max_step_m
+    if step > 0 and hi - lo >= step:  # the grid from the low end, its last point at or below the high end
+        out["D_max_m"] = optuna.distributions.FloatDistribution(
+            lo, lo + step * math.floor((hi - lo) / step + 1e-9), step=step
+        )
     out["rotor"] = optuna.distributions.CategoricalDistribution(spec.space.rotors)
     return out
 
@@ -190,12 +196,21 @@ def run_codesign(spec: CodesignSpec, folder: str | Path, *, base_dir: Path = Pat
         trial, cand = cands.pop(number)
         obj = combine(results)
         obj["hover_power_W"] = hover_power_W(cand)
+        obj["hover_time_min"] = spec.battery.hover_minutes(obj["hover_power_W"])
         metrics = {"trial": number, "point": cand.point.to_dict(), **obj, "screen": trial.user_attrs["screen"],
                    "screen_failed": trial.user_attrs.get("screen_failed"), "flights_detail": results,
                    "mass_kg": cand.config.vehicle.mass_kg, "rod_length_m": cand.config.vehicle.rod_length_m,
                    "inertia_kg_m2": list(cand.config.vehicle.inertia_kg_m2), "K_F_N": cand.vehicle.K_F_N}  # fmt: skip
         out = _write_trial(folder, trial, cand, metrics)
-        for key in ("reach_m", "survival_m", "hover_power_W", "worst_rotor", "flights", "flight_wall_s"):
+        for key in (
+            "reach_m",
+            "survival_m",
+            "hover_power_W",
+            "hover_time_min",
+            "worst_rotor",
+            "flights",
+            "flight_wall_s",
+        ):
             trial.set_user_attr(key, obj[key])
         trial.set_user_attr("folder", str(out.relative_to(folder)))
         values = [obj["reach_m"], obj["survival_m"], obj["hover_power_W"]]
