@@ -28,21 +28,31 @@ empties the window and the candidate: what the detector saw before it counts for
 from __future__ import annotations
 
 import collections
+import itertools
 import math
 
 import numpy as np
 
 from octospar.estimation.blocks import RotorResponse
-from octospar.model.blocks import Estimate, Measurement
+from octospar.model.blocks import Estimate, Measurement, all_finite
 from octospar.model.quaternion import rotation_np
 from octospar.params import FaultDetection, Rotor, Vehicle
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """a x b of two 3-vectors, as np.cross computes it (which costs about 30 times as much for one pair)."""
-    a0, a1, a2 = a
-    b0, b1, b2 = b
+    a0, a1, a2 = a.tolist()  # Python floats: the same products, without numpy's per-scalar cost
+    b0, b1, b2 = b.tolist()
     return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+
+
+def _window_mean(rows: collections.deque) -> np.ndarray:
+    """The mean of the rows, summed in order as np.mean(rows, axis=0) sums them (the same bits, without
+    stacking the rows into a new array)."""
+    total = rows[0]
+    for row in itertools.islice(rows, 1, None):
+        total = total + row
+    return total / len(rows)
 
 
 class WrenchResidual:
@@ -63,6 +73,7 @@ class WrenchResidual:
         self.g = np.array([0.0, 0.0, vehicle.gravity_m_s2])
         self.J = np.asarray(vehicle.inertia_kg_m2, dtype=float)
         self.cam, self.dt = np.asarray(cam, dtype=float), dt
+        self._cam_force, self._cam_torque = self.cam[:3], self.cam[3:]
         self.rotors = RotorResponse(rotor, dt)
         self._w: np.ndarray | None = None
 
@@ -92,7 +103,10 @@ class WrenchResidual:
         force = rotation_np(estimate.q).T @ world
         w = 0.5 * (m.w + w_prev)
         torque = self.J * (m.w - w_prev) / self.dt + _cross(w, self.J * w)
-        return np.concatenate((force - self.cam[:3] @ forces, torque - self.cam[3:] @ (0.5 * (before + forces))))
+        out = np.empty(6)
+        out[:3] = force - self._cam_force @ forces
+        out[3:] = torque - self._cam_torque @ (0.5 * (before + forces))
+        return out
 
 
 class FaultDetector:
@@ -143,7 +157,7 @@ class FaultDetector:
             self._recent.clear()
             self._candidate = None
         since = m.t - self._start
-        if r is None or self.rotor is not None or not np.all(np.isfinite(r)) or since < self.settings.arm_after_s / 2:
+        if r is None or self.rotor is not None or not all_finite(r) or since < self.settings.arm_after_s / 2:
             return None
         if self._mean is None:
             self._mean = r.copy()
@@ -152,12 +166,12 @@ class FaultDetector:
         self._count += 1
         alpha = max(1.0 / self._count, self.residual.dt / self.settings.baseline_s)  # a plain mean at first
         bound = 3 * sigma if self._count > 10 else np.abs(d)  # robust once there is a spread to bound by
-        self._mean += alpha * np.clip(d, -bound, bound)
+        self._mean += alpha * np.minimum(np.maximum(d, -bound), bound)  # np.clip's values, without its cost
         self._var += alpha * (np.minimum(d**2, bound**2) - self._var)
-        if since < self.settings.arm_after_s or np.any(sigma <= 0):
+        if since < self.settings.arm_after_s or any(s <= 0 for s in sigma.tolist()):
             return None
         self._recent.append(d / sigma)
-        z = np.mean(self._recent, axis=0) * math.sqrt(len(self._recent))
+        z = _window_mean(self._recent) * math.sqrt(len(self._recent))
         forces = self.residual.forces
         assert forces is not None  # set by the first sample, which gives no residual
         best = self._best(z, sigma, forces)

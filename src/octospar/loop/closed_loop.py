@@ -112,16 +112,17 @@ class ClosedLoop:
         body_force = self.command[:3] if self.controller.output == "wrench" else self.cam[:3] @ self.rotors
         predicted = self._predict(m)
         est = self.estimator.step(m, body_force) if predicted is None else predicted
-        self._measured = self._measured or (predicted is None and est is not None and est.finite)
+        finite = est is not None and est.finite
+        self._measured = self._measured or (predicted is None and finite)
         if self.detector is not None:
-            rotor = self.detector.step(m, self.estimate if est is None or not est.finite else est, self.rotors)
+            rotor = self.detector.step(m, est if finite else self.estimate, self.rotors)
             if rotor is not None:
                 self.events.append(Event(EventKind.FAULT_DETECTED, m.t, {"rotor": rotor + 1}))
                 if self.config.fault_detection.reconfigure:
                     self._reconfigure(rotor, self.detector.remaining_N)
         if est is None:
             return
-        if not est.finite:
+        if not finite:
             self.events.append(Event(EventKind.ESTIMATOR_NONFINITE, m.t))
             self.estimator.reset()  # restart from the next valid measurement
             self.observer.reset()
@@ -130,7 +131,7 @@ class ClosedLoop:
             self.estimate = predicted
             return
         wrench = self.observer.step(est, m, self.rotors)
-        if not math.isfinite(wrench.sum()):
+        if not math.isfinite(sum(wrench.tolist())):
             wrench = np.zeros(6)
         self.estimate = est.with_wrench(wrench)
 

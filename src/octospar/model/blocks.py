@@ -8,6 +8,7 @@ one class that implements its protocol, registered under a config key in
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any, Literal, Protocol
 
@@ -78,7 +79,22 @@ class Estimate:
     @property
     def finite(self) -> bool:
         """False if any entry is NaN or infinite."""
-        return bool(np.isfinite(np.concatenate((self.p, self.v, self.q, self.w, self.wrench_ext))).all())
+        return all_finite(np.concatenate((self.p, self.v, self.q, self.w, self.wrench_ext)))
+
+
+def all_finite(a: np.ndarray) -> bool:
+    """Whether every entry of a small array is finite (neither NaN nor infinite).
+
+    The sum of the entries, in Python floats, is finite exactly when every entry is, unless it overflows;
+    only then are the entries tested one by one. For a few entries this costs a fraction of
+    ``np.isfinite(a).all()`` (a per-tick test in the loop).
+
+    Parameters
+    ----------
+    a
+        Any numbers [any unit].
+    """
+    return math.isfinite(sum(a.ravel().tolist())) or bool(np.isfinite(a).all())
 
 
 class StateEstimator(Protocol):
