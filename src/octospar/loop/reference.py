@@ -58,6 +58,14 @@ def _rate_knots(pauses: list[tuple[float, float]], stop_s: float) -> tuple[np.nd
     return np.array(knots), np.array(rates)
 
 
+@functools.cache
+def _steps(n: int, step_s: float) -> np.ndarray:
+    """step_s * [0, 1, ..., n - 1] [s], read-only: the same each tick."""
+    out = step_s * np.arange(n)
+    out.flags.writeable = False
+    return out
+
+
 class Differentiated:
     """Velocity, acceleration and a preview controller's lookahead as central differences over +-50 ms of
     the subclass's ``position(t) -> (..., 3)`` [m]."""
@@ -78,7 +86,7 @@ class Differentiated:
     def _lookahead(self, t: float, n: int, step_s: float, with_velocity: bool):
         """[v_ref (zero unless ``with_velocity``), p_ref] at t + k step_s, k = 1..n, and the velocity [m/s]
         and acceleration [m/s²] at k = 0..n-1, each (n, .), from one evaluation of the position."""
-        ts = t + step_s * np.arange(n + 1)
+        ts = t + _steps(n + 1, step_s)
         p_minus, p, p_plus = self.position(np.concatenate([ts - _H, ts, ts + _H])).reshape(3, n + 1, 3)
         v = (p_plus - p_minus) / (2 * _H)
         out = np.zeros((n, 6))
@@ -131,7 +139,11 @@ class Reference(Differentiated):
         y = self.speed_y_m_s * np.maximum(self.ramp_time(t) - self.t_wait_s, 0.0)
         x, z = oscillation(self.blade, y, t) if self.follow == "deflection" else centre_line(self.blade, y, t)
         moving = t >= self.t_wait_s
-        return np.stack([np.where(moving, x, 0.0), y, np.where(moving, z, 0.0)], axis=-1)
+        out = np.zeros((*t.shape, 3))  # x and z zero before the wait ends (np.stack of np.where costs 3 times as much)
+        out[..., 1] = y
+        np.copyto(out[..., 0], x, where=moving)
+        np.copyto(out[..., 2], z, where=moving)
+        return out
 
     def lookahead(self, t: float, n: int, step_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """What a preview controller needs, from one evaluation of the position: :meth:`preview`, and the
