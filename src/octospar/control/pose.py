@@ -197,8 +197,9 @@ class PoseController:
         velocities (len(acc), 3) [N]."""
         v = self.config.vehicle
         world = force_to_fly(acc, vel, ext[:3], mass=v.mass_kg, drag=v.drag_N_s_m, gravity=v.gravity_m_s2)
-        body = world @ rotation_np(q)
-        wrench = np.hstack([body, np.tile(-ext[3:], (len(acc), 1))])
+        wrench = np.empty((len(acc), 6))
+        wrench[:, :3] = world @ rotation_np(q)  # the body force
+        wrench[:, 3:] = -ext[3:]
         return wrench @ self.P.T  # least-norm rotor forces per row
 
     def step(self, t: float, estimate: Estimate, trajectory: Trajectory) -> np.ndarray:
@@ -216,7 +217,9 @@ class PoseController:
                 trajectory.velocity(ts),
                 trajectory.acceleration(ts),
             )
-        full = np.zeros((s.Np, 12))  # [v, p] previewed, [w, q[1:4]] level unless the trajectory has an attitude
+        par = self._p.copy()  # the weights; everything else is written below, into views of it
+        sl = self.layout.slices
+        full = par[sl["ref"]].reshape(s.Np, 12)  # [v, p] previewed, [w, q[1:4]] level unless there is an attitude
         full[:, :6] = ref
         attitude = getattr(trajectory, "attitude", None)
         q = estimate.q
@@ -226,11 +229,15 @@ class PoseController:
             q_ref, full[:, 6:9] = attitude_reference(attitude, t + s.sample_time_s * np.arange(1, s.Np + 1))
             full[:, 9:] = q_ref[:, 1:]
             q = q if q @ q_ref[0] >= 0 else -q  # the reference's hemisphere: x - ref small where q is near q_ref
-        x = np.concatenate((estimate.v, estimate.p, estimate.w, q))
-        u_ff = self._feedforward(acc, vel, x[9:13], estimate.wrench_ext)
-        par = self.layout.pack(self._p.copy(), x=x, f=self.f_model, pending=np.ravel(self.pending),
-                               u_last=self.command, wrench_ext=estimate.wrench_ext, ref=np.ravel(full),
-                               u_ff=np.ravel(u_ff))  # fmt: skip
+        x = par[sl["x"]]
+        x[:3], x[3:6], x[6:9], x[9:] = estimate.v, estimate.p, estimate.w, q
+        par[sl["f"]] = self.f_model
+        pending = par[sl["pending"]].reshape(-1, self.vehicle.n_rotors)
+        for row, u_k in zip(pending, self.pending):
+            row[:] = u_k
+        par[sl["u_last"]] = self.command
+        par[sl["wrench_ext"]] = estimate.wrench_ext
+        par[sl["u_ff"]] = self._feedforward(acc, vel, q, estimate.wrench_ext).ravel()
         u, info = self.horizon.solve(par)
         if not info.success:
             self.incidents.append((t, "solver_failure", {"mpc": "pose", "status": info.status}))
