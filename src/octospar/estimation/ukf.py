@@ -102,6 +102,9 @@ class UKF:
         if compiled:
             self._fast = (FastFunction(ukf_predict_function(), kind="estimation"),
                           FastFunction(ukf_update_function(), kind="estimation"))  # fmt: skip
+            # the constant inputs stay in their buffers: the calls pass None for them
+            self._fast[0].inputs[5][...], self._fast[0].inputs[6][...] = self._qd, self._p
+            self._fast[1].inputs[3][...] = self._rd
 
     def sigma_points(self) -> np.ndarray:
         """The 2L + 1 sigma points about the estimate, shape (15, 7)."""
@@ -112,7 +115,7 @@ class UKF:
         """Propagate one sample with measured velocity [m/s] and body rates [rad/s] and the
         commanded body force [N]."""
         if self._fast is not None:
-            x, P = self._fast[0](self.x, self.P, velocity, rates, force_body, self._qd, self._p)
+            x, P = self._fast[0](self.x, self.P, velocity, rates, force_body, None, None)  # None: Q and p as set
             if math.isfinite(x.sum() + P.sum()):
                 self.x, self.P = x.copy(), P.copy()
                 return
@@ -137,7 +140,7 @@ class UKF:
     def update(self, measured: np.ndarray) -> None:
         """Correct with a measurement of [x y z q0 q1 q2 q3]."""
         if self._fast is not None:
-            x, P, nu, S, nis = self._fast[1](self.x, self.P, measured, self._rd)
+            x, P, nu, S, nis = self._fast[1](self.x, self.P, measured, None)  # None: R as set
             if math.isfinite(x.sum() + P.sum()):
                 self.x, self.P, self.innovation, self.S = x.copy(), P.copy(), nu.copy(), S.copy()
                 self.nis = float(nis[0])

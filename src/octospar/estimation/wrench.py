@@ -74,6 +74,8 @@ class WrenchObserver:
         self._p = np.r_[vehicle.mass_kg, vehicle.gravity_m_s2, vehicle.drag_N_s_m, dt, c.b0, c.a1, c.a2, self.J,
                         s.q_velocity, s.q_force, s.r_velocity, s.q_rate, s.q_torque, s.r_rate]  # fmt: skip
         self._fast = FastFunction(wrench_step_function(model.n_rotors), kind="estimation") if compiled else None
+        if self._fast is not None:  # the constant inputs stay in their buffers: the calls pass None for them
+            self._fast.inputs[8][...], self._fast.inputs[12][...] = self.V, self._p
         self.reset()
 
     def reset(self) -> None:
@@ -104,7 +106,7 @@ class WrenchObserver:
         if self._fast is not None:  # the same filters as below, in one native call
             fk, tk = self.force, self.torque
             xf, Pf, xt, Pt, f_p = self._fast(fk.x, fk.P, tk.x, tk.P, estimate.q, rotor_forces, self.f1, self.f2,
-                                             self.V, vel_meas, m.w, 1.0 if m.valid else 0.0, self._p)  # fmt: skip
+                                             None, vel_meas, m.w, 1.0 if m.valid else 0.0, None)  # fmt: skip
             fk.x, fk.P, tk.x, tk.P = xf.copy(), Pf.copy(), xt.copy(), Pt.copy()
             self.f2, self.f1 = self.f1, f_p.copy()
             return np.concatenate((fk.x[3:], tk.x[3:]))

@@ -34,7 +34,7 @@ def rate(q, w):
 
 def rotation_np(q: np.ndarray) -> np.ndarray:
     """Numeric Q(q), shape (3, 3) (the same entries as :func:`rotation`)."""
-    q0, q1, q2, q3 = (float(v) for v in q)
+    q0, q1, q2, q3 = np.asarray(q, dtype=float).ravel().tolist()  # Python floats, faster than numpy's scalars
     return np.array([
         [q0**2 + q1**2 - q2**2 - q3**2, 2 * (q1 * q2 - q0 * q3), 2 * (q0 * q2 + q1 * q3)],
         [2 * (q1 * q2 + q0 * q3), q0**2 - q1**2 + q2**2 - q3**2, 2 * (q2 * q3 - q0 * q1)],
