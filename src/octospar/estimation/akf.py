@@ -59,6 +59,8 @@ class AKF:
         self.nis = float("nan")
         self._p = np.array([m, cd, self.g, dt, c.b0, c.a1, c.a2, float(self.full), *settings.M, *settings.N])
         self._fast = FastFunction(akf_step_function(self.VF.shape[1]), kind="estimation") if compiled else None
+        if self._fast is not None:  # the constant inputs stay in their buffers: the calls pass None for them
+            self._fast.inputs[6][...], self._fast.inputs[10][...] = self.VF, self._p
 
     def step(self, q: np.ndarray, f_des: np.ndarray, z_rate: float, z: float, measured: bool = True) -> None:
         """:meth:`predict` then, if ``measured``, :meth:`update`, in one native call."""
@@ -67,8 +69,8 @@ class AKF:
             if measured:
                 self.update(z_rate, z)
             return
-        x, P, f_p, nu, nis = self._fast(self.x, self.P, q, f_des, self.f1, self.f2, self.VF, z_rate, z,
-                                        1.0 if measured else 0.0, self._p)  # fmt: skip
+        x, P, f_p, nu, nis = self._fast(self.x, self.P, q, f_des, self.f1, self.f2, None, z_rate, z,
+                                        1.0 if measured else 0.0, None)  # fmt: skip
         self.f2, self.f1 = self.f1, f_p.copy()
         self.x, self.P = x.copy(), P.copy()
         if measured:

@@ -39,11 +39,20 @@ from octospar.model.quaternion import rotation_np
 from octospar.params import FaultDetection, Rotor, Vehicle
 
 
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """a x b of two 3-vectors, as np.cross computes it (which costs about 30 times as much for one pair)."""
-    a0, a1, a2 = a.tolist()  # Python floats: the same products, without numpy's per-scalar cost
-    b0, b1, b2 = b.tolist()
-    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+def _body_torque(J: tuple[float, float, float], w: np.ndarray, w_prev: np.ndarray, dt: float) -> np.ndarray:
+    """J w' + w x J w [N m] for a diagonal J [kg m^2], w' = (w - w_prev) / dt and w x J w at their mean [rad/s].
+
+    In Python floats, each entry by the same operations in the same order as the numpy expression
+    ``J * (w - w_prev) / dt + np.cross(m, J * m)`` with ``m = 0.5 * (w + w_prev)``, so the same bits, without
+    a numpy call per 3-vector.
+    """
+    (a0, a1, a2), (b0, b1, b2) = w.tolist(), w_prev.tolist()
+    J0, J1, J2 = J
+    m0, m1, m2 = 0.5 * (a0 + b0), 0.5 * (a1 + b1), 0.5 * (a2 + b2)
+    h0, h1, h2 = J0 * m0, J1 * m1, J2 * m2
+    return np.array([J0 * (a0 - b0) / dt + (m1 * h2 - m2 * h1),
+                     J1 * (a1 - b1) / dt + (m2 * h0 - m0 * h2),
+                     J2 * (a2 - b2) / dt + (m0 * h1 - m1 * h0)])  # fmt: skip
 
 
 def _window_mean(rows: collections.deque) -> np.ndarray:
@@ -72,6 +81,7 @@ class WrenchResidual:
         self.m, self.drag = vehicle.mass_kg, vehicle.drag_N_s_m
         self.g = np.array([0.0, 0.0, vehicle.gravity_m_s2])
         self.J = np.asarray(vehicle.inertia_kg_m2, dtype=float)
+        self._J = tuple(self.J.tolist())
         self.cam, self.dt = np.asarray(cam, dtype=float), dt
         self._cam_force, self._cam_torque = self.cam[:3], self.cam[3:]
         self.rotors = RotorResponse(rotor, dt)
@@ -101,8 +111,7 @@ class WrenchResidual:
         before, forces = step
         world = self.m * (m.a + self.g) + self.drag * estimate.v
         force = rotation_np(estimate.q).T @ world
-        w = 0.5 * (m.w + w_prev)
-        torque = self.J * (m.w - w_prev) / self.dt + _cross(w, self.J * w)
+        torque = _body_torque(self._J, m.w, w_prev, self.dt)
         out = np.empty(6)
         out[:3] = force - self._cam_force @ forces
         out[3:] = torque - self._cam_torque @ (0.5 * (before + forces))
