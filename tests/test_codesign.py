@@ -148,7 +148,7 @@ def test_a_killed_trial_is_failed_and_its_point_asked_again(tmp_path):
     info = codesign(spec, out, trials=2)
     trials = optuna.load_study(study_name="tiny", storage=f"sqlite:///{out / 'study.sqlite3'}").trials
     assert trials[1].state == optuna.trial.TrialState.FAIL and trials[1].user_attrs["interrupted"]
-    assert trials[2].params == point and trials[2].state == optuna.trial.TrialState.PRUNED
+    assert trials[2].params == point and trials[2].state == optuna.trial.TrialState.FAIL
     assert trials[2].user_attrs["screened"].startswith("cond(V)") and info["flights"] == 0
 
 
@@ -163,3 +163,51 @@ def test_the_shipped_spec_is_valid_and_holds_the_base_design():
     point = thesis_point(base_config(s, path.parent)).to_dict()
     for name, dist in distributions(s).items():
         assert dist._contains(dist.to_internal_repr(point[name])), name
+
+
+def test_the_held_out_evaluation_flies_the_front_on_reserved_seeds_once(tmp_path):
+    import octospar.api
+
+    spec = tmp_path / "tiny.yaml"
+    spec.write_text(TINY + "evaluation: {seeds: [10000, 10001], survival_seeds: [10000], hulls: [sphere, casings]}\n")
+    out = tmp_path / "study"
+    info = octospar.api.codesign(spec, out, workers=0, evaluate=True)
+    ev = info["evaluation"]
+    records = json.loads((out / "evaluation.json").read_text())
+    trials = {r["trial"] for r in records}
+    assert 0 in trials and {r["hull"] for r in records} == {"sphere", "casings"}
+    base = next(r for r in records if r["trial"] == 0 and r["hull"] == "sphere")
+    assert base["seeds"] == [10000, 10001] and len(base["reach_m"]) == 2 and base["power_ratio"] == pytest.approx(1.0)
+    assert not base["meets"] and ev["meets"]["sphere"] == []  # 1 s of flight reaches no 44 m
+    assert ev["flights"] == len(records) * (2 + 8) and "| 0* |" in (out / "evaluation.md").read_text()
+    again = octospar.api.codesign(spec, out, workers=0, evaluate=True)
+    assert again["evaluation"]["flights"] == 0 and json.loads((out / "evaluation.json").read_text()) == records
+    with pytest.raises(InputError, match="evaluation.seeds.*may have chosen"):
+        parse_codesign({"evaluation": {"seeds": [3]}})
+
+
+def test_the_hypervolume_is_exact_for_boxes():
+    from octospar.codesign.pareto import hypervolume
+
+    box = ((0.0, 1.0), (1.0, 0.0), (1.0, 0.0))  # reach up, error and power down, each over [0, 1]
+    assert hypervolume(np.array([[0.5, 0.5, 0.5]]), box) == pytest.approx(0.125)
+    two = np.array([[1.0, 0.5, 0.5], [0.5, 0.0, 0.5]])  # 0.25 + 0.25, overlapping in 0.5 * 0.5 * 0.5
+    assert hypervolume(two, box) == pytest.approx(0.375)
+    assert hypervolume(np.array([[-1.0, 0.5, 0.5]]), box) == 0.0  # outside on the bad side: nothing
+    assert hypervolume(np.array([[2.0, -1.0, -1.0]]), box) == pytest.approx(1.0)  # clipped to the box
+
+
+def test_tpe_asks_past_screened_trials(tmp_path):
+    # Optuna 4.9's multi-objective TPE fails on PRUNED trials once they outnumber the flown ones among its best;
+    # screened trials are told FAIL, which it leaves out
+    import optuna
+
+    from octospar.codesign.study import distributions, open_study
+
+    s = parse_codesign({"name": "t", "sampler": "tpe", "reach": {"seeds": [1]}})
+    study = open_study(s, tmp_path, parallel=True)
+    study.tell(study.ask(distributions(s)), [40.0, 0.1, 600.0])
+    for _ in range(12):
+        study.tell(study.ask(distributions(s)), state=optuna.trial.TrialState.FAIL)
+    study.ask(distributions(s))  # one RUNNING, as on Dask
+    assert study.ask(distributions(s)).params["rotor"] == "HQ Prop 5045"

@@ -1,5 +1,5 @@
-# The same study as spar.yaml with multi-objective TPE (the samplers compared, docs/codesign.md): size, rotor directions and rotor chosen by closed-loop
-# flights. Trial 0 is the base's own design (the thesis: D_max 0.5 m, c 1/4, b 1/2, HQ 5045).
+# The spar study (spar.yaml) with multi-objective TPE instead of NSGA-II, to compare the samplers (docs/codesign.md).
+# Trial 0 is the base's own design (the thesis: D_max 0.5 m, c 1/4, b 1/2, HQ 5045).
 # Every seed here chooses a design, so none is reserved for evaluation (>= 10,000).
 name: spar-tpe
 base: {preset: octospar}

@@ -301,7 +301,7 @@ def safe_depth(spec: str | Path | dict[str, Any], folder: str | Path | None = No
 
 
 def codesign(spec: str | Path | dict[str, Any], folder: str | Path | None = None, *, trials: int | None = None,
-             workers: int = 0, scheduler: str | None = None) -> dict[str, Any]:  # fmt: skip
+             workers: int = 0, scheduler: str | None = None, evaluate: bool = False) -> dict[str, Any]:  # fmt: skip
     """Choose the vehicle's size, rotor directions and rotor by closed-loop flights (a co-design spec).
 
     Parameters
@@ -317,6 +317,9 @@ def codesign(spec: str | Path | dict[str, Any], folder: str | Path | None = None
         Flights at once (more than 1: a Dask LocalCluster); 0 or 1: one after another in this process.
     scheduler
         A running Dask scheduler's address (``tcp://HOST:PORT``), instead of a local cluster.
+    evaluate
+        Then fly the front and the base again on the spec's reserved ``evaluation`` seeds and write
+        ``evaluation.md`` (only what is missing flies).
 
     Returns
     -------
@@ -325,7 +328,7 @@ def codesign(spec: str | Path | dict[str, Any], folder: str | Path | None = None
     """
     from octospar.codesign.run import codesign as _codesign
 
-    return _codesign(spec, folder, trials=trials, workers=workers, scheduler=scheduler)
+    return _codesign(spec, folder, trials=trials, workers=workers, scheduler=scheduler, evaluate=evaluate)
 
 
 __all__ = ["DEFAULT_PRESET", "Flight", "campaign", "codesign", "design_vehicle", "fly", "inspect", "load_config",

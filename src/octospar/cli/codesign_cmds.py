@@ -33,6 +33,10 @@ def codesign(
     scheduler: Annotated[
         str | None, typer.Option("--scheduler", metavar="URL", help="Use a running Dask scheduler (tcp://HOST:PORT).")
     ] = None,
+    evaluate: Annotated[
+        bool,
+        typer.Option("--evaluate", help="Then fly the front and the base on the spec's reserved evaluation seeds."),
+    ] = False,
     json_out: JsonOpt = False,
 ) -> None:
     """Search the design space (screens first, then flights); resumes the study in --out; writes pareto.md/png."""
@@ -45,7 +49,7 @@ def codesign(
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise InputError(f"{folder}: cannot write the folder ({exc.strerror or exc})", "out") from None
-    info = run(spec, folder, trials=trials, workers=workers, scheduler=scheduler)
+    info = run(spec, folder, trials=trials, workers=workers, scheduler=scheduler, evaluate=evaluate)
     if json_out:
         emit(info)
         return
@@ -55,3 +59,9 @@ def codesign(
         console.print(f"  trial {row['trial']}: reach {row['reach_m']:.2f} m, rotor-out {row['survival_m']:.3f} m, "
                       f"hover {row['hover_power_W']:.0f} W  {row['folder']}")  # fmt: skip
     console.print(f"table: {info['pareto_md']}")
+    if evaluate:
+        ev = info["evaluation"]
+        for hull, trials_ok in ev["meets"].items():
+            what = ", ".join(map(str, trials_ok)) if trials_ok else "none"
+            console.print(f"held out ({hull}): meets the bar: {what}; {ev['flights']} flights now")
+        console.print(f"evaluation: {ev['evaluation_md']}")

@@ -56,7 +56,7 @@ def write_pareto(study: optuna.Study, folder: Path) -> tuple[Path, Path | None]:
     numbers = {t.number for t in on_front}
     thesis = [t for t in flown(study) if t.user_attrs.get("thesis")]
     trials = study.get_trials(deepcopy=False)
-    screened = [t for t in trials if t.state == TrialState.PRUNED]
+    screened = [t for t in trials if t.user_attrs.get("screened")]
     head = [
         "trial",
         *CONTINUOUS,
@@ -120,3 +120,35 @@ def _figure(trials: list[FrozenTrial], numbers: set[int], path: Path) -> Path | 
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
+
+
+#: the box the hypervolume is measured in: reach from 35 to 45 m, rotor-out error from 0.3 to 0 m and hover
+#: power from 1200 to 0 W, each scaled to [0, 1] (a point outside it on the bad side adds nothing)
+HV_BOX = ((35.0, 45.0), (0.3, 0.0), (1200.0, 0.0))
+
+
+def hypervolume(values: np.ndarray, box=HV_BOX) -> float:
+    """The share of ``box`` that the points (n, 3) of (reach [m], rotor-out error [m], hover power [W]) dominate
+    (exact: the cells between the points' coordinates) [-]."""
+    v = np.asarray(values, dtype=float).reshape(-1, 3)
+    goods = np.column_stack([(v[:, k] - worst) / (best - worst) for k, (worst, best) in enumerate(box)])
+    goods = np.clip(goods[np.all(np.isfinite(goods), axis=1)], 0.0, 1.0)  # larger is better on every axis
+    if goods.size == 0:
+        return 0.0
+    edges = [np.unique(np.r_[0.0, goods[:, k]]) for k in range(3)]
+    lo = np.stack(np.meshgrid(*(e[:-1] for e in edges), indexing="ij"), axis=-1).reshape(-1, 3)
+    size = np.prod(np.stack(np.meshgrid(*(np.diff(e) for e in edges), indexing="ij"), axis=-1).reshape(-1, 3), axis=1)
+    covered = np.zeros(len(lo), dtype=bool)
+    for g in goods:  # a cell is dominated when some point is at least its upper corner on every axis
+        covered |= np.all(g[None, :] > lo, axis=1)
+    return float(size[covered].sum())
+
+
+def hypervolume_history(study: optuna.Study) -> list[tuple[int, float]]:
+    """(trials so far, :func:`hypervolume` of the flown trials that passed every screen) after each trial."""
+    out, good = [], []
+    for t in sorted(study.get_trials(deepcopy=False), key=lambda t: t.number):
+        if t.state == TrialState.COMPLETE and t.values is not None and not t.user_attrs.get("screen_failed"):
+            good.append(_values(t))
+        out.append((t.number + 1, hypervolume(np.array(good)) if good else 0.0))
+    return out

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from octospar.codesign.evaluate import evaluate_study
 from octospar.codesign.pareto import flown, front
 from octospar.codesign.spec import CodesignSpec, load_codesign, parse_codesign
 from octospar.codesign.study import CodesignRun, counted, run_codesign
@@ -22,7 +23,7 @@ def summary(spec: CodesignSpec, run: CodesignRun) -> dict[str, Any]:
     trials = run.study.get_trials(deepcopy=False)
     base = [_row(t) for t in flown(run.study) if t.user_attrs.get("thesis")]
     return {"name": spec.name, "folder": str(run.folder), "trials": sum(map(counted, trials)),
-            "flown": len(flown(run.study)), "screened": sum(t.state.name == "PRUNED" for t in trials),
+            "flown": len(flown(run.study)), "screened": sum(bool(t.user_attrs.get("screened")) for t in trials),
             "this_run": {"flown": run.flown, "screened": run.screened}, "flights": run.flights,
             "wall_time_s": run.wall_time_s, "front": [_row(t) for t in front(run.study)],
             "base": base[0] if base else None, "pareto_md": str(run.folder / "pareto.md"),
@@ -30,7 +31,7 @@ def summary(spec: CodesignSpec, run: CodesignRun) -> dict[str, Any]:
 
 
 def codesign(spec: str | Path | dict[str, Any], folder: str | Path | None = None, *, trials: int | None = None,
-             workers: int = 0, scheduler: str | None = None) -> dict[str, Any]:  # fmt: skip
+             workers: int = 0, scheduler: str | None = None, evaluate: bool = False) -> dict[str, Any]:  # fmt: skip
     """Run or resume a co-design study (see :func:`octospar.codesign.study.run_codesign`); its :func:`summary`.
 
     Parameters
@@ -45,6 +46,9 @@ def codesign(spec: str | Path | dict[str, Any], folder: str | Path | None = None
         Flights at once: 0 or 1 one after another in this process, more on a Dask LocalCluster.
     scheduler
         A running Dask scheduler's address, instead of a local cluster.
+    evaluate
+        Then fly the front and the base again on the reserved seeds of ``evaluation``
+        (:func:`~octospar.codesign.evaluate.evaluate_study`); its summary under ``evaluation``.
     """
     is_map = isinstance(spec, dict)
     s = parse_codesign(spec) if is_map else load_codesign(Path(spec))  # type: ignore[arg-type]
@@ -52,4 +56,8 @@ def codesign(spec: str | Path | dict[str, Any], folder: str | Path | None = None
     where = Path(folder) if folder is not None else Path("runs") / f"codesign-{s.name}"
     run = run_codesign(s, where, base_dir=base_dir, trials=trials, workers=workers, scheduler=scheduler,
                        source=source)  # fmt: skip
-    return summary(s, run)
+    out = summary(s, run)
+    if evaluate:
+        ev = evaluate_study(s, where, base_dir=base_dir, workers=workers, scheduler=scheduler, source=source)
+        out["evaluation"] = {k: ev[k] for k in ("flights", "meets", "evaluation_md", "evaluation_json")}
+    return out

@@ -29,7 +29,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from octospar.errors import InputError
 from octospar.params.config import describe_validation_error, reject_nan
-from octospar.params.seeds import reserved_message
+from octospar.params.seeds import EVALUATION_SEED_MIN, is_reserved, reserved_message
 from octospar.studies.campaign.spec import BaseSpec, GeometryName, read_yaml
 
 _STRICT = ConfigDict(extra="forbid", allow_inf_nan=False, populate_by_name=True)
@@ -144,6 +144,27 @@ class Battery(BaseModel):
         return self.energy_Wh * self.usable_fraction * self.drive_efficiency * 60.0 / power_W
 
 
+class Evaluation(BaseModel):
+    """The held-out evaluation (``octospar codesign SPEC --evaluate``) of the front and the base: the reach
+    and rotor-out flights again on seeds reserved for evaluation, and the issue's bar for each design."""
+
+    model_config = _STRICT
+    seeds: Seeds = [10000, 10001, 10002, 10003, 10004]
+    survival_seeds: Seeds = [10000]
+    hulls: Annotated[list[Literal["sphere", "casings"]], Field(min_length=1, max_length=2)] = ["sphere"]
+    reach_target_m: Annotated[float, Field(gt=0, le=100, description="depth every reach seed must pass [m]")] = 44.0
+    survival_max_m: Annotated[float, Field(gt=0, le=10, description="largest error after any rotor-out [m]")] = 0.15
+    power_ratio_max: Annotated[float, Field(gt=0, le=10, description="hover power over the base's, at most")] = 1.2
+
+    @field_validator("seeds", "survival_seeds")
+    @classmethod
+    def _held_out(cls, v: list[int]) -> list[int]:
+        low = [s for s in v if not is_reserved(s)]
+        if low:
+            raise ValueError(f"seed {low[0]} may have chosen something; evaluate on seeds >= {EVALUATION_SEED_MIN:,}")
+        return v
+
+
 class CodesignSpec(BaseModel):
     """A co-design study: the base config, the space, the flights, the screens, the sampler and the budget."""
 
@@ -155,6 +176,7 @@ class CodesignSpec(BaseModel):
     survival: Survival = Survival()
     screens: Screens = Screens()
     battery: Battery = Battery()
+    evaluation: Evaluation = Evaluation()
     sampler: Literal["nsga2", "tpe"] = "nsga2"
     population: Annotated[int, Field(ge=2, le=1000, description="NSGA-II population size")] = 20
     trials: Annotated[int, Field(ge=1, le=100_000, description="trials in all, the thesis's trial 0 among them")] = 50

@@ -1,7 +1,7 @@
 """The co-design study: Optuna multi-objective search over the space, screens first, flights on Dask.
 
 The study process asks the sampler (NSGA-II, or multi-objective TPE) for a point, builds and screens
-its candidate (:mod:`octospar.codesign.screens`); a screened-out point is told PRUNED with its reason
+its candidate (:mod:`octospar.codesign.screens`); a screened-out point is told FAIL with its reason
 (user attr ``screened``) and costs no flight. A candidate that passes has its flights (:func:`~octospar.
 codesign.objectives.parts`) flown here, one after another, or as one Dask task each; when its last
 flight is back its folder ``trials/NNNN/{vehicle.json,config.yaml,metrics.json}`` is written and the study
@@ -94,7 +94,7 @@ def open_study(spec: CodesignSpec, folder: Path, parallel: bool = False) -> optu
                                     directions=list(DIRECTIONS), load_if_exists=True)  # fmt: skip
     except Exception as exc:  # sqlalchemy and optuna raise their own types
         raise InputError(f"cannot open {storage} ({describe(exc)})", "out") from None
-    fingerprint = spec.model_dump_json(exclude={"trials"})
+    fingerprint = spec.model_dump_json(exclude={"trials", "battery", "evaluation"})  # what the search depends on
     started = study.user_attrs.get("spec")
     if started is None:
         study.set_user_attr("spec", fingerprint)
@@ -183,7 +183,7 @@ def run_codesign(spec: CodesignSpec, folder: str | Path, *, base_dir: Path = Pat
         is_thesis = bool(trial.user_attrs.get("thesis"))
         if cand is None or (not scr.passed and not is_thesis):
             trial.set_user_attr("screened", scr.reason)
-            study.tell(trial, state=TrialState.PRUNED)
+            study.tell(trial, state=TrialState.FAIL)  # not PRUNED: Optuna 4.9's multi-objective TPE fails on those
             run.screened += 1
             finished(trial)
             return None

@@ -114,7 +114,8 @@ def find_safe_depth(spec: MissionSpec, folder: Path, *, probability: float = 0.9
     depths = sorted({s.depth_m for s in spec.stations})
     cfg = mission_config(spec, base_dir)
     vehicle = vehicle_of(cfg)
-    reach = {d: check(cfg, vehicle, plan(cfg.blade, to_depth(spec, d), hull_of(cfg))) for d in depths}  # every candidate plans
+    hull = hull_of(cfg)
+    reach = {d: check(cfg, vehicle, plan(cfg.blade, to_depth(spec, d), hull)) for d in depths}  # every candidate plans
     config = to_dict(cfg)
     folder.mkdir(parents=True, exist_ok=True)
     db = str((folder / RESULTS).resolve())

@@ -148,8 +148,10 @@ class Blade:
     ] = 0.25
     hull: Annotated[
         Literal["sphere", "casings"],
-        Field(description="what meets the walls: sphere, one of vehicle_radius_m; casings, the central case and a "
-              "sphere about each rotor's casing inside it, turning with the attitude (environment.hull)"),
+        Field(
+            description="what meets the walls: sphere, one of vehicle_radius_m; casings, the central case and a "
+            "sphere about each rotor's casing inside it, turning with the attitude (environment.hull)"
+        ),
     ] = "sphere"
     shape: Annotated[
         Literal["rectangle", "circle"] | None, Field(description="a geometry of one's own: its cross-section")
