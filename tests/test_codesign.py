@@ -211,3 +211,32 @@ def test_tpe_asks_past_screened_trials(tmp_path):
         study.tell(study.ask(distributions(s)), state=optuna.trial.TrialState.FAIL)
     study.ask(distributions(s))  # one RUNNING, as on Dask
     assert study.ask(distributions(s)).params["rotor"] == "HQ Prop 5045"
+
+
+def test_ones_own_log_and_rotor_masses(tmp_path):
+    from importlib import resources
+
+    from octospar.codesign.spec import load_codesign
+
+    log = tmp_path / "logs" / "mine.csv"
+    log.parent.mkdir()
+    log.write_bytes((resources.files("octospar") / "data" / "rotors" / "hq-5050.csv").read_bytes())
+    spec = tmp_path / "s.yaml"
+    spec.write_text(f"space: {{rotors: [HQ Prop 5045, logs/mine.csv], rotor_mass_kg: {{HQ Prop 5045: 0.04, "
+                    f"{log}: 0.05}}}}\n")  # fmt: skip
+    s = load_codesign(spec)
+    assert s.space.rotors[1] == str(log)  # beside the spec
+    base = preset()
+    own = candidate(dataclasses.replace(thesis_point(base), rotor=str(log)), base, s.space.rotor_mass_kg)
+    shipped = candidate(dataclasses.replace(thesis_point(base), rotor="HQ Prop 5050"), base)
+    assert own.vehicle.K_F_N == pytest.approx(shipped.vehicle.K_F_N, rel=1e-12)  # the same log, the same fit
+    assert own.config.vehicle.mass_kg == pytest.approx(base.vehicle.mass_kg + 8 * 0.01, rel=1e-12)
+    with pytest.raises(InputError, match="space.rotor_mass_kg.*base's rotor"):
+        parse_codesign({"space": {"rotor_mass_kg": {"HQ Prop 5050": 0.05}}})
+    log.write_text("Time (s),Thrust (N)\n0,1\n")  # no torque, no speed: the study stops before it starts
+    spec.write_text(TINY.replace("space: {D_max_m: [0.45, 0.5]}", "space: {rotors: [HQ Prop 5045, logs/mine.csv]}"))
+    import octospar.api
+
+    with pytest.raises(InputError, match="mine.csv.*Torque"):
+        octospar.api.codesign(spec, tmp_path / "out", workers=0)
+    assert not (tmp_path / "out" / "trials").exists()

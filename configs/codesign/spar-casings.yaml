@@ -1,4 +1,5 @@
-# The spar study (spar.yaml) with the vehicle's casings as its hull (environment.hull), not the D_max sphere.
+# The spar study (spar.yaml) with the vehicle's casings as its hull (environment.hull), not the D_max sphere,
+# and the flights rather than the condition number judging how anisotropic a design may be.
 # Trial 0 is the base's own design (the thesis: D_max 0.5 m, c 1/4, b 1/2, HQ 5045).
 # Every seed here chooses a design, so none is reserved for evaluation (>= 10,000).
 name: spar-casings
@@ -12,8 +13,8 @@ space:
   rotors: [HQ Prop 5045, HQ Prop 5050, Gemfan 5050BN]
 reach: {seeds: [1, 2, 3], duration_s: 60, disturbance: 10, geometry: spar}
 survival: {seeds: [1], duration_s: 15, fault_time_s: 5, disturbance: 10, geometry: thesis}
-screens: {condition_max: 7.5, casing_clearance_m: 0.0}
+screens: {condition_max: 40, casing_clearance_m: 0.0}  # the thesis's 7.5 (Eq. 2.14) keeps out the designs that trade y for x
 sampler: nsga2
 population: 20
-trials: 100
+trials: 150
 seed: 0

@@ -100,7 +100,7 @@ def evaluate_study(spec: CodesignSpec, folder: str | Path, base_dir: Path = Path
                 if old["seeds"] == list(ev.seeds) and old["survival_seeds"] == list(ev.survival_seeds):
                     records[(t.number, hull)] = old
                     continue
-            todo.append((t, hull, candidate(Point(**t.user_attrs["point"]), hulled)))
+            todo.append((t, hull, candidate(Point(**t.user_attrs["point"]), hulled, spec.space.rotor_mass_kg)))
     base_trial = designs[0] if designs and designs[0].user_attrs.get("thesis") else None
     base_power = float(base_trial.values[2]) if base_trial is not None else math.nan
     flights = [[{**p, "trial": k} for p in parts(held, cand, base_dir)] for k, (_, _, cand) in enumerate(todo)]

@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from octospar.codesign.space import BASE_ROTOR, Candidate, catalogue
+from octospar.codesign.space import Candidate, rotor_set
 from octospar.codesign.spec import CodesignSpec, geometry_path
 from octospar.model.vehicle import VehicleModel
 from octospar.params import from_dict, to_dict
@@ -31,8 +31,7 @@ def hover_power_W(candidate: Candidate) -> float:
     """Sum of the rotors' mechanical power at the least-norm hover forces pinv(V) [0, 0, m g, 0, 0, 0] [W]."""
     v = candidate.vehicle
     forces = v.pinv()[:, 2] * candidate.config.vehicle.hover_force_N
-    name = candidate.point.rotor if candidate.point.rotor in catalogue() else BASE_ROTOR
-    return float(catalogue()[name][0].power_W(forces).sum())
+    return float(rotor_set(candidate.point.rotor)[0].power_W(forces).sum())
 
 
 def parts(spec: CodesignSpec, candidate: Candidate, base_dir: Path = Path(".")) -> list[dict[str, Any]]:

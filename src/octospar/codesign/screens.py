@@ -13,6 +13,7 @@ at which the spar narrows to the vehicle (an upper bound of the reach).
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -190,14 +191,20 @@ def screen(
 
 
 def screen_point(
-    point: Point, base: Config, condition_max: float, casing_clearance_m: float = 0.0, geometry: str = "spar"
+    point: Point,
+    base: Config,
+    condition_max: float,
+    casing_clearance_m: float = 0.0,
+    geometry: str = "spar",
+    rotor_mass_kg: Mapping[str, float] | None = None,
 ) -> tuple[Candidate | None, Screening]:
-    """Build a point's candidate and screen it: (candidate or None, :class:`Screening`).
+    """Build a point's candidate (:func:`~octospar.codesign.space.candidate`) and screen it: (candidate or
+    None, :class:`Screening`).
 
     A point whose vehicle cannot be built (no rod, a CAM of rank < 6) fails with that reason.
     """
     try:
-        cand = candidate(point, base)
+        cand = candidate(point, base, rotor_mass_kg)
     except InputError as exc:
         return None, Screening(exc.detail)
     return cand, screen(cand, condition_max, casing_clearance_m, geometry)

@@ -16,13 +16,15 @@ Parameters of a point (``Point``):
   on its 5-level grid for every pair, so the family holds it; c trades the vertical authority (hover
   efficiency) against the lateral, b the y-axis authority against the x-axis, and the top/bottom split
   lets the rotors that share the weight differ from those that push down (the rotor-out margin).
-* ``rotor``: a set of the shipped catalogue (App. B.3). The base's HQ Prop 5045 keeps the config's
-  ``rotor`` section; another takes K_F and K_tau fitted to its log (Eq. 3.1-3.2), the dynamics kept.
+* ``rotor``: a set of the shipped catalogue (App. B.3), or one's own thrust-stand log (a ``.csv`` path,
+  :mod:`octospar.rotors.thrust_stand`). The base's HQ Prop 5045 keeps the config's ``rotor`` section;
+  another takes K_F and K_tau fitted to its log (Eq. 3.1-3.2), the dynamics kept.
 
 Mass and inertia follow the sizing model: Table 2.5's ``Frame`` line (the only line that scales with
 the frame; it has no rods or arms of its own) scales with L_rod, the rest is fixed, so
-``m = m_base + m_frame (L_rod / L_rod,base - 1)``. The motors of the catalogue have no masses in App. B.3,
-so a rotor choice changes no mass (not done yet). The inertia is the cube of Eq. 3.40 (side 2 L_rod /
+``m = m_base + m_frame (L_rod / L_rod,base - 1) + N (m_rotor - m_rotor,base)``, with one motor and
+propeller's mass per set from the spec's ``space.rotor_mass_kg``. App. B.3 gives no masses, so by
+default every set weighs what the base's does. The inertia is the cube of Eq. 3.40 (side 2 L_rod /
 sqrt(3), so proportional to m L_rod^2) scaled so that the base point gives the base's flown inertia:
 ``I = I_base (m / m_base) (L_rod / L_rod,base)^2`` per axis.
 
@@ -33,8 +35,10 @@ The pose MPC's input weights are scaled, not retuned: ``R``, ``R_d``, ``R_after_
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import lru_cache
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -44,7 +48,7 @@ from octospar.errors import InputError
 from octospar.model.vehicle import VehicleModel
 from octospar.params import Config
 from octospar.rotors.fit import RotorFit, fit_rotor
-from octospar.rotors.thrust_stand import ThrustStandData
+from octospar.rotors.thrust_stand import ThrustStandData, read_thrust_stand_csv
 
 #: the base's rotor (its config section is kept as it is)
 BASE_ROTOR = "HQ Prop 5045"
@@ -90,6 +94,33 @@ def catalogue() -> dict[str, tuple[ThrustStandData, RotorFit]]:
     return {c.name: (c.data, fit_rotor(c.data, 1.0)) for c in shipped_candidates(1.0)}
 
 
+@lru_cache(maxsize=32)
+def _own_log(path: str, mtime_ns: int) -> tuple[ThrustStandData, RotorFit]:
+    data = read_thrust_stand_csv(path)
+    return data, fit_rotor(data, 1.0)
+
+
+def rotor_set(name: str) -> tuple[ThrustStandData, RotorFit]:
+    """A rotor of the space: a shipped set by name, or one's own thrust-stand log (a ``.csv`` path).
+
+    Raises
+    ------
+    InputError
+        An unknown name, or a log that cannot be read (naming its line or column).
+    """
+    if name.lower().endswith(".csv"):
+        try:
+            stamp = Path(name).stat().st_mtime_ns  # an edited log is read again
+        except OSError as exc:
+            raise InputError(f"{name}: cannot read thrust-stand log ({exc.strerror})", "space.rotors") from None
+        return _own_log(name, stamp)
+    sets = catalogue()
+    if name not in sets:
+        raise InputError(f"unknown rotor {name!r}; choose among: {', '.join(sets)}, or a thrust-stand log (.csv)",
+                         "space.rotors")  # fmt: skip
+    return sets[name]
+
+
 def directions(point: Point, base: Config) -> np.ndarray:
     """Thrust directions X (3, N) of a point [-] (the family of the module docstring)."""
     z_sign = np.asarray(base.vehicle.sign_pattern[2])
@@ -112,8 +143,17 @@ def frame_mass(base: Config) -> float:
     return sum(c.units * c.unit_mass_kg for c in base.sizing.components if c.name.lower() == "frame")
 
 
-def candidate(point: Point, base: Config) -> Candidate:
+def candidate(point: Point, base: Config, rotor_mass_kg: Mapping[str, float] | None = None) -> Candidate:
     """The config and vehicle of a point.
+
+    Parameters
+    ----------
+    point
+        The design.
+    base
+        The config every candidate starts from.
+    rotor_mass_kg
+        One motor and propeller's mass by rotor set [kg]; a set not given weighs what the base's does.
 
     Raises
     ------
@@ -124,16 +164,17 @@ def candidate(point: Point, base: Config) -> Candidate:
     L0, L = base.vehicle.rod_length_m, rod_length(point.D_max_m, base)
     if L <= 0:
         raise InputError(f"D_max_m = {point.D_max_m:g} m leaves no rod (L_rod = {L:.3g} m)", "D_max_m")
-    mass = base.vehicle.mass_kg + frame_mass(base) * (L / L0 - 1)
+    masses = dict(rotor_mass_kg or {})
+    heavier = masses.get(point.rotor, masses.get(BASE_ROTOR, 0.0)) - masses.get(
+        BASE_ROTOR, masses.get(point.rotor, 0.0)
+    )
+    mass = base.vehicle.mass_kg + frame_mass(base) * (L / L0 - 1) + base.vehicle.n_rotors * heavier
     scale = (mass / base.vehicle.mass_kg) * (L / L0) ** 2
     Ixx, Iyy, Izz = (float(i * scale) for i in base.vehicle.inertia_kg_m2)
     inertia = (Ixx, Iyy, Izz)
     rotor = base.rotor
     if point.rotor != BASE_ROTOR:
-        sets = catalogue()
-        if point.rotor not in sets:
-            raise InputError(f"unknown rotor {point.rotor!r}; choose among: {', '.join(sets)}", "space.rotors")
-        fit = sets[point.rotor][1]
+        fit = rotor_set(point.rotor)[1]
         rotor = dataclasses.replace(base.rotor, K_F_N=fit.K_F_N, K_tau_Nm=fit.K_tau_Nm)
     k = (base.rotor.K_F_N / rotor.K_F_N) ** 2
     mpc = base.pose_mpc

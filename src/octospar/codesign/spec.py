@@ -59,9 +59,20 @@ class Space(BaseModel):
     c_bottom: Span = (0.0, 0.6)
     b_frac: Span = (0.0, 1.0)
     rotors: Annotated[list[str], Field(min_length=1, max_length=20)] = ["HQ Prop 5045"]
+    rotor_mass_kg: Annotated[
+        dict[str, Annotated[float, Field(gt=0, le=5)]],
+        Field(description="one motor and propeller's mass by rotor [kg]; one not given weighs what the base's does"),
+    ] = {}
     D_max_step_m: Annotated[
         float, Field(ge=0, le=0.5, description="D_max's grid [m] (0: continuous); every size compiles its own solver")
     ] = 0.01
+
+    @field_validator("rotor_mass_kg")
+    @classmethod
+    def _masses(cls, v: dict[str, float]) -> dict[str, float]:
+        if v and "HQ Prop 5045" not in v:
+            raise ValueError("give the base's rotor (HQ Prop 5045) too: the others weigh against it")
+        return v
 
     @field_validator("D_max_m")
     @classmethod
@@ -215,4 +226,9 @@ def load_codesign(path: str | Path) -> CodesignSpec:
     InputError
         Missing file, malformed YAML (with its line) or an invalid field (named).
     """
-    return parse_codesign(read_yaml(Path(path), "codesign spec"), str(path))
+    data = read_yaml(Path(path), "codesign spec")
+    space = data.get("space") if isinstance(data, dict) else None
+    if isinstance(space, dict) and isinstance(space.get("rotors"), list):  # one's own logs: beside the spec
+        space["rotors"] = [str(Path(path).parent / r) if isinstance(r, str) and r.lower().endswith(".csv")
+                           and not Path(r).is_absolute() else r for r in space["rotors"]]  # fmt: skip
+    return parse_codesign(data, str(path))

@@ -27,7 +27,7 @@ from optuna.trial import FrozenTrial, TrialState
 from octospar.codesign.objectives import combine, fly_part, hover_power_W, parts
 from octospar.codesign.parallel import on_dask
 from octospar.codesign.screens import screen_point
-from octospar.codesign.space import CONTINUOUS, Candidate, Point, thesis_point
+from octospar.codesign.space import CONTINUOUS, Candidate, Point, rotor_set, thesis_point
 from octospar.codesign.spec import CodesignSpec, geometry_path
 from octospar.errors import InputError
 from octospar.params import Config, from_dict, to_yaml
@@ -159,6 +159,8 @@ def run_codesign(spec: CodesignSpec, folder: str | Path, *, base_dir: Path = Pat
     if outside:
         raise InputError(f"{source}: space.{outside[0]}: must contain the base's own design "
                          f"({thesis[outside[0]]}), so that it is flown beside the front", "space")  # fmt: skip
+    for name in spec.space.rotors:  # an unknown set or an unreadable log stops the study before it starts
+        rotor_set(name)
     parallel = workers > 1 or scheduler is not None
     study = open_study(spec, folder, parallel)
     if not study.trials:
@@ -177,7 +179,7 @@ def run_codesign(spec: CodesignSpec, folder: str | Path, *, base_dir: Path = Pat
         trial = study.ask(dists)
         point = Point(**trial.params)
         cand, scr = screen_point(point, base, spec.screens.condition_max, spec.screens.casing_clearance_m,
-                                 geometry_path(spec.reach.geometry, base_dir))  # fmt: skip
+                                 geometry_path(spec.reach.geometry, base_dir), spec.space.rotor_mass_kg)  # fmt: skip
         trial.set_user_attr("point", point.to_dict())
         trial.set_user_attr("screen", _jsonable(scr.values))
         is_thesis = bool(trial.user_attrs.get("thesis"))
