@@ -156,3 +156,25 @@ def test_the_safe_depth_needs_enough_runs_and_resumes(tmp_path):
     b = find_safe_depth(s, tmp_path / "sd", probability=0.3, runs=2, workers=0)
     assert b.flights == 0 and b.safe_depth_m == 4
     assert (tmp_path / "sd" / "safe-depth.png").stat().st_size > 1000
+
+
+def test_a_mission_flies_the_vehicle_file_it_names(tmp_path):
+    from octospar.codesign import Point, candidate
+    from octospar.inspection.fly import mission_vehicle
+    from octospar.inspection.spec import load_mission
+    from octospar.params import preset
+
+    other = candidate(Point(0.48, 0.4, 0.5, 0.2), preset()).vehicle  # not the designed vehicle
+    (tmp_path / "v").mkdir()
+    other.save(tmp_path / "v" / "vehicle.json")
+    spec_file = tmp_path / "m.yaml"
+    spec_file.write_text("stations: [{depth_m: 5}]\nvehicle: v/vehicle.json\n")
+    spec = load_mission(spec_file)
+    assert spec.vehicle == str(tmp_path / "v" / "vehicle.json")  # beside the spec, wherever it is flown
+    flown = mission_vehicle(spec, mission_config(spec))
+    np.testing.assert_array_equal(flown.cam, other.cam)
+    designed = mission_vehicle(parse_mission({"stations": [{"depth_m": 5}]}), mission_config(spec))
+    assert not np.allclose(designed.cam, other.cam)
+    with pytest.raises(InputError, match="missing.json"):
+        mission_vehicle(parse_mission({"stations": [{"depth_m": 5}], "vehicle": str(tmp_path / "missing.json")}),
+                        mission_config(spec))  # fmt: skip

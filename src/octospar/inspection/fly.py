@@ -140,6 +140,19 @@ def _status(spec: MissionSpec, r: SimResult, traj: MissionTrajectory) -> str:
     return "completed" if home and still else "not home"
 
 
+def mission_vehicle(spec: MissionSpec, config: Config, base_dir: Path = Path(".")) -> VehicleModel:
+    """The vehicle a mission flies: its ``vehicle`` file (relative to ``base_dir``), else the config's design.
+
+    Raises
+    ------
+    InputError
+        A vehicle file that cannot be read, naming it.
+    """
+    if spec.vehicle is None:
+        return vehicle_of(config)
+    return VehicleModel.load(base_dir / spec.vehicle)
+
+
 def fly_inspection(spec: MissionSpec, *, base_dir: Path = Path("."), seed: int | None = None,
                    config: Config | None = None, vehicle: VehicleModel | None = None, progress=None,
                    with_coverage: bool = True) -> InspectionFlight:  # fmt: skip
@@ -154,7 +167,7 @@ def fly_inspection(spec: MissionSpec, *, base_dir: Path = Path("."), seed: int |
     seed
         The flight's seed (default the spec's).
     config, vehicle
-        The config (default :func:`mission_config`) and vehicle (default the design stage's) flown.
+        The config (default :func:`mission_config`) and vehicle (default :func:`mission_vehicle`) flown.
     with_coverage
         Compute the camera's coverage (a campaign's runs may skip it).
 
@@ -165,7 +178,7 @@ def fly_inspection(spec: MissionSpec, *, base_dir: Path = Path("."), seed: int |
         obstacles), naming the field.
     """
     cfg = mission_config(spec, base_dir) if config is None else config
-    vehicle = vehicle_of(cfg) if vehicle is None else vehicle
+    vehicle = mission_vehicle(spec, cfg, base_dir) if vehicle is None else vehicle
     traj = plan(cfg.blade, spec, hull_of(cfg))
     reach = check(cfg, vehicle, traj)
     seed = spec.seed if seed is None else seed

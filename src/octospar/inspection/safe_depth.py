@@ -20,12 +20,11 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from octospar.design import vehicle_of
 from octospar.environment.hull import hull_of
 from octospar.errors import InputError
 from octospar.inspection.attainable import check
 from octospar.inspection.campaign import execute_mission, mission_runs, to_depth
-from octospar.inspection.fly import mission_config
+from octospar.inspection.fly import mission_config, mission_vehicle
 from octospar.inspection.plan import plan
 from octospar.inspection.spec import MissionSpec
 from octospar.params import to_dict
@@ -113,7 +112,7 @@ def find_safe_depth(spec: MissionSpec, folder: Path, *, probability: float = 0.9
                          f"{runs_needed(probability)})", "runs")  # fmt: skip
     depths = sorted({s.depth_m for s in spec.stations})
     cfg = mission_config(spec, base_dir)
-    vehicle = vehicle_of(cfg)
+    vehicle = mission_vehicle(spec, cfg, base_dir)
     hull = hull_of(cfg)
     reach = {d: check(cfg, vehicle, plan(cfg.blade, to_depth(spec, d), hull)) for d in depths}  # every candidate plans
     config = to_dict(cfg)

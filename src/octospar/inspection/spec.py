@@ -112,6 +112,13 @@ class MissionSpec(BaseModel):
     obstacles: tuple[Obstacle, ...] = ()
     camera: Camera = Camera()
     seed: Annotated[int, Field(ge=0, description="the flight's seed; run k of a campaign flies seed + k")] = 0
+    vehicle: Annotated[
+        str | None,
+        Field(
+            description="a vehicle file (octospar design --out, a co-design trial) beside the spec; null: the "
+            "config's designed vehicle"
+        ),
+    ] = None
     mismatch: Annotated[
         dict[str, Draw], Field(description="config paths drawn at random per run of a campaign (truth.mass_scale: ...)")
     ] = {}
@@ -150,4 +157,7 @@ def load_mission(path: str | Path) -> MissionSpec:
     InputError
         Missing file, malformed YAML (with its line) or an invalid field (named).
     """
-    return parse_mission(read_yaml(Path(path), "mission spec"), str(path))
+    spec = parse_mission(read_yaml(Path(path), "mission spec"), str(path))
+    if spec.vehicle is not None and not Path(spec.vehicle).is_absolute():  # beside the spec, wherever it is flown
+        spec = spec.model_copy(update={"vehicle": str(Path(path).parent / spec.vehicle)})
+    return spec
