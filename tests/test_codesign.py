@@ -240,3 +240,17 @@ def test_ones_own_log_and_rotor_masses(tmp_path):
     with pytest.raises(InputError, match="mine.csv.*Torque"):
         octospar.api.codesign(spec, tmp_path / "out", workers=0)
     assert not (tmp_path / "out" / "trials").exists()
+
+
+def test_the_hypervolume_history_grows_with_the_front(tmp_path):
+    import optuna
+
+    from octospar.codesign.pareto import hypervolume_history, plot_hypervolumes
+
+    study = optuna.create_study(directions=["maximize", "minimize", "minimize"])
+    for values in ([40.0, 0.1, 600.0], [36.0, 0.2, 900.0], [41.0, 0.05, 300.0]):  # the second adds nothing
+        study.add_trial(optuna.trial.create_trial(values=values))
+    study.add_trial(optuna.trial.create_trial(state=optuna.trial.TrialState.FAIL, user_attrs={"screened": "cond(V)"}))
+    (n1, h1), (n2, h2), (n3, h3), (n4, h4) = hypervolume_history(study)
+    assert (n1, n4) == (1, 4) and h1 == pytest.approx(0.5 * (2 / 3) * 0.5) and h2 == h1 and h3 > h2 and h4 == h3
+    assert plot_hypervolumes({"nsga2, seed 0": hypervolume_history(study)}, tmp_path / "hv.png").stat().st_size > 0

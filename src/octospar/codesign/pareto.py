@@ -152,3 +152,24 @@ def hypervolume_history(study: optuna.Study) -> list[tuple[int, float]]:
             good.append(_values(t))
         out.append((t.number + 1, hypervolume(np.array(good)) if good else 0.0))
     return out
+
+
+def plot_hypervolumes(histories: dict[str, list[tuple[int, float]]], path: Path) -> Path:
+    """One line per study of :func:`hypervolume_history` (label -> history), written to ``path`` (PNG); labels
+    that share the part before a comma (``"tpe, seed 1"``) share a colour."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 3.5), constrained_layout=True)
+    groups = list(dict.fromkeys(label.split(",")[0] for label in histories))
+    for label, hist in histories.items():
+        n, hv = zip(*hist, strict=True) if hist else ((), ())
+        ax.step(n, hv, where="post", label=label, color=f"C{groups.index(label.split(',')[0])}", alpha=0.8)
+    ax.set(xlabel="trials", ylabel="hypervolume of the front [-]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
