@@ -9,6 +9,7 @@ as well as numbers.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import casadi as ca
@@ -74,7 +75,7 @@ def clearance_expr(blade: Blade, x, y, z, t, q=None, hull: Hull | None = None):
         solids = obstacles.clearance_expr(blade.obstacles, ex, py, ez, r)
         if solids is not None:
             out.append(solids)
-    return out[0] if len(out) == 1 else ca.fmin(out[0], out[1]) if len(out) == 2 else ca.mmin(ca.vertcat(*out))
+    return functools.reduce(ca.fmin, out)
 
 
 @dataclass(frozen=True)
@@ -108,14 +109,11 @@ def clearances(blade: Blade, t: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.
         (a circle's wall is named by the quadrant nearest the vehicle, +inf under the other names),
         and ``obstacle <label>`` for each of the blade's obstacles.
     """
-    if hull is None:
-        cx, cz = centre_line(blade, y, t)
-        out = geometry_of(blade).gaps(x - cx, z - cz, y, vehicle_radius(blade))
-        return out | obstacles.gaps(blade.obstacles, x - cx, y, z - cz, vehicle_radius(blade))
-    if q is None:
+    if hull is not None and q is None:
         raise ValueError("a hull needs the attitude q")
+    spheres = [(x, y, z, vehicle_radius(blade))] if hull is None else hull.points(x, y, z, q)
     merged: dict[str, np.ndarray] = {}
-    for px, py, pz, r in hull.points(x, y, z, q):
+    for px, py, pz, r in spheres:
         cx, cz = centre_line(blade, py, t)
         gaps = geometry_of(blade).gaps(px - cx, pz - cz, py, r) | obstacles.gaps(blade.obstacles, px - cx, py,
                                                                                   pz - cz, r)  # fmt: skip
