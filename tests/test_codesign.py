@@ -254,3 +254,23 @@ def test_the_hypervolume_history_grows_with_the_front(tmp_path):
     (n1, h1), (n2, h2), (n3, h3), (n4, h4) = hypervolume_history(study)
     assert (n1, n4) == (1, 4) and h1 == pytest.approx(0.5 * (2 / 3) * 0.5) and h2 == h1 and h3 > h2 and h4 == h3
     assert plot_hypervolumes({"nsga2, seed 0": hypervolume_history(study)}, tmp_path / "hv.png").stat().st_size > 0
+
+
+def test_a_point_asked_again_takes_the_flown_numbers(tmp_path):
+    import optuna
+
+    from octospar.codesign.run import codesign
+    from octospar.codesign.spec import load_codesign
+    from octospar.codesign.study import open_study
+
+    spec = tmp_path / "tiny.yaml"
+    spec.write_text(TINY.replace("trials: 2", "trials: 1"))
+    out = tmp_path / "study"
+    first = codesign(spec, out)
+    study = open_study(load_codesign(spec), out)
+    study.enqueue_trial(study.trials[0].params)  # the base's design again, as NSGA-II may ask it
+    again = codesign(spec, out, trials=2)
+    twin = optuna.load_study(study_name="tiny", storage=f"sqlite:///{out / 'study.sqlite3'}").trials[1]
+    assert again["flights"] == 0 and again["this_run"]["reused"] == 1 and twin.user_attrs["same_as"] == 0
+    assert twin.values == [first["base"][k] for k in ("reach_m", "survival_m", "hover_power_W")]
+    assert again["flown"] == 1  # the twin is not a second design

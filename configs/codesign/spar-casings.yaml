@@ -19,4 +19,4 @@ population: 20
 trials: 150
 seed: 0
 # --evaluate: the front and trial 0 again on seeds reserved for evaluation (they choose nothing)
-evaluation: {seeds: [10000, 10001, 10002, 10003, 10004], survival_seeds: [10000], hulls: [casings, sphere]}
+evaluation: {seeds: [10000, 10001, 10002, 10003, 10004], survival_seeds: [10000], hulls: [casings]}

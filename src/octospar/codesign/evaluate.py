@@ -30,9 +30,15 @@ from octospar.codesign.study import base_config, open_study
 
 
 def _designs(study) -> list[FrozenTrial]:
-    """The base's trial first, then the front's, by number."""
+    """The base's trial first, then the front's, by number; a point asked again counts once (its first trial)."""
     base = [t for t in flown(study) if t.user_attrs.get("thesis")]
-    return base + [t for t in front(study) if not t.user_attrs.get("thesis")]
+    out, seen = [], set()
+    for t in base + [t for t in front(study) if not t.user_attrs.get("thesis")]:
+        key = json.dumps(t.user_attrs.get("point"), sort_keys=True)
+        if key not in seen:
+            seen.add(key)
+            out.append(t)
+    return out
 
 
 def _record(spec: CodesignSpec, trial: FrozenTrial, hull: str, results: list[dict[str, Any]], power: float,

@@ -24,8 +24,9 @@ def _values(t: FrozenTrial) -> tuple[float, float, float]:
 
 
 def flown(study: optuna.Study) -> list[FrozenTrial]:
-    """The complete trials (flown, every objective known)."""
-    return [t for t in study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)) if t.values is not None]
+    """The complete trials (flown, every objective known), without the twins that took a flown point's numbers."""
+    return [t for t in study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,))
+            if t.values is not None and "same_as" not in t.user_attrs]  # fmt: skip
 
 
 def front(study: optuna.Study) -> list[FrozenTrial]:

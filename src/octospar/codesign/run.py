@@ -24,7 +24,7 @@ def summary(spec: CodesignSpec, run: CodesignRun) -> dict[str, Any]:
     base = [_row(t) for t in flown(run.study) if t.user_attrs.get("thesis")]
     return {"name": spec.name, "folder": str(run.folder), "trials": sum(map(counted, trials)),
             "flown": len(flown(run.study)), "screened": sum(bool(t.user_attrs.get("screened")) for t in trials),
-            "this_run": {"flown": run.flown, "screened": run.screened}, "flights": run.flights,
+            "this_run": {"flown": run.flown, "screened": run.screened, "reused": run.reused}, "flights": run.flights,
             "wall_time_s": run.wall_time_s, "front": [_row(t) for t in front(run.study)],
             "base": base[0] if base else None, "pareto_md": str(run.folder / "pareto.md"),
             "pareto_png": str(run.folder / "pareto.png") if (run.folder / "pareto.png").is_file() else None}  # fmt: skip

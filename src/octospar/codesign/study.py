@@ -48,6 +48,7 @@ class CodesignRun:
     screened: int = 0
     flown: int = 0
     flights: int = 0
+    reused: int = 0  #: trials that asked a flown point again and took its numbers
     wall_time_s: float = 0.0
     notes: list[str] = field(default_factory=list)
 
@@ -115,6 +116,11 @@ def counted(trial: FrozenTrial) -> bool:
     return trial.state in done and not trial.user_attrs.get("interrupted")
 
 
+#: what a flown trial keeps of its objectives (a twin asked again copies them)
+_OBJECTIVE_ATTRS = ("reach_m", "survival_m", "hover_power_W", "hover_time_min", "worst_rotor", "flights",
+                    "flight_wall_s")  # fmt: skip
+
+
 def _jsonable(values: dict[str, Any]) -> dict[str, Any]:
     return json.loads(json.dumps(values, default=float))
 
@@ -169,15 +175,26 @@ def run_codesign(spec: CodesignSpec, folder: str | Path, *, base_dir: Path = Pat
     todo = max(0, (trials or spec.trials) - sum(counted(t) for t in study.get_trials(deepcopy=False)))
     t0 = time.perf_counter()
     cands: dict[int, tuple[optuna.Trial, Candidate]] = {}
+    twins = {json.dumps(t.user_attrs.get("point"), sort_keys=True): t for t in study.get_trials(
+        deepcopy=False, states=(TrialState.COMPLETE,)) if not t.user_attrs.get("same_as")}  # fmt: skip
 
     def finished(trial: optuna.Trial) -> None:
         if on_trial is not None:
             on_trial(study.get_trials(deepcopy=False)[trial.number])
 
     def ask() -> list[dict[str, Any]] | None:
-        """The next trial's flights, or None when it was screened out (and told)."""
+        """The next trial's flights, or None when it was screened out or a twin of a flown trial (and told)."""
         trial = study.ask(dists)
         point = Point(**trial.params)
+        twin = twins.get(json.dumps(point.to_dict(), sort_keys=True))
+        if twin is not None:  # asked again (NSGA-II does): the same flights give the same numbers, so reuse them
+            for key in ("point", "screen", *_OBJECTIVE_ATTRS, "folder"):
+                trial.set_user_attr(key, twin.user_attrs.get(key))
+            trial.set_user_attr("same_as", twin.number)
+            study.tell(trial, list(twin.values))
+            run.reused += 1
+            finished(trial)
+            return None
         cand, scr = screen_point(point, base, spec.screens.condition_max, spec.screens.casing_clearance_m,
                                  geometry_path(spec.reach.geometry, base_dir), spec.space.rotor_mass_kg)  # fmt: skip
         trial.set_user_attr("point", point.to_dict())
@@ -204,15 +221,7 @@ def run_codesign(spec: CodesignSpec, folder: str | Path, *, base_dir: Path = Pat
                    "mass_kg": cand.config.vehicle.mass_kg, "rod_length_m": cand.config.vehicle.rod_length_m,
                    "inertia_kg_m2": list(cand.config.vehicle.inertia_kg_m2), "K_F_N": cand.vehicle.K_F_N}  # fmt: skip
         out = _write_trial(folder, trial, cand, metrics)
-        for key in (
-            "reach_m",
-            "survival_m",
-            "hover_power_W",
-            "hover_time_min",
-            "worst_rotor",
-            "flights",
-            "flight_wall_s",
-        ):
+        for key in _OBJECTIVE_ATTRS:
             trial.set_user_attr(key, obj[key])
         trial.set_user_attr("folder", str(out.relative_to(folder)))
         values = [obj["reach_m"], obj["survival_m"], obj["hover_power_W"]]
@@ -220,6 +229,7 @@ def run_codesign(spec: CodesignSpec, folder: str | Path, *, base_dir: Path = Pat
             study.tell(trial, state=TrialState.FAIL)
         else:
             study.tell(trial, values)
+            twins[json.dumps(cand.point.to_dict(), sort_keys=True)] = study.get_trials(deepcopy=False)[number]
         run.flown += 1
         run.flights += len(results)
         finished(trial)
