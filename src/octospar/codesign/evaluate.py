@@ -16,6 +16,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -110,11 +111,14 @@ def evaluate_study(spec: CodesignSpec, folder: str | Path, base_dir: Path = Path
     base_trial = designs[0] if designs and designs[0].user_attrs.get("thesis") else None
     base_power = float(base_trial.values[2]) if base_trial is not None else math.nan
     flights = [[{**p, "trial": k} for p in parts(held, cand, base_dir)] for k, (_, _, cand) in enumerate(todo)]
-    done = _fly(flights, workers, scheduler)
-    for k, (t, name, cand) in enumerate(todo):
-        rec = _record(spec, t, name, done[k], hover_power_W(cand), base_power)
+
+    def done(k: int, results: list[dict[str, Any]]) -> None:  # kept at once: a killed evaluation loses no design
+        t, name, cand = todo[k]
+        rec = _record(spec, t, name, results, hover_power_W(cand), base_power)
         (cache / f"{t.number:04d}-{name}.json").write_text(json.dumps(rec, indent=2, default=float), encoding="utf-8")
         records[(t.number, name)] = rec
+
+    _fly(flights, workers, scheduler, done)
     ordered = [records[(t.number, h)] for h in ev.hulls for t in designs]
     md, js = folder / "evaluation.md", folder / "evaluation.json"
     js.write_text(json.dumps(ordered, indent=2, default=float), encoding="utf-8")
@@ -124,21 +128,22 @@ def evaluate_study(spec: CodesignSpec, folder: str | Path, base_dir: Path = Path
             "evaluation_json": str(js)}  # fmt: skip
 
 
-def _fly(flights: list[list[dict[str, Any]]], workers: int, scheduler: str | None) -> list[list[dict[str, Any]]]:
-    """Every design's flights, in order: in this process, or one Dask task per flight."""
+def _fly(flights: list[list[dict[str, Any]]], workers: int, scheduler: str | None,
+         done: Callable[[int, list[dict[str, Any]]], None]) -> None:  # fmt: skip
+    """Every design's flights, in this process or one Dask task per flight; ``done(k, results)`` as design k ends."""
     if not flights:
-        return []
+        return
     if workers <= 1 and scheduler is None:
-        return [[fly_part(p) for p in design] for design in flights]
+        for k, design in enumerate(flights):
+            done(k, [fly_part(p) for p in design])
+        return
     from octospar.codesign.parallel import on_dask
     from octospar.studies.campaign.runner import dask_client
 
-    out: dict[int, list[dict[str, Any]]] = {}
     queue = iter(flights)
     with dask_client(workers if scheduler is None else None, scheduler) as client:
         slots = workers if scheduler is None else max(1, len(client.scheduler_info().get("workers", {})))
-        on_dask(client, len(flights), slots, lambda: next(queue), out.__setitem__)
-    return [out[k] for k in range(len(flights))]
+        on_dask(client, len(flights), slots, lambda: next(queue), done)
 
 
 def _table(spec: CodesignSpec, records: list[dict[str, Any]]) -> str:
