@@ -274,3 +274,11 @@ def test_a_point_asked_again_takes_the_flown_numbers(tmp_path):
     assert again["flights"] == 0 and again["this_run"]["reused"] == 1 and twin.user_attrs["same_as"] == 0
     assert twin.values == [first["base"][k] for k in ("reach_m", "survival_m", "hover_power_W")]
     assert again["flown"] == 1  # the twin is not a second design
+
+
+def test_the_shipped_codesign_result_reaches_44_m_held_out(cli_json):
+    # trial 82 of configs/codesign/spar-casings.yaml; seed 10002 is its worst of the five evaluation seeds
+    folder = "configs/codesign/results/spar-casings-0082"
+    m = cli_json("fly", "worst-case", "--geometry", "spar", "--disturbance", "10", "--duration", "60", "--seed",
+                 "10002", "--config", f"{folder}/config.yaml", "--vehicle", f"{folder}/vehicle.json")  # fmt: skip
+    assert m["end_reason"] == "collision" and m["distance_m"] >= 44.0  # 44.07 m when measured (docs/codesign.md)
