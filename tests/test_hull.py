@@ -80,3 +80,18 @@ def test_the_casings_fly_where_the_sphere_touches():
 def test_an_unknown_hull_names_the_field():
     with pytest.raises(InputError, match="blade.hull"):
         from_dict({"blade": {"hull": "box"}})
+
+
+def test_a_mission_plans_with_the_hull_where_the_sphere_does_not_fit():
+    from octospar.inspection import parse_mission
+    from octospar.inspection.fly import mission_config
+    from octospar.inspection.plan import plan
+
+    for hull, fits in (("sphere", False), ("casings", True)):
+        spec = parse_mission({"base": {"set": {"blade.hull": hull}}, "geometry": "spar", "stations": [{"depth_m": 44}]})
+        cfg = mission_config(spec)
+        if fits:
+            assert plan(cfg.blade, spec, hull_of(cfg)).duration_s > 0
+        else:
+            with pytest.raises(InputError, match="does not fit at 44 m"):
+                plan(cfg.blade, spec, hull_of(cfg))

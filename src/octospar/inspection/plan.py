@@ -36,10 +36,9 @@ def clearance(blade: Blade, ex, y, ez, hull: Hull | None = None) -> np.ndarray:
     obstacle [m] (the geometry standing still; ``hull`` level, None: the sphere of ``vehicle_radius_m``)."""
     g = geometry_of(blade)
     ex, y, ez = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (ex, y, ez)))
-    spheres = [(np.zeros(3), vehicle_radius(blade))] if hull is None else zip(hull.centres_m, hull.radii_m, strict=True)
+    spheres = [(ex, y, ez, vehicle_radius(blade))] if hull is None else hull.points(ex, y, ez, (1.0, 0.0, 0.0, 0.0))
     gaps = []
-    for c, r in spheres:
-        x_, y_, z_ = ex + c[0], y + c[1], ez + c[2]
+    for x_, y_, z_, r in spheres:
         gaps += list(g.gaps(x_, z_, y_, r).values()) + list(obs.gaps(blade.obstacles, x_, y_, z_, r).values())
     return np.min(np.stack(gaps), axis=0)
 
