@@ -13,7 +13,7 @@
     reach: {seeds: [1, 2, 3], duration_s: 60, disturbance: 10, geometry: spar}
     survival: {seeds: [1], duration_s: 15, fault_time_s: 5, disturbance: 10, geometry: thesis}
     screens: {condition_max: 7.5, casing_clearance_m: 0.0}
-    sampler: nsga2                    # or tpe (multi-objective TPE)
+    sampler: tpe                      # multi-objective TPE (the default), or nsga2
     trials: 50
     seed: 0
 
@@ -188,7 +188,7 @@ class CodesignSpec(BaseModel):
     screens: Screens = Screens()
     battery: Battery = Battery()
     evaluation: Evaluation = Evaluation()
-    sampler: Literal["nsga2", "tpe"] = "nsga2"
+    sampler: Literal["nsga2", "tpe"] = "tpe"  # the better front on 3 of 3 seeds (docs/codesign.md)
     population: Annotated[int, Field(ge=2, le=1000, description="NSGA-II population size")] = 20
     trials: Annotated[int, Field(ge=1, le=100_000, description="trials in all, the thesis's trial 0 among them")] = 50
     seed: Annotated[int, Field(ge=0, description="the sampler's seed")] = 0
