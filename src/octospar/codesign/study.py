@@ -16,6 +16,7 @@ from __future__ import annotations
 import json
 import math
 import time
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -76,7 +77,9 @@ def distributions(spec: CodesignSpec) -> dict[str, optuna.distributions.BaseDist
 def sampler_for(spec: CodesignSpec, parallel: bool = False) -> optuna.samplers.BaseSampler:
     """NSGA-II (``nsga2``, population ``spec.population``) or multi-objective TPE (``tpe``), seeded."""
     if spec.sampler == "tpe":
-        return optuna.samplers.TPESampler(seed=spec.seed, multivariate=True, constant_liar=parallel)
+        with warnings.catch_warnings():  # multivariate and constant_liar are "experimental" in Optuna 4.9
+            warnings.filterwarnings("ignore", category=optuna.exceptions.ExperimentalWarning)
+            return optuna.samplers.TPESampler(seed=spec.seed, multivariate=True, constant_liar=parallel)
     return optuna.samplers.NSGAIISampler(seed=spec.seed, population_size=spec.population)
 
 
