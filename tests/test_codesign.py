@@ -210,7 +210,8 @@ def test_tpe_asks_past_screened_trials(tmp_path):
     for _ in range(12):
         study.tell(study.ask(distributions(s)), state=optuna.trial.TrialState.FAIL)
     study.ask(distributions(s))  # one RUNNING, as on Dask
-    assert study.ask(distributions(s)).params["rotor"] == "HQ Prop 5045"
+    asked = study.ask(distributions(s))  # with PRUNED trials this ask raised ValueError
+    assert isinstance(study.sampler, optuna.samplers.TPESampler) and set(asked.params) == set(distributions(s))
 
 
 def test_ones_own_log_and_rotor_masses(tmp_path):
@@ -222,17 +223,19 @@ def test_ones_own_log_and_rotor_masses(tmp_path):
     log.parent.mkdir()
     log.write_bytes((resources.files("octospar") / "data" / "rotors" / "hq-5050.csv").read_bytes())
     spec = tmp_path / "s.yaml"
-    spec.write_text(f"space: {{rotors: [HQ Prop 5045, logs/mine.csv], rotor_mass_kg: {{HQ Prop 5045: 0.04, "
-                    f"{log}: 0.05}}}}\n")  # fmt: skip
+    spec.write_text("space: {rotors: [HQ Prop 5045, logs/mine.csv], rotor_mass_kg: {HQ Prop 5045: 0.04, "
+                    "logs/mine.csv: 0.05}}\n")  # fmt: skip
     s = load_codesign(spec)
-    assert s.space.rotors[1] == str(log)  # beside the spec
+    assert s.space.rotors[1] == str(log) and str(log) in s.space.rotor_mass_kg  # beside the spec, absolute
     base = preset()
     own = candidate(dataclasses.replace(thesis_point(base), rotor=str(log)), base, s.space.rotor_mass_kg)
     shipped = candidate(dataclasses.replace(thesis_point(base), rotor="HQ Prop 5050"), base)
     assert own.vehicle.K_F_N == pytest.approx(shipped.vehicle.K_F_N, rel=1e-12)  # the same log, the same fit
     assert own.config.vehicle.mass_kg == pytest.approx(base.vehicle.mass_kg + 8 * 0.01, rel=1e-12)
-    with pytest.raises(InputError, match="space.rotor_mass_kg.*base's rotor"):
+    with pytest.raises(InputError, match="rotor_mass_kg: give the base's rotor"):
         parse_codesign({"space": {"rotor_mass_kg": {"HQ Prop 5050": 0.05}}})
+    with pytest.raises(InputError, match="'HQ Prop 5050' is not among the rotors"):
+        parse_codesign({"space": {"rotor_mass_kg": {"HQ Prop 5045": 0.04, "HQ Prop 5050": 0.05}}})
     log.write_text("Time (s),Thrust (N)\n0,1\n")  # no torque, no speed: the study stops before it starts
     spec.write_text(TINY.replace("space: {D_max_m: [0.45, 0.5]}", "space: {rotors: [HQ Prop 5045, logs/mine.csv]}"))
     import octospar.api

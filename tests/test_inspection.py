@@ -158,7 +158,7 @@ def test_the_safe_depth_needs_enough_runs_and_resumes(tmp_path):
     assert (tmp_path / "sd" / "safe-depth.png").stat().st_size > 1000
 
 
-def test_a_mission_flies_the_vehicle_file_it_names(tmp_path):
+def test_a_mission_flies_the_vehicle_file_it_names(tmp_path, monkeypatch):
     from octospar.codesign import Point, candidate
     from octospar.inspection.fly import mission_vehicle
     from octospar.inspection.spec import load_mission
@@ -167,11 +167,11 @@ def test_a_mission_flies_the_vehicle_file_it_names(tmp_path):
     other = candidate(Point(0.48, 0.4, 0.5, 0.2), preset()).vehicle  # not the designed vehicle
     (tmp_path / "v").mkdir()
     other.save(tmp_path / "v" / "vehicle.json")
-    spec_file = tmp_path / "m.yaml"
-    spec_file.write_text("stations: [{depth_m: 5}]\nvehicle: v/vehicle.json\n")
-    spec = load_mission(spec_file)
-    assert spec.vehicle == str(tmp_path / "v" / "vehicle.json")  # beside the spec, wherever it is flown
-    flown = mission_vehicle(spec, mission_config(spec))
+    (tmp_path / "v" / "m.yaml").write_text("stations: [{depth_m: 5}]\nvehicle: vehicle.json\n")
+    monkeypatch.chdir(tmp_path)  # the spec given relative to here, flown with its folder as base_dir
+    spec = load_mission("v/m.yaml")
+    assert spec.vehicle == str((tmp_path / "v" / "vehicle.json").resolve())  # beside the spec, wherever it is flown
+    flown = mission_vehicle(spec, mission_config(spec), base_dir=tmp_path / "v")
     np.testing.assert_array_equal(flown.cam, other.cam)
     designed = mission_vehicle(parse_mission({"stations": [{"depth_m": 5}]}), mission_config(spec))
     assert not np.allclose(designed.cam, other.cam)

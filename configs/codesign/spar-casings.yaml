@@ -14,7 +14,7 @@ space:
 reach: {seeds: [1, 2, 3], duration_s: 60, disturbance: 10, geometry: spar}
 survival: {seeds: [1], duration_s: 15, fault_time_s: 5, disturbance: 10, geometry: thesis}
 screens: {condition_max: 40, casing_clearance_m: 0.0}  # the thesis's 7.5 (Eq. 2.14) keeps out the designs that trade y for x
-sampler: nsga2
+sampler: nsga2                 # as measured in docs/codesign.md; the default is tpe
 population: 20
 trials: 150
 seed: 0

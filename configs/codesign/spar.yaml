@@ -13,7 +13,7 @@ space:
 reach: {seeds: [1, 2, 3], duration_s: 60, disturbance: 10, geometry: spar}
 survival: {seeds: [1], duration_s: 15, fault_time_s: 5, disturbance: 10, geometry: thesis}
 screens: {condition_max: 7.5, casing_clearance_m: 0.0}
-sampler: nsga2
+sampler: nsga2                 # as measured in docs/codesign.md; the default is tpe
 population: 20
 trials: 100
 seed: 0

@@ -55,10 +55,16 @@ def _record(spec: CodesignSpec, trial: FrozenTrial, hull: str, results: list[dic
         "reach_median_m": float(np.median(reach)) if reach else math.nan,
         "survival_m": worst["value"] if worst else math.nan, "worst_rotor": worst["rotor"] if worst else None,
         "survival_ends": sorted({r["end_reason"] for r in surv}), "hover_power_W": power,
-        "power_ratio": power / base_power, "hover_time_min": spec.battery.hover_minutes(power),
         "search_reach_m": trial.user_attrs.get("reach_m"), "search_survival_m": trial.user_attrs.get("survival_m"),
         "folder": trial.user_attrs.get("folder"), "error": errors[0] if errors else None,
     }  # fmt: skip
+    return _judge(spec, rec, base_power)
+
+
+def _judge(spec: CodesignSpec, rec: dict[str, Any], base_power: float) -> dict[str, Any]:
+    """The record's power ratio, hover time and verdict by the spec's bar and battery now (a cached record's too)."""
+    ev, power = spec.evaluation, rec["hover_power_W"]
+    rec["power_ratio"], rec["hover_time_min"] = power / base_power, spec.battery.hover_minutes(power)
     rec["meets"] = bool(
         rec["error"] is None and rec["reach_min_m"] >= ev.reach_target_m
         and rec["survival_m"] <= ev.survival_max_m and rec["power_ratio"] <= ev.power_ratio_max
@@ -98,6 +104,8 @@ def evaluate_study(spec: CodesignSpec, folder: str | Path, base_dir: Path = Path
     todo: list[tuple[FrozenTrial, str, Any]] = []
     records: dict[tuple[int, str], dict[str, Any]] = {}
     designs = _designs(study)
+    base_trial = designs[0] if designs and designs[0].user_attrs.get("thesis") else None
+    base_power = float(base_trial.values[2]) if base_trial is not None else math.nan
     for hull in ev.hulls:
         hulled = dataclasses.replace(base, blade=dataclasses.replace(base.blade, hull=hull))
         for t in designs:
@@ -105,11 +113,9 @@ def evaluate_study(spec: CodesignSpec, folder: str | Path, base_dir: Path = Path
             if path.is_file():
                 old = json.loads(path.read_text(encoding="utf-8"))
                 if old["seeds"] == list(ev.seeds) and old["survival_seeds"] == list(ev.survival_seeds):
-                    records[(t.number, hull)] = old
+                    records[(t.number, hull)] = _judge(spec, old, base_power)
                     continue
             todo.append((t, hull, candidate(Point(**t.user_attrs["point"]), hulled, spec.space.rotor_mass_kg)))
-    base_trial = designs[0] if designs and designs[0].user_attrs.get("thesis") else None
-    base_power = float(base_trial.values[2]) if base_trial is not None else math.nan
     flights = [[{**p, "trial": k} for p in parts(held, cand, base_dir)] for k, (_, _, cand) in enumerate(todo)]
 
     def done(k: int, results: list[dict[str, Any]]) -> None:  # kept at once: a killed evaluation loses no design

@@ -136,6 +136,8 @@ def hypervolume(values: np.ndarray, box=HV_BOX) -> float:
     goods = np.clip(goods[np.all(np.isfinite(goods), axis=1)], 0.0, 1.0)  # larger is better on every axis
     if goods.size == 0:
         return 0.0
+    beaten = [np.any(np.all(goods >= g, axis=1) & np.any(goods > g, axis=1)) for g in goods]
+    goods = np.unique(goods[~np.array(beaten)], axis=0)  # the non-dominated points alone span the volume
     edges = [np.unique(np.r_[0.0, goods[:, k]]) for k in range(3)]
     lo = np.stack(np.meshgrid(*(e[:-1] for e in edges), indexing="ij"), axis=-1).reshape(-1, 3)
     size = np.prod(np.stack(np.meshgrid(*(np.diff(e) for e in edges), indexing="ij"), axis=-1).reshape(-1, 3), axis=1)

@@ -43,6 +43,7 @@ from typing import Any
 
 import numpy as np
 
+from octospar.codesign.spec import BASE_ROTOR
 from octospar.design.cam import directions_from_pairs
 from octospar.errors import InputError
 from octospar.model.vehicle import VehicleModel
@@ -50,8 +51,6 @@ from octospar.params import Config
 from octospar.rotors.fit import RotorFit, fit_rotor
 from octospar.rotors.thrust_stand import ThrustStandData, read_thrust_stand_csv
 
-#: the base's rotor (its config section is kept as it is)
-BASE_ROTOR = "HQ Prop 5045"
 #: the thesis's design in the family (Table 2.2's 5-level grid: c = 1/4, b = 1/2 of its span)
 THESIS_DIRECTIONS = {"c_top": 0.25, "c_bottom": 0.25, "b_frac": 0.5}
 CONTINUOUS = ("D_max_m", "c_top", "c_bottom", "b_frac")
@@ -102,6 +101,12 @@ def _own_log(path: str, mtime_ns: int) -> tuple[ThrustStandData, RotorFit]:
 
 def rotor_set(name: str) -> tuple[ThrustStandData, RotorFit]:
     """A rotor of the space: a shipped set by name, or one's own thrust-stand log (a ``.csv`` path).
+
+    Returns
+    -------
+    tuple
+        Its :class:`~octospar.rotors.thrust_stand.ThrustStandData` and :class:`~octospar.rotors.fit.RotorFit`
+        (K_F [N], K_tau [N m]).
 
     Raises
     ------
@@ -165,9 +170,8 @@ def candidate(point: Point, base: Config, rotor_mass_kg: Mapping[str, float] | N
     if L <= 0:
         raise InputError(f"D_max_m = {point.D_max_m:g} m leaves no rod (L_rod = {L:.3g} m)", "D_max_m")
     masses = dict(rotor_mass_kg or {})
-    heavier = masses.get(point.rotor, masses.get(BASE_ROTOR, 0.0)) - masses.get(
-        BASE_ROTOR, masses.get(point.rotor, 0.0)
-    )
+    m0 = masses.get(BASE_ROTOR, 0.0)
+    heavier = masses.get(point.rotor, m0) - m0
     mass = base.vehicle.mass_kg + frame_mass(base) * (L / L0 - 1) + base.vehicle.n_rotors * heavier
     scale = (mass / base.vehicle.mass_kg) * (L / L0) ** 2
     Ixx, Iyy, Izz = (float(i * scale) for i in base.vehicle.inertia_kg_m2)

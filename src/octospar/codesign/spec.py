@@ -32,6 +32,8 @@ from octospar.params.config import describe_validation_error, reject_nan
 from octospar.params.seeds import EVALUATION_SEED_MIN, is_reserved, reserved_message
 from octospar.studies.campaign.spec import BaseSpec, GeometryName, read_yaml
 
+#: the base's rotor (its config section is kept as it is)
+BASE_ROTOR = "HQ Prop 5045"
 _STRICT = ConfigDict(extra="forbid", allow_inf_nan=False, populate_by_name=True)
 Span = tuple[float, float]
 Seeds = Annotated[list[Annotated[int, Field(ge=0)]], Field(min_length=1, max_length=100)]
@@ -67,12 +69,15 @@ class Space(BaseModel):
         float, Field(ge=0, le=0.5, description="D_max's grid [m] (0: continuous); every size compiles its own solver")
     ] = 0.01
 
-    @field_validator("rotor_mass_kg")
-    @classmethod
-    def _masses(cls, v: dict[str, float]) -> dict[str, float]:
-        if v and "HQ Prop 5045" not in v:
-            raise ValueError("give the base's rotor (HQ Prop 5045) too: the others weigh against it")
-        return v
+    @model_validator(mode="after")
+    def _masses(self) -> Space:
+        masses = self.rotor_mass_kg
+        if masses and BASE_ROTOR not in masses:
+            raise ValueError(f"rotor_mass_kg: give the base's rotor ({BASE_ROTOR}) too: the others weigh against it")
+        unknown = [k for k in masses if k not in self.rotors and k != BASE_ROTOR]
+        if unknown:
+            raise ValueError(f"rotor_mass_kg: {unknown[0]!r} is not among the rotors")
+        return self
 
     @field_validator("D_max_m")
     @classmethod
@@ -228,7 +233,14 @@ def load_codesign(path: str | Path) -> CodesignSpec:
     """
     data = read_yaml(Path(path), "codesign spec")
     space = data.get("space") if isinstance(data, dict) else None
-    if isinstance(space, dict) and isinstance(space.get("rotors"), list):  # one's own logs: beside the spec
-        space["rotors"] = [str(Path(path).parent / r) if isinstance(r, str) and r.lower().endswith(".csv")
-                           and not Path(r).is_absolute() else r for r in space["rotors"]]  # fmt: skip
+
+    def beside(name: Any) -> Any:  # one's own log: a path beside the spec, made absolute
+        is_log = isinstance(name, str) and name.lower().endswith(".csv")
+        return str((Path(path).parent / name).resolve()) if is_log else name
+
+    if isinstance(space, dict):
+        if isinstance(space.get("rotors"), list):
+            space["rotors"] = [beside(r) for r in space["rotors"]]
+        if isinstance(space.get("rotor_mass_kg"), dict):
+            space["rotor_mass_kg"] = {beside(k): v for k, v in space["rotor_mass_kg"].items()}
     return parse_codesign(data, str(path))

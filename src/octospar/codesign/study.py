@@ -103,8 +103,10 @@ def open_study(spec: CodesignSpec, folder: Path, parallel: bool = False) -> optu
     if started is None:
         study.set_user_attr("spec", fingerprint)
     elif started != fingerprint:
-        raise InputError(f"{folder}: the study there was started with another spec; use the same spec "
-                         "(only trials may change) or another --out", "out")  # fmt: skip
+        old, new = json.loads(started), json.loads(fingerprint)
+        differ = [k for k in dict.fromkeys([*old, *new]) if old.get(k) != new.get(k)]
+        raise InputError(f"{folder}: the study there was started with another spec ({', '.join(differ)} differ); use "
+                         "the same spec (only trials, battery and evaluation may change) or another --out", "out")  # fmt: skip
     requeue_interrupted(study, _kept)
     return study
 
@@ -191,7 +193,7 @@ def run_codesign(spec: CodesignSpec, folder: str | Path, *, base_dir: Path = Pat
         point = Point(**trial.params)
         twin = twins.get(json.dumps(point.to_dict(), sort_keys=True))
         if twin is not None:  # asked again (NSGA-II does): the same flights give the same numbers, so reuse them
-            for key in ("point", "screen", *_OBJECTIVE_ATTRS, "folder"):
+            for key in ("point", "screen", "screen_failed", *_OBJECTIVE_ATTRS, "folder"):
                 trial.set_user_attr(key, twin.user_attrs.get(key))
             trial.set_user_attr("same_as", twin.number)
             study.tell(trial, list(twin.values))

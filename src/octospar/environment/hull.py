@@ -40,8 +40,20 @@ class Hull:
     radii_m: np.ndarray
 
     def points(self, x, y, z, q):
-        """The spheres' centres in the inertial frame, each ``(X, Y, Z, radius)``, for the centre of mass
-        (x, y, z) [m] and attitude q = (q0, q1, q2, q3) (numbers, NumPy arrays or CasADi symbols alike)."""
+        """The spheres in the inertial frame.
+
+        Parameters
+        ----------
+        x, y, z
+            The centre of mass [m]: numbers, NumPy arrays or CasADi symbols alike.
+        q
+            The attitude (q0, q1, q2, q3) [-], each entry of the same kind (body to inertial, Eq. 3.56).
+
+        Returns
+        -------
+        list
+            ``(X, Y, Z, radius)`` per sphere [m].
+        """
         q0, q1, q2, q3 = q[0], q[1], q[2], q[3]
         rot = (
             (q0**2 + q1**2 - q2**2 - q3**2, 2 * (q1 * q2 - q0 * q3), 2 * (q0 * q2 + q1 * q3)),
@@ -100,6 +112,11 @@ def hull_of(config) -> Hull | None:
     ----------
     config
         A :class:`~octospar.params.Config` (its ``blade``, ``vehicle`` and ``sizing``).
+
+    Returns
+    -------
+    Hull or None
+        The ``casings`` hull, or None for the sphere (or a point vehicle).
     """
     blade = config.blade
     if blade.hull == "sphere" or geometry_of(blade).point_vehicle:

@@ -141,7 +141,16 @@ def _status(spec: MissionSpec, r: SimResult, traj: MissionTrajectory) -> str:
 
 
 def mission_vehicle(spec: MissionSpec, config: Config, base_dir: Path = Path(".")) -> VehicleModel:
-    """The vehicle a mission flies: its ``vehicle`` file (relative to ``base_dir``), else the config's design.
+    """The vehicle a mission flies: its ``vehicle`` file, else the config's design.
+
+    Parameters
+    ----------
+    spec
+        The mission (:func:`~octospar.inspection.spec.load_mission` makes its ``vehicle`` absolute).
+    config
+        The mission's config (:func:`mission_config`).
+    base_dir
+        What a relative ``vehicle`` is relative to (a spec given as a mapping).
 
     Raises
     ------

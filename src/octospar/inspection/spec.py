@@ -159,5 +159,5 @@ def load_mission(path: str | Path) -> MissionSpec:
     """
     spec = parse_mission(read_yaml(Path(path), "mission spec"), str(path))
     if spec.vehicle is not None and not Path(spec.vehicle).is_absolute():  # beside the spec, wherever it is flown
-        spec = spec.model_copy(update={"vehicle": str(Path(path).parent / spec.vehicle)})
+        spec = spec.model_copy(update={"vehicle": str((Path(path).parent / spec.vehicle).resolve())})
     return spec

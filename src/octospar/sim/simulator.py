@@ -267,7 +267,7 @@ class Simulator:
             return n, None
         # the alarm also screens for walls; the exact test decides on the samples it flags
         lay = self.plant.layout
-        hit = find_collision(self.config.blade, xs[lay.time], xs[3], xs[4], xs[5], xs[9:13], self.hull)
+        hit = find_collision(self.config.blade, xs[lay.time], xs[3], xs[4], xs[5], xs[STATE.slice("q")], self.hull)
         if hit is not None:
             t_hit = round((start + hit.index + 1) * dt, 9)
             events.append(Event(EventKind.COLLISION, t_hit, {"y_m": hit.y_m, "wall": hit.wall}))
