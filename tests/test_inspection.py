@@ -178,3 +178,16 @@ def test_a_mission_flies_the_vehicle_file_it_names(tmp_path, monkeypatch):
     with pytest.raises(InputError, match="missing.json"):
         mission_vehicle(parse_mission({"stations": [{"depth_m": 5}], "vehicle": str(tmp_path / "missing.json")}),
                         mission_config(spec))  # fmt: skip
+
+
+def test_the_rotor_check_may_tilt_toward_the_force():
+    import math
+
+    from octospar.inspection.attainable import _tilted
+
+    f = np.array([[math.sin(math.radians(30)), 0.0, math.cos(math.radians(30))], [0.0, 0.0, 2.0]])
+    turned = _tilted(f * 5.0, np.radians([30.0, 30.0]))
+    np.testing.assert_allclose(turned[0], [0.0, 0.0, 5.0], atol=1e-12)  # turned by its whole angle: along z
+    np.testing.assert_allclose(turned[1], [0.0, 0.0, 10.0], atol=1e-12)  # already along z: no axis, unchanged
+    half = _tilted(f[:1], np.radians([10.0]))[0]
+    assert math.degrees(math.acos(half[2] / np.linalg.norm(half))) == pytest.approx(20.0)

@@ -6,6 +6,11 @@ rotated into the reference attitude, no torque) must be realised by rotor forces
 programme per distinct wrench finds the largest margin t [N] with lb + t <= f <= ub - t and V f = w;
 a negative margin means the reference asks more than the rotors give. The torques the turns need,
 the random torques and the tracking errors are not counted: the margin is what is left for them.
+
+A fully actuated vehicle may also tilt to give a force its level attitude cannot. With
+``limits.tilt_deg`` > 0 the check also tries the attitude turned toward the force it needs, by 1/4,
+1/2, 3/4 and all of the angle between the force and the body's z axis, at most ``tilt_deg``, and
+keeps the best margin: a reference is refused only where no attitude tried can fly it.
 """
 
 from __future__ import annotations
@@ -47,8 +52,21 @@ def margin(vehicle: VehicleModel, lb: np.ndarray, ub: np.ndarray, wrench: np.nda
     return float(res.x[-1]) if res.status == 0 else -np.inf
 
 
-def check(config: Config, vehicle: VehicleModel, trajectory: MissionTrajectory) -> Attainability:
-    """The rotor margin along ``trajectory`` (every :data:`STEP_S`)."""
+def _tilted(body: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    """Body forces (n, 3) as seen after turning the body by ``angle`` (n,) [rad] toward each force, about
+    z x F (Rodrigues): the force's angle to the body's z axis shrinks by ``angle``."""
+    f = np.linalg.norm(body, axis=1)
+    axis = np.cross(np.array([0.0, 0.0, 1.0]), body)
+    s = np.linalg.norm(axis, axis=1)
+    k = np.where(s[:, None] > 1e-12, axis / np.maximum(s, 1e-12)[:, None], 0.0)
+    c, sn = np.cos(-angle)[:, None], np.sin(-angle)[:, None]  # the force turns back by the body's turn
+    out = body * c + np.cross(k, body) * sn + k * np.sum(k * body, axis=1, keepdims=True) * (1 - c)
+    return np.where((f[:, None] > 0) & (s[:, None] > 1e-12), out, body)  # along z already: nothing to turn
+
+
+def check(config: Config, vehicle: VehicleModel, trajectory: MissionTrajectory, tilt_deg: float = 0.0) -> Attainability:
+    """The rotor margin along ``trajectory`` (every :data:`STEP_S`), the best over the tilts tried when
+    ``tilt_deg`` [deg] > 0 (module docstring)."""
     v = config.vehicle
     lb, ub = rotor_bounds(vehicle, v.hover_force_N, config.allocator)
     t = np.arange(0.0, trajectory.duration_s + 1e-9, STEP_S)
@@ -56,8 +74,13 @@ def check(config: Config, vehicle: VehicleModel, trajectory: MissionTrajectory) 
                          drag=v.drag_N_s_m, gravity=v.gravity_m_s2)  # fmt: skip
     rot = np.array([rotation_np(q) for q in trajectory.attitude(t)])
     body = np.einsum("nij,ni->nj", rot, world)  # R^T F
-    wrench = np.round(np.hstack([body, np.zeros((len(t), 3))]), 4)
-    unique, back = np.unique(wrench, axis=0, return_inverse=True)
-    margins = np.array([margin(vehicle, lb, ub, w) for w in unique])[np.ravel(back)]
-    k = int(np.argmin(margins))
-    return Attainability(float(margins[k]), float(t[k]))
+    off = np.arccos(np.clip(body[:, 2] / np.maximum(np.linalg.norm(body, axis=1), 1e-12), -1.0, 1.0))
+    turns = [0.0] if tilt_deg <= 0 else [0.0, 0.25, 0.5, 0.75, 1.0]
+    best = np.full(len(t), -np.inf)
+    for share in turns:
+        forces = body if share == 0 else _tilted(body, share * np.minimum(off, np.radians(tilt_deg)))
+        wrench = np.round(np.hstack([forces, np.zeros((len(t), 3))]), 4)
+        unique, back = np.unique(wrench, axis=0, return_inverse=True)
+        best = np.maximum(best, np.array([margin(vehicle, lb, ub, w) for w in unique])[np.ravel(back)])
+    k = int(np.argmin(best))
+    return Attainability(float(best[k]), float(t[k]))

@@ -114,7 +114,7 @@ def find_safe_depth(spec: MissionSpec, folder: Path, *, probability: float = 0.9
     cfg = mission_config(spec, base_dir)
     vehicle = mission_vehicle(spec, cfg, base_dir)
     hull = hull_of(cfg)
-    reach = {d: check(cfg, vehicle, plan(cfg.blade, to_depth(spec, d), hull)) for d in depths}  # every candidate plans
+    reach = {d: check(cfg, vehicle, plan(cfg.blade, to_depth(spec, d), hull), spec.limits.tilt_deg) for d in depths}
     config = to_dict(cfg)
     folder.mkdir(parents=True, exist_ok=True)
     db = str((folder / RESULTS).resolve())

@@ -69,6 +69,15 @@ class Limits(BaseModel):
         1.0
     )
     turn_s: Annotated[float, Field(gt=0, le=60, description="time to turn the camera to a look and back [s]")] = 1.5
+    tilt_deg: Annotated[
+        float,
+        Field(
+            ge=0,
+            le=90,
+            description="how far the rotor check may tilt the vehicle toward the force it needs [deg] "
+            "(0: on its reference attitude)",
+        ),
+    ] = 0.0
 
 
 class Camera(BaseModel):

@@ -1,0 +1,23 @@
+# The safe depth of the co-designed vehicle (trial 82 of configs/codesign/spar-casings.yaml, its walls meeting
+# its casings) in the worst case with the random torques x10 and the model mismatch of spar-worst-safe-depth.yaml.
+# Its rotor check may tilt it by up to 40 degrees: level, it cannot give the force the deepest holds need.
+#   octospar safe-depth configs/missions/spar-worst-safe-depth-codesign.yaml --probability 0.95
+name: spar-worst-safe-depth-codesign
+base: {config: ../codesign/results/spar-casings-0082/config.yaml}
+vehicle: ../codesign/results/spar-casings-0082/vehicle.json
+geometry: spar
+scenario: worst-case
+disturbance: 10
+stations:
+  - {depth_m: 34, hold_s: 2}
+  - {depth_m: 38, hold_s: 2}
+  - {depth_m: 40, hold_s: 2}
+  - {depth_m: 42, hold_s: 2}
+  - {depth_m: 44, hold_s: 2}
+limits: {speed_m_s: 1.5, acceleration_m_s2: 1.0, tilt_deg: 40}
+clearance_m: 0.02
+seed: 24000
+mismatch:
+  truth.mass_scale: {uniform: [0.9, 1.1]}
+  truth.inertia_scale: {uniform: [0.8, 1.2], size: 3}
+  truth.rotor_gain: {uniform: [0.95, 1.05], size: 8}
