@@ -165,13 +165,13 @@ def test_the_shipped_spec_is_valid_and_holds_the_base_design():
         assert dist._contains(dist.to_internal_repr(point[name])), name
 
 
-def test_the_held_out_evaluation_flies_the_front_on_reserved_seeds_once(tmp_path):
+def test_the_held_out_evaluation_flies_the_front_on_reserved_seeds_once(tmp_path, cli):
     import octospar.api
 
     spec = tmp_path / "tiny.yaml"
-    spec.write_text(TINY + "evaluation: {seeds: [10000, 10001], survival_seeds: [10000], hulls: [sphere, casings]}\n")
+    spec.write_text(TINY + "evaluation: {hulls: [sphere, casings]}\n")
     out = tmp_path / "study"
-    info = octospar.api.codesign(spec, out, workers=0, evaluate=True)
+    info = octospar.api.codesign(spec, out, workers=0, evaluate=[10000, 10001])
     ev = info["evaluation"]
     records = json.loads((out / "evaluation.json").read_text())
     trials = {r["trial"] for r in records}
@@ -180,10 +180,15 @@ def test_the_held_out_evaluation_flies_the_front_on_reserved_seeds_once(tmp_path
     assert base["seeds"] == [10000, 10001] and len(base["reach_m"]) == 2 and base["power_ratio"] == pytest.approx(1.0)
     assert not base["meets"] and ev["meets"]["sphere"] == []  # 1 s of flight reaches no 44 m
     assert ev["flights"] == len(records) * (2 + 8) and "| 0* |" in (out / "evaluation.md").read_text()
-    again = octospar.api.codesign(spec, out, workers=0, evaluate=True)
+    again = octospar.api.codesign(spec, out, workers=0, evaluate=[10000, 10001])
     assert again["evaluation"]["flights"] == 0 and json.loads((out / "evaluation.json").read_text()) == records
-    with pytest.raises(InputError, match="evaluation.seeds.*may have chosen"):
-        parse_codesign({"evaluation": {"seeds": [3]}})
+    with pytest.raises(InputError, match="seed 3 may have chosen"):
+        octospar.api.codesign(spec, out, workers=0, evaluate=[10000, 3])
+    for bad in ("10000,x", "3"):  # not seeds; a seed that may have chosen
+        code, text, err = cli("codesign", str(spec), "--out", str(out), "--evaluate", bad)
+        assert code == 2 and text == "" and err.count("\n") == 1 and "evaluate" in err, err
+    with pytest.raises(InputError, match="evaluation.seeds"):  # a spec never carries evaluation seeds
+        parse_codesign({"evaluation": {"seeds": [10000]}})
 
 
 def test_the_hypervolume_is_exact_for_boxes():

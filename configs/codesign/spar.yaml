@@ -17,5 +17,5 @@ sampler: nsga2                 # as measured in docs/codesign.md; the default is
 population: 20
 trials: 100
 seed: 0
-# --evaluate: the front and trial 0 again on seeds reserved for evaluation (they choose nothing)
-evaluation: {seeds: [10000, 10001, 10002, 10003, 10004], survival_seeds: [10000], hulls: [sphere, casings]}
+# --evaluate SEEDS (held-out seeds, from 10,000 up; never in this file) flies the front and trial 0 again, with these hulls
+evaluation: {hulls: [sphere, casings]}

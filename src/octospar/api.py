@@ -17,6 +17,7 @@ subclass) flies in place of the configured one: ``octospar.fly(..., controller=M
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -301,7 +302,8 @@ def safe_depth(spec: str | Path | dict[str, Any], folder: str | Path | None = No
 
 
 def codesign(spec: str | Path | dict[str, Any], folder: str | Path | None = None, *, trials: int | None = None,
-             workers: int = 0, scheduler: str | None = None, evaluate: bool = False) -> dict[str, Any]:  # fmt: skip
+             workers: int = 0, scheduler: str | None = None,
+             evaluate: Sequence[int] | None = None) -> dict[str, Any]:  # fmt: skip
     """Choose the vehicle's size, rotor directions and rotor by closed-loop flights (a co-design spec).
 
     Parameters
@@ -318,8 +320,8 @@ def codesign(spec: str | Path | dict[str, Any], folder: str | Path | None = None
     scheduler
         A running Dask scheduler's address (``tcp://HOST:PORT``), instead of a local cluster.
     evaluate
-        Then fly the front and the base again on the spec's reserved ``evaluation`` seeds and write
-        ``evaluation.md`` (only what is missing flies).
+        Seeds reserved for evaluation (10,000 and up): then fly the front and the base again on them, the
+        rotor-out flights on the first, and write ``evaluation.md`` (only what is missing flies).
 
     Returns
     -------

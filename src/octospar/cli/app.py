@@ -97,6 +97,27 @@ PresetOpt = Annotated[
         "must not name another."
     ),
 ]
+
+
+def parse_seeds(text: str | None, option: str) -> list[int] | None:
+    """Seeds such as ``0,1,2`` or ``0 1 2`` from an option's text (None stays None).
+
+    Raises
+    ------
+    InputError
+        Not integers, or a negative one, naming ``option``.
+    """
+    if text is None:
+        return None
+    try:
+        seeds = [int(s) for s in text.replace(",", " ").split()]
+    except ValueError:
+        raise InputError(f"{option}: expected seeds such as 0,1,2 (got {text!r})") from None
+    if not seeds or min(seeds) < 0:
+        raise InputError(f"{option}: expected integers >= 0 such as 0,1,2 (got {text!r})")
+    return seeds
+
+
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print machine-readable JSON instead of tables.")]
 PlotsOpt = Annotated[Path | None, typer.Option("--plots", metavar="DIR", help="Write figures into this folder.")]
 VehicleOpt = Annotated[

@@ -7,7 +7,7 @@ from typing import Annotated
 
 import typer
 
-from octospar.cli.app import JsonOpt, app, console, emit
+from octospar.cli.app import JsonOpt, app, console, emit, parse_seeds
 from octospar.errors import InputError
 
 
@@ -34,9 +34,14 @@ def codesign(
         str | None, typer.Option("--scheduler", metavar="URL", help="Use a running Dask scheduler (tcp://HOST:PORT).")
     ] = None,
     evaluate: Annotated[
-        bool,
-        typer.Option("--evaluate", help="Then fly the front and the base on the spec's reserved evaluation seeds."),
-    ] = False,
+        str | None,
+        typer.Option(
+            "--evaluate",
+            metavar="SEEDS",
+            help="Then fly the front and the base on these held-out seeds, "
+            "e.g. 10000,10001,10002,10003,10004 (the rotor-out flights on the first).",
+        ),
+    ] = None,
     json_out: JsonOpt = False,
 ) -> None:
     """Search the design space (screens first, then flights); resumes the study in --out; writes pareto.md/png."""
@@ -49,7 +54,8 @@ def codesign(
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise InputError(f"{folder}: cannot write the folder ({exc.strerror or exc})", "out") from None
-    info = run(spec, folder, trials=trials, workers=workers, scheduler=scheduler, evaluate=evaluate)
+    seeds = parse_seeds(evaluate, "--evaluate")
+    info = run(spec, folder, trials=trials, workers=workers, scheduler=scheduler, evaluate=seeds)
     if json_out:
         emit(info)
         return
@@ -59,7 +65,7 @@ def codesign(
         console.print(f"  trial {row['trial']}: reach {row['reach_m']:.2f} m, rotor-out {row['survival_m']:.3f} m, "
                       f"hover {row['hover_power_W']:.0f} W  {row['folder']}")  # fmt: skip
     console.print(f"table: {info['pareto_md']}")
-    if evaluate:
+    if seeds is not None:
         ev = info["evaluation"]
         for hull, trials_ok in ev["meets"].items():
             what = ", ".join(map(str, trials_ok)) if trials_ok else "none"

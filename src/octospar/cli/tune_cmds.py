@@ -7,7 +7,18 @@ from typing import Annotated, Any, Literal
 
 import typer
 
-from octospar.cli.app import PRESET_NAMES, JsonOpt, PresetName, app, choice, console, emit, finite, preset_option
+from octospar.cli.app import (
+    PRESET_NAMES,
+    JsonOpt,
+    PresetName,
+    app,
+    choice,
+    console,
+    emit,
+    finite,
+    parse_seeds,
+    preset_option,
+)
 from octospar.errors import InputError
 from octospar.params.environment import GEOMETRY_HELP
 
@@ -20,18 +31,6 @@ SAMPLERS = ("eiplus", "tpe", "random", "gp")
 Sampler = Literal["eiplus", "tpe", "random", "gp"]
 OBJECTIVES = ("eq7.6", "eq7.12", "peak", "reach")
 Objective = Literal["eq7.6", "eq7.12", "peak", "reach"]
-
-
-def _seeds(text: str | None, option: str) -> list[int] | None:
-    if text is None:
-        return None
-    try:
-        seeds = [int(s) for s in text.replace(",", " ").split()]
-    except ValueError:
-        raise InputError(f"{option}: expected seeds such as 0,1,2 (got {text!r})") from None
-    if not seeds or min(seeds) < 0:
-        raise InputError(f"{option}: expected integers >= 0 such as 0,1,2 (got {text!r})")
-    return seeds
 
 
 @app.command()
@@ -131,7 +130,7 @@ def tune(
         if value is not None:
             overrides[key] = value
     if seeds is not None:
-        overrides["objective.seeds"] = _seeds(seeds, "--seeds")
+        overrides["objective.seeds"] = parse_seeds(seeds, "--seeds")
     if preset is not None:
         overrides["base.preset"] = preset
     if config is not None:
@@ -149,7 +148,7 @@ def tune(
     if samplers is not None:
         _compare(s, folder, samplers, repeats, storage, resume, workers, scheduler, source, json_out)
         return
-    info = _run(s, folder, storage, resume, workers, scheduler, _seeds(validate, "--validate"), source, json_out)
+    info = _run(s, folder, storage, resume, workers, scheduler, parse_seeds(validate, "--validate"), source, json_out)
     if json_out:
         emit(info)
         return

@@ -1,8 +1,9 @@
 """The held-out evaluation of a co-design study: the front and the base flown again on reserved seeds.
 
 The search chose its designs on seeds below 10,000, so its own numbers flatter the front. Here each
-design of the front, and the base's (trial 0), flies the reach flight again on ``evaluation.seeds`` and
-the eight rotor-out flights on ``evaluation.survival_seeds``, all reserved for evaluation. It flies with
+design of the front, and the base's (trial 0), flies the reach flight again on the given seeds and the
+eight rotor-out flights on the first of them, all reserved for evaluation (10,000 and up: the seeds
+come from the command, ``--evaluate SEEDS``, as ``tune --validate``'s do). It flies with
 each of ``evaluation.hulls`` (the sphere of D_max, or the casings: :mod:`octospar.environment.hull`). A
 design meets the issue's bar when every reach seed passes ``reach_target_m``, no rotor-out error exceeds
 ``survival_max_m``, and its hover power is at most ``power_ratio_max`` times the base's.
@@ -16,7 +17,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -28,6 +29,8 @@ from octospar.codesign.pareto import flown, front
 from octospar.codesign.space import CONTINUOUS, Point, candidate
 from octospar.codesign.spec import CodesignSpec
 from octospar.codesign.study import base_config, open_study
+from octospar.errors import InputError
+from octospar.params.seeds import EVALUATION_SEED_MIN, is_reserved
 
 
 def _designs(study) -> list[FrozenTrial]:
@@ -42,23 +45,23 @@ def _designs(study) -> list[FrozenTrial]:
     return out
 
 
-def _record(spec: CodesignSpec, trial: FrozenTrial, hull: str, results: list[dict[str, Any]], power: float,
-            base_power: float) -> dict[str, Any]:  # fmt: skip
-    ev = spec.evaluation
+def _record(trial: FrozenTrial, hull: str, seeds: list[int], results: list[dict[str, Any]],
+            power: float) -> dict[str, Any]:  # fmt: skip
+    """A design's raw held-out numbers (:func:`_judge` adds the verdict)."""
     reach = [r["value"] for r in results if r["kind"] == "reach"]
     surv = [r for r in results if r["kind"] == "survival"]
     worst = max(surv, key=lambda r: r["value"]) if surv else None
     errors = [r["end_reason"] for r in results if r["kind"] == "error"]
     rec: dict[str, Any] = {
-        "trial": trial.number, "hull": hull, "point": trial.user_attrs.get("point"), "seeds": list(ev.seeds),
-        "survival_seeds": list(ev.survival_seeds), "reach_m": reach, "reach_min_m": min(reach, default=math.nan),
+        "trial": trial.number, "hull": hull, "point": trial.user_attrs.get("point"), "seeds": seeds,
+        "survival_seeds": seeds[:1], "reach_m": reach, "reach_min_m": min(reach, default=math.nan),
         "reach_median_m": float(np.median(reach)) if reach else math.nan,
         "survival_m": worst["value"] if worst else math.nan, "worst_rotor": worst["rotor"] if worst else None,
         "survival_ends": sorted({r["end_reason"] for r in surv}), "hover_power_W": power,
         "search_reach_m": trial.user_attrs.get("reach_m"), "search_survival_m": trial.user_attrs.get("survival_m"),
         "folder": trial.user_attrs.get("folder"), "error": errors[0] if errors else None,
     }  # fmt: skip
-    return _judge(spec, rec, base_power)
+    return rec
 
 
 def _judge(spec: CodesignSpec, rec: dict[str, Any], base_power: float) -> dict[str, Any]:
@@ -72,8 +75,8 @@ def _judge(spec: CodesignSpec, rec: dict[str, Any], base_power: float) -> dict[s
     return rec
 
 
-def evaluate_study(spec: CodesignSpec, folder: str | Path, base_dir: Path = Path("."), workers: int = 0,
-                   scheduler: str | None = None, source: str = "codesign spec") -> dict[str, Any]:  # fmt: skip
+def evaluate_study(spec: CodesignSpec, folder: str | Path, seeds: Sequence[int], base_dir: Path = Path("."),
+                   workers: int = 0, scheduler: str | None = None, source: str = "codesign spec") -> dict[str, Any]:  # fmt: skip
     """Fly the study's front and base again on the reserved seeds; write ``evaluation.md`` and ``.json``.
 
     Parameters
@@ -82,6 +85,8 @@ def evaluate_study(spec: CodesignSpec, folder: str | Path, base_dir: Path = Path
         The study's spec (its ``evaluation``, ``battery`` and flights).
     folder
         The study folder (its ``study.sqlite3``).
+    seeds
+        The reach flights' seeds, all reserved for evaluation; the rotor-out flights fly the first.
     base_dir
         The spec's folder (for a base config or geometry file given relative to it).
     workers, scheduler
@@ -93,12 +98,17 @@ def evaluate_study(spec: CodesignSpec, folder: str | Path, base_dir: Path = Path
         ``designs`` (one record per design and hull), ``flights`` (flown now), ``meets`` (the trials
         that meet the bar, by hull) and the paths of the two files.
     """
+    seeds = [int(x) for x in seeds]
+    low = [x for x in seeds if not is_reserved(x)]
+    if not seeds or low:
+        raise InputError(f"seed {low[0] if low else 'none'} may have chosen something; evaluate on seeds >= "
+                         f"{EVALUATION_SEED_MIN:,}", "evaluate")  # fmt: skip
     folder = Path(folder)
     study = open_study(spec, folder)
     base = base_config(spec, base_dir, source)
     ev = spec.evaluation
-    held = spec.model_copy(update={"reach": spec.reach.model_copy(update={"seeds": list(ev.seeds)}),
-                                   "survival": spec.survival.model_copy(update={"seeds": list(ev.survival_seeds)})})  # fmt: skip
+    held = spec.model_copy(update={"reach": spec.reach.model_copy(update={"seeds": seeds}),
+                                   "survival": spec.survival.model_copy(update={"seeds": seeds[:1]})})  # fmt: skip
     cache = folder / "evaluation"
     cache.mkdir(exist_ok=True)
     todo: list[tuple[FrozenTrial, str, Any]] = []
@@ -112,7 +122,7 @@ def evaluate_study(spec: CodesignSpec, folder: str | Path, base_dir: Path = Path
             path = cache / f"{t.number:04d}-{hull}.json"
             if path.is_file():
                 old = json.loads(path.read_text(encoding="utf-8"))
-                if old["seeds"] == list(ev.seeds) and old["survival_seeds"] == list(ev.survival_seeds):
+                if old["seeds"] == seeds:
                     records[(t.number, hull)] = _judge(spec, old, base_power)
                     continue
             todo.append((t, hull, candidate(Point(**t.user_attrs["point"]), hulled, spec.space.rotor_mass_kg)))
@@ -120,15 +130,15 @@ def evaluate_study(spec: CodesignSpec, folder: str | Path, base_dir: Path = Path
 
     def done(k: int, results: list[dict[str, Any]]) -> None:  # kept at once: a killed evaluation loses no design
         t, name, cand = todo[k]
-        rec = _record(spec, t, name, results, hover_power_W(cand), base_power)
+        rec = _record(t, name, seeds, results, hover_power_W(cand))
         (cache / f"{t.number:04d}-{name}.json").write_text(json.dumps(rec, indent=2, default=float), encoding="utf-8")
-        records[(t.number, name)] = rec
+        records[(t.number, name)] = _judge(spec, rec, base_power)
 
     _fly(flights, workers, scheduler, done)
     ordered = [records[(t.number, h)] for h in ev.hulls for t in designs]
     md, js = folder / "evaluation.md", folder / "evaluation.json"
     js.write_text(json.dumps(ordered, indent=2, default=float), encoding="utf-8")
-    md.write_text(_table(spec, ordered), encoding="utf-8")
+    md.write_text(_table(spec, seeds, ordered), encoding="utf-8")
     meets = {h: [r["trial"] for r in ordered if r["hull"] == h and r["meets"]] for h in ev.hulls}
     return {"designs": ordered, "flights": sum(map(len, flights)), "meets": meets, "evaluation_md": str(md),
             "evaluation_json": str(js)}  # fmt: skip
@@ -152,14 +162,14 @@ def _fly(flights: list[list[dict[str, Any]]], workers: int, scheduler: str | Non
         on_dask(client, len(flights), slots, lambda: next(queue), done)
 
 
-def _table(spec: CodesignSpec, records: list[dict[str, Any]]) -> str:
+def _table(spec: CodesignSpec, seeds: list[int], records: list[dict[str, Any]]) -> str:
     ev = spec.evaluation
     head = ["trial", *CONTINUOUS, "rotor", "hull", "reach min / median [m]", "search reach [m]",
             "rotor-out error [m] (rotor)", "hover power [W] (× base)", "hover time [min]", "meets"]  # fmt: skip
     lines = [f"# Held-out evaluation of {spec.name}", "",
              f"The front and the base's design (trial 0) flown again: the worst case ×{spec.reach.disturbance:g} "
-             f"in {spec.reach.geometry} on seeds {', '.join(map(str, ev.seeds))}, each rotor failing in "
-             f"stabilisation ×{spec.survival.disturbance:g} on seed(s) {', '.join(map(str, ev.survival_seeds))}, "
+             f"in {spec.reach.geometry} on seeds {', '.join(map(str, seeds))}, each rotor failing in "
+             f"stabilisation ×{spec.survival.disturbance:g} on seed {seeds[0]}, "
              "all reserved for evaluation. **Meets**: every reach seed at or past "
              f"{ev.reach_target_m:g} m, every rotor-out error within {ev.survival_max_m:g} m and a hover power "
              f"at most {ev.power_ratio_max:g} × the base's. Hover time: {spec.battery.energy_Wh:g} Wh, "

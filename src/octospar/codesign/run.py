@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -31,7 +32,8 @@ def summary(spec: CodesignSpec, run: CodesignRun) -> dict[str, Any]:
 
 
 def codesign(spec: str | Path | dict[str, Any], folder: str | Path | None = None, *, trials: int | None = None,
-             workers: int = 0, scheduler: str | None = None, evaluate: bool = False) -> dict[str, Any]:  # fmt: skip
+             workers: int = 0, scheduler: str | None = None,
+             evaluate: Sequence[int] | None = None) -> dict[str, Any]:  # fmt: skip
     """Run or resume a co-design study (see :func:`octospar.codesign.study.run_codesign`); its :func:`summary`.
 
     Parameters
@@ -47,7 +49,7 @@ def codesign(spec: str | Path | dict[str, Any], folder: str | Path | None = None
     scheduler
         A running Dask scheduler's address, instead of a local cluster.
     evaluate
-        Then fly the front and the base again on the reserved seeds of ``evaluation``
+        Seeds reserved for evaluation: then fly the front and the base again on them
         (:func:`~octospar.codesign.evaluate.evaluate_study`); its summary under ``evaluation``.
     """
     is_map = isinstance(spec, dict)
@@ -57,7 +59,7 @@ def codesign(spec: str | Path | dict[str, Any], folder: str | Path | None = None
     run = run_codesign(s, where, base_dir=base_dir, trials=trials, workers=workers, scheduler=scheduler,
                        source=source)  # fmt: skip
     out = summary(s, run)
-    if evaluate:
-        ev = evaluate_study(s, where, base_dir=base_dir, workers=workers, scheduler=scheduler, source=source)
+    if evaluate is not None:
+        ev = evaluate_study(s, where, evaluate, base_dir=base_dir, workers=workers, scheduler=scheduler, source=source)
         out["evaluation"] = {k: ev[k] for k in ("flights", "meets", "evaluation_md", "evaluation_json")}
     return out

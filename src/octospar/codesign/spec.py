@@ -29,7 +29,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from octospar.errors import InputError
 from octospar.params.config import describe_validation_error, reject_nan
-from octospar.params.seeds import EVALUATION_SEED_MIN, is_reserved, reserved_message
+from octospar.params.seeds import reserved_message
 from octospar.studies.campaign.spec import BaseSpec, GeometryName, read_yaml
 
 #: the base's rotor (its config section is kept as it is)
@@ -161,24 +161,14 @@ class Battery(BaseModel):
 
 
 class Evaluation(BaseModel):
-    """The held-out evaluation (``octospar codesign SPEC --evaluate``) of the front and the base: the reach
-    and rotor-out flights again on seeds reserved for evaluation, and the issue's bar for each design."""
+    """The bar of the held-out evaluation (``octospar codesign SPEC --evaluate SEEDS``) and the hulls it
+    flies; its seeds come from the command, never from a spec, which only chooses."""
 
     model_config = _STRICT
-    seeds: Seeds = [10000, 10001, 10002, 10003, 10004]
-    survival_seeds: Seeds = [10000]
     hulls: Annotated[list[Literal["sphere", "casings"]], Field(min_length=1, max_length=2)] = ["sphere"]
     reach_target_m: Annotated[float, Field(gt=0, le=100, description="depth every reach seed must pass [m]")] = 44.0
     survival_max_m: Annotated[float, Field(gt=0, le=10, description="largest error after any rotor-out [m]")] = 0.15
     power_ratio_max: Annotated[float, Field(gt=0, le=10, description="hover power over the base's, at most")] = 1.2
-
-    @field_validator("seeds", "survival_seeds")
-    @classmethod
-    def _held_out(cls, v: list[int]) -> list[int]:
-        low = [s for s in v if not is_reserved(s)]
-        if low:
-            raise ValueError(f"seed {low[0]} may have chosen something; evaluate on seeds >= {EVALUATION_SEED_MIN:,}")
-        return v
 
 
 class CodesignSpec(BaseModel):
