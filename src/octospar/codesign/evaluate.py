@@ -26,7 +26,7 @@ from optuna.trial import FrozenTrial
 
 from octospar.codesign.objectives import fly_part, hover_power_W, parts
 from octospar.codesign.pareto import flown, front
-from octospar.codesign.space import CONTINUOUS, Point, candidate
+from octospar.codesign.space import CONTINUOUS, Point, candidate, point_key
 from octospar.codesign.spec import CodesignSpec
 from octospar.codesign.study import base_config, open_study
 from octospar.errors import InputError
@@ -38,7 +38,7 @@ def _designs(study) -> list[FrozenTrial]:
     base = [t for t in flown(study) if t.user_attrs.get("thesis")]
     out, seen = [], set()
     for t in base + [t for t in front(study) if not t.user_attrs.get("thesis")]:
-        key = json.dumps(t.user_attrs.get("point"), sort_keys=True)
+        key = point_key(t.user_attrs.get("point"))
         if key not in seen:
             seen.add(key)
             out.append(t)

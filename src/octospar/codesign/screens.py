@@ -25,7 +25,7 @@ from octospar.control.constrained import attainable_bounds
 from octospar.design.cam import cam, condition_number
 from octospar.environment import use_geometry
 from octospar.environment.blade import half_width
-from octospar.environment.hull import casings, hull_of
+from octospar.environment.hull import casings, hull_of, reach_across
 from octospar.errors import InputError
 from octospar.params import Config
 
@@ -175,7 +175,7 @@ def screen(
         return out
     blade = use_geometry(cfg.blade, geometry)
     hull = hull_of(dataclasses.replace(cfg, blade=blade))
-    radius = cfg.sizing.D_max_m / 2 if hull is None else max(hull.extent_m(0), hull.extent_m(2))  # level
+    radius = reach_across(blade, hull)
     depths = np.linspace(0.0, blade.length_m, 2461)
     room = np.asarray(half_width(blade, depths), dtype=float) - radius
     values["start_clearance_m"] = float(room[0])

@@ -35,6 +35,7 @@ The pose MPC's input weights are scaled, not retuned: ``R``, ``R_d``, ``R_after_
 from __future__ import annotations
 
 import dataclasses
+import json
 from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import lru_cache
@@ -69,6 +70,11 @@ class Point:
     def to_dict(self) -> dict[str, Any]:
         """The point as Optuna parameters (and JSON)."""
         return dataclasses.asdict(self)
+
+
+def point_key(point: dict[str, Any] | None) -> str:
+    """One string per design, from a point's dict (:meth:`Point.to_dict`, or a trial's ``point``)."""
+    return json.dumps(point, sort_keys=True)
 
 
 @dataclass(frozen=True)

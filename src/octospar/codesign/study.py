@@ -28,7 +28,7 @@ from optuna.trial import FrozenTrial, TrialState
 from octospar.codesign.objectives import combine, fly_part, hover_power_W, parts
 from octospar.codesign.parallel import on_dask
 from octospar.codesign.screens import screen_point
-from octospar.codesign.space import CONTINUOUS, Candidate, Point, rotor_set, thesis_point
+from octospar.codesign.space import CONTINUOUS, Candidate, Point, point_key, rotor_set, thesis_point
 from octospar.codesign.spec import CodesignSpec, geometry_path
 from octospar.errors import InputError
 from octospar.params import Config, from_dict, to_yaml
@@ -180,7 +180,7 @@ def run_codesign(spec: CodesignSpec, folder: str | Path, *, base_dir: Path = Pat
     todo = max(0, (trials or spec.trials) - sum(counted(t) for t in study.get_trials(deepcopy=False)))
     t0 = time.perf_counter()
     cands: dict[int, tuple[optuna.Trial, Candidate]] = {}
-    twins = {json.dumps(t.user_attrs.get("point"), sort_keys=True): t for t in study.get_trials(
+    twins = {point_key(t.user_attrs.get("point")): t for t in study.get_trials(
         deepcopy=False, states=(TrialState.COMPLETE,)) if not t.user_attrs.get("same_as")}  # fmt: skip
 
     def finished(trial: optuna.Trial) -> None:
@@ -191,7 +191,7 @@ def run_codesign(spec: CodesignSpec, folder: str | Path, *, base_dir: Path = Pat
         """The next trial's flights, or None when it was screened out or a twin of a flown trial (and told)."""
         trial = study.ask(dists)
         point = Point(**trial.params)
-        twin = twins.get(json.dumps(point.to_dict(), sort_keys=True))
+        twin = twins.get(point_key(point.to_dict()))
         if twin is not None:  # asked again (NSGA-II does): the same flights give the same numbers, so reuse them
             for key in ("point", "screen", "screen_failed", *_OBJECTIVE_ATTRS, "folder"):
                 trial.set_user_attr(key, twin.user_attrs.get(key))
@@ -234,7 +234,7 @@ def run_codesign(spec: CodesignSpec, folder: str | Path, *, base_dir: Path = Pat
             study.tell(trial, state=TrialState.FAIL)
         else:
             study.tell(trial, values)
-            twins[json.dumps(cand.point.to_dict(), sort_keys=True)] = study.get_trials(deepcopy=False)[number]
+            twins[point_key(cand.point.to_dict())] = study.get_trials(deepcopy=False)[number]
         run.flown += 1
         run.flights += len(results)
         finished(trial)

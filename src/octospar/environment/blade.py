@@ -17,7 +17,7 @@ import numpy as np
 
 from octospar.environment import obstacles
 from octospar.environment.geometries import geometry_of
-from octospar.environment.hull import Hull
+from octospar.environment.hull import Hull, vehicle_radius
 from octospar.params import Blade
 
 
@@ -36,11 +36,6 @@ def centre_line(blade: Blade, y, t):
     g = geometry_of(blade)
     dx, dz = oscillation(blade, y, t)
     return g.centre(dx, y, 0), g.centre(dz, y, 2)
-
-
-def vehicle_radius(blade: Blade) -> float:
-    """The radius that meets the walls [m]: 0 where the geometry takes the vehicle as a point."""
-    return 0.0 if geometry_of(blade).point_vehicle else blade.vehicle_radius_m
 
 
 def half_width(blade: Blade, y):

@@ -22,6 +22,8 @@ import numpy as np
 
 from octospar.environment.geometries import geometry_of
 from octospar.errors import InputError
+from octospar.model.quaternion import rotation_entries
+from octospar.params import Blade
 
 
 @dataclass(frozen=True)
@@ -54,12 +56,7 @@ class Hull:
         list
             ``(X, Y, Z, radius)`` per sphere [m].
         """
-        q0, q1, q2, q3 = q[0], q[1], q[2], q[3]
-        rot = (
-            (q0**2 + q1**2 - q2**2 - q3**2, 2 * (q1 * q2 - q0 * q3), 2 * (q0 * q2 + q1 * q3)),
-            (2 * (q1 * q2 + q0 * q3), q0**2 - q1**2 + q2**2 - q3**2, 2 * (q2 * q3 - q0 * q1)),
-            (2 * (q1 * q3 - q0 * q2), 2 * (q0 * q1 + q2 * q3), q0**2 - q1**2 - q2**2 + q3**2),
-        )  # Eq. 3.56, as model.quaternion.rotation
+        rot = rotation_entries(q[0], q[1], q[2], q[3])
         out = []
         for c, r in zip(self.centres_m, self.radii_m, strict=True):
             if not np.any(c):
@@ -72,6 +69,17 @@ class Hull:
     def extent_m(self, axis: int) -> float:
         """Half the span of the level vehicle along body axis ``axis`` (0: x, 1: y, 2: z) [m]."""
         return float(np.max(np.abs(self.centres_m[:, axis]) + self.radii_m))
+
+
+def vehicle_radius(blade: Blade) -> float:
+    """The radius that meets the walls [m]: 0 where the geometry takes the vehicle as a point."""
+    return 0.0 if geometry_of(blade).point_vehicle else blade.vehicle_radius_m
+
+
+def reach_across(blade: Blade, hull: Hull | None) -> float:
+    """How far the level vehicle reaches from its centre across the section [m]: the larger of its spans
+    along x and z, or :func:`vehicle_radius` without a hull."""
+    return vehicle_radius(blade) if hull is None else max(hull.extent_m(0), hull.extent_m(2))
 
 
 def casings(vehicle_radius_m: float, directions: np.ndarray, D_rotor_m: float, L_slack_m: float,

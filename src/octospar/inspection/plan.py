@@ -20,7 +20,7 @@ from octospar.environment import geometry_of
 from octospar.environment import obstacles as obs
 from octospar.environment.blade import vehicle_radius
 from octospar.environment.geometry import Sections, Tube
-from octospar.environment.hull import Hull
+from octospar.environment.hull import Hull, reach_across
 from octospar.errors import InputError
 from octospar.inspection.spec import MissionSpec
 from octospar.inspection.trajectory import PEAK_ACCELERATION, Leg, MissionTrajectory, min_jerk, move_time
@@ -41,11 +41,6 @@ def clearance(blade: Blade, ex, y, ez, hull: Hull | None = None) -> np.ndarray:
     for x_, y_, z_, r in spheres:
         gaps += list(g.gaps(x_, z_, y_, r).values()) + list(obs.gaps(blade.obstacles, x_, y_, z_, r).values())
     return np.min(np.stack(gaps), axis=0)
-
-
-def _reach(blade: Blade, hull: Hull | None) -> float:
-    """How far the vehicle reaches from its centre across the section [m] (the level hull's larger span)."""
-    return vehicle_radius(blade) if hull is None else max(hull.extent_m(0), hull.extent_m(2))
 
 
 def geometry_end(blade: Blade) -> float:
@@ -83,7 +78,7 @@ def plan_offsets(blade: Blade, spec: MissionSpec, deepest_m: float,
     :func:`clearance` takes it)."""
     ys = np.arange(0.0, deepest_m + STEP_M, STEP_M)
     offsets = np.zeros((len(ys), 2))
-    r, margin = _reach(blade, hull), spec.clearance_m
+    r, margin = reach_across(blade, hull), spec.clearance_m
     hx, hz = geometry_of(blade).half_sizes(0.0)
 
     def ramp_for(offset: float) -> float:  # a blend over it asks at most half the acceleration limit

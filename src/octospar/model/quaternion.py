@@ -10,14 +10,18 @@ import casadi as ca
 import numpy as np
 
 
+def rotation_entries(q0, q1, q2, q3):
+    """The nine entries of Q(q) (Eq. 3.56) as rows, for numbers, NumPy arrays or CasADi symbols alike."""
+    return (
+        (q0**2 + q1**2 - q2**2 - q3**2, 2 * (q1 * q2 - q0 * q3), 2 * (q0 * q2 + q1 * q3)),
+        (2 * (q1 * q2 + q0 * q3), q0**2 - q1**2 + q2**2 - q3**2, 2 * (q2 * q3 - q0 * q1)),
+        (2 * (q1 * q3 - q0 * q2), 2 * (q0 * q1 + q2 * q3), q0**2 - q1**2 - q2**2 + q3**2),
+    )
+
+
 def rotation(q):
     """Body-to-inertial rotation matrix Q(q) (Eq. 3.56), 3x3; q need not be normalised."""
-    q0, q1, q2, q3 = q[0], q[1], q[2], q[3]
-    return ca.vertcat(
-        ca.horzcat(q0**2 + q1**2 - q2**2 - q3**2, 2 * (q1 * q2 - q0 * q3), 2 * (q0 * q2 + q1 * q3)),
-        ca.horzcat(2 * (q1 * q2 + q0 * q3), q0**2 - q1**2 + q2**2 - q3**2, 2 * (q2 * q3 - q0 * q1)),
-        ca.horzcat(2 * (q1 * q3 - q0 * q2), 2 * (q0 * q1 + q2 * q3), q0**2 - q1**2 - q2**2 + q3**2),
-    )
+    return ca.vertcat(*(ca.horzcat(*row) for row in rotation_entries(q[0], q[1], q[2], q[3])))
 
 
 def rate(q, w):
@@ -35,11 +39,7 @@ def rate(q, w):
 def rotation_np(q: np.ndarray) -> np.ndarray:
     """Numeric Q(q), shape (3, 3) (the same entries as :func:`rotation`)."""
     q0, q1, q2, q3 = np.asarray(q, dtype=float).ravel().tolist()  # Python floats, faster than numpy's scalars
-    return np.array([
-        [q0**2 + q1**2 - q2**2 - q3**2, 2 * (q1 * q2 - q0 * q3), 2 * (q0 * q2 + q1 * q3)],
-        [2 * (q1 * q2 + q0 * q3), q0**2 - q1**2 + q2**2 - q3**2, 2 * (q2 * q3 - q0 * q1)],
-        [2 * (q1 * q3 - q0 * q2), 2 * (q0 * q1 + q2 * q3), q0**2 - q1**2 - q2**2 + q3**2],
-    ])  # fmt: skip
+    return np.array(rotation_entries(q0, q1, q2, q3))
 
 
 def error(q: np.ndarray, q_ref: np.ndarray) -> np.ndarray:
