@@ -144,7 +144,7 @@ def test_a_killed_trial_is_failed_and_its_point_asked_again(tmp_path):
     study = open_study(s, out)
     point = {"D_max_m": 0.5, "c_top": 0.3, "c_bottom": 0.1, "b_frac": 0.2, "rotor": "HQ Prop 5045"}  # cond(V) 238
     study.enqueue_trial(point)
-    study.ask(distributions(s))  # RUNNING, as a study killed with kill -9 leaves it
+    study.ask(distributions(s, preset()))  # RUNNING, as a study killed with kill -9 leaves it
     info = codesign(spec, out, trials=2)
     trials = optuna.load_study(study_name="tiny", storage=f"sqlite:///{out / 'study.sqlite3'}").trials
     assert trials[1].state == optuna.trial.TrialState.FAIL and trials[1].user_attrs["interrupted"]
@@ -160,8 +160,9 @@ def test_the_shipped_spec_is_valid_and_holds_the_base_design():
 
     path = Path(__file__).resolve().parents[1] / "configs" / "codesign" / "spar.yaml"
     s = load_codesign(path)
-    point = thesis_point(base_config(s, path.parent)).to_dict()
-    for name, dist in distributions(s).items():
+    base = base_config(s, path.parent)
+    point = thesis_point(base).to_dict()
+    for name, dist in distributions(s, base).items():
         assert dist._contains(dist.to_internal_repr(point[name])), name
 
 
@@ -211,12 +212,14 @@ def test_tpe_asks_past_screened_trials(tmp_path):
 
     s = parse_codesign({"name": "t", "sampler": "tpe", "reach": {"seeds": [1]}})
     study = open_study(s, tmp_path, parallel=True)
-    study.tell(study.ask(distributions(s)), [40.0, 0.1, 600.0])
+    study.tell(study.ask(distributions(s, preset())), [40.0, 0.1, 600.0])
     for _ in range(12):
-        study.tell(study.ask(distributions(s)), state=optuna.trial.TrialState.FAIL)
-    study.ask(distributions(s))  # one RUNNING, as on Dask
-    asked = study.ask(distributions(s))  # with PRUNED trials this ask raised ValueError
-    assert isinstance(study.sampler, optuna.samplers.TPESampler) and set(asked.params) == set(distributions(s))
+        study.tell(study.ask(distributions(s, preset())), state=optuna.trial.TrialState.FAIL)
+    study.ask(distributions(s, preset()))  # one RUNNING, as on Dask
+    asked = study.ask(distributions(s, preset()))  # with PRUNED trials this ask raised ValueError
+    assert isinstance(study.sampler, optuna.samplers.TPESampler) and set(asked.params) == set(
+        distributions(s, preset())
+    )
 
 
 def test_ones_own_log_and_rotor_masses(tmp_path):
@@ -290,3 +293,52 @@ def test_the_shipped_codesign_result_reaches_44_m_held_out(cli_json):
     m = cli_json("fly", "worst-case", "--geometry", "spar", "--disturbance", "10", "--duration", "60", "--seed",
                  "10002", "--config", f"{folder}/config.yaml", "--vehicle", f"{folder}/vehicle.json")  # fmt: skip
     assert m["end_reason"] == "collision" and m["distance_m"] >= 44.0  # 44.07 m when measured (docs/codesign.md)
+
+
+@pytest.mark.parametrize(("mode", "moved"), [("pairs", [2, 3]), ("rotors", [1])])
+def test_a_c_and_b_per_pair_or_rotor_hold_the_thesis_and_move_one_unit_alone(mode, moved):
+    from octospar.codesign.study import distributions
+
+    base = preset()
+    p = thesis_point(base, mode)
+    X0 = candidate(thesis_point(base), base).vehicle.directions
+    np.testing.assert_allclose(candidate(p, base).vehicle.directions, X0, atol=1e-12)
+    assert Point.from_dict(p.to_dict(), base) == p and len(p.c) == (4 if mode == "pairs" else 8)
+    q = Point.from_dict({**p.to_dict(), "c_2": 0.5, "b_2": 0.9}, base)
+    X = candidate(q, base).vehicle.directions
+    assert np.flatnonzero(np.abs(X - X0).max(axis=0) > 1e-12).tolist() == moved
+    np.testing.assert_allclose(np.linalg.norm(X, axis=0), 1.0, atol=1e-12)
+    np.testing.assert_allclose(np.abs(X[1:, moved]), [[0.9 * np.sqrt(0.75)] * len(moved), [0.5] * len(moved)])
+    np.testing.assert_array_equal(np.sign(X[:, moved]), np.sign(X0[:, moved]))  # the family's signs kept
+    dists = distributions(parse_codesign({"space": {"directions": mode}}), base)
+    assert set(dists) == {"D_max_m", "rotor", *(f"{n}_{k + 1}" for n in "cb" for k in range(len(p.c)))}
+    assert all(d._contains(d.to_internal_repr(p.to_dict()[k])) for k, d in dists.items())
+
+
+def test_the_mission_depth_stops_at_the_first_depth_a_run_failed():
+    from octospar.codesign.objectives import mission_depth
+
+    def run(depth, ok):
+        return {"kind": "mission", "depth_m": depth, "value": float(ok)}
+
+    assert mission_depth([run(34, 1), run(34, 1), run(40, 1), run(40, 0)]) == 34
+    assert mission_depth([run(40, 1), run(34, 1)]) == 40
+    assert mission_depth([run(34, 0), run(40, 1)]) == 0.0  # a deeper success does not count past a failure
+    with pytest.raises(InputError, match="mission: .*reserved for evaluation"):
+        parse_codesign({"mission": {"spec": "m.yaml", "seed": 9999, "runs": 2}})  # runs fly 9999 and 10000
+    with pytest.raises(InputError, match="mission.depth"):
+        parse_codesign({"mission": {"spec": "m.yaml", "depth": [3]}})
+
+
+def test_a_study_with_a_mission_has_its_depth_as_fourth_objective(tmp_path):
+    from octospar.codesign.run import codesign
+
+    (tmp_path / "m.yaml").write_text("stations: [{depth_m: 1.5, hold_s: 0.5}]\ngeometry: thesis\nhover_s: 1\n")
+    spec = tmp_path / "tiny.yaml"
+    spec.write_text(TINY.replace("trials: 2", "trials: 1") + "mission: {spec: m.yaml, runs: 1, depths: [1.5, 60]}\n")
+    info = codesign(spec, tmp_path / "study")
+    assert info["front"][0]["mission_depth_m"] == 1.5  # 60 m is past the tube's end: not planned, no flight
+    metrics = json.loads((tmp_path / "study" / "trials" / "0000" / "metrics.json").read_text())
+    ends = {r["depth_m"]: r["end_reason"] for r in metrics["flights_detail"] if r["kind"] == "mission"}
+    assert ends[1.5] == "completed" and ends[60.0].startswith("not planned")
+    assert "mission depth [m]" in (tmp_path / "study" / "pareto.md").read_text()

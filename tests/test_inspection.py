@@ -191,3 +191,25 @@ def test_the_rotor_check_may_tilt_toward_the_force():
     np.testing.assert_allclose(turned[1], [0.0, 0.0, 10.0], atol=1e-12)  # already along z: no axis, unchanged
     half = _tilted(f[:1], np.radians([10.0]))[0]
     assert math.degrees(math.acos(half[2] / np.linalg.norm(half))) == pytest.approx(20.0)
+
+
+@pytest.mark.parametrize("tilt_deg", [0.0, 40.0])
+def test_the_rotor_check_finds_the_smallest_margin_that_every_lp_finds(tilt_deg, monkeypatch):
+    import octospar.inspection.attainable as att
+    from octospar.codesign import Point, candidate
+    from octospar.environment.hull import hull_of
+    from octospar.inspection.plan import plan
+    from octospar.params import preset
+
+    spec = parse_mission({"stations": [{"depth_m": 25, "hold_s": 1}], "geometry": "spar", "scenario": "worst-case",
+                          "limits": {"tilt_deg": tilt_deg}})  # fmt: skip
+    cand = candidate(Point(0.42, 0.249, 0.542, 0.094), preset())  # anisotropic: the least-norm bound is loose
+    cfg = mission_config(spec, base=cand.config)
+    seen, smallest = {}, att._smallest
+    monkeypatch.setattr(att, "_smallest", lambda *a: seen.update(args=a) or smallest(*a))
+    fast = att.check(cfg, cand.vehicle, plan(cfg.blade, spec, hull_of(cfg)), tilt_deg)
+    vehicle, lb, ub, forces, t = seen["args"]
+    every = np.array([[att.margin(vehicle, lb, ub, np.r_[F, 0.0, 0.0, 0.0]) for F in at] for at in forces])
+    best = every.max(axis=0)  # one LP per attitude and time, the best attitude at each time
+    assert forces.shape[0] == (5 if tilt_deg else 1) and len(t) > 100
+    assert fast.margin_N == best.min() and best[list(t).index(fast.time_s)] == best.min()

@@ -63,7 +63,9 @@ def codesign(
                   f"out); this run flew {info['flights']} flights in {info['wall_time_s']:.1f} s")  # fmt: skip
     for row in info["front"]:
         console.print(f"  trial {row['trial']}: reach {row['reach_m']:.2f} m, rotor-out {row['survival_m']:.3f} m, "
-                      f"hover {row['hover_power_W']:.0f} W  {row['folder']}")  # fmt: skip
+                      f"hover {row['hover_power_W']:.0f} W"
+                      + ("" if row["mission_depth_m"] is None else f", mission {row['mission_depth_m']:.0f} m")
+                      + f"  {row['folder']}")  # fmt: skip
     console.print(f"table: {info['pareto_md']}")
     if seeds is not None:
         ev = info["evaluation"]

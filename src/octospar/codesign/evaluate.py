@@ -107,7 +107,7 @@ def evaluate_study(spec: CodesignSpec, folder: str | Path, seeds: Sequence[int],
     study = open_study(spec, folder)
     base = base_config(spec, base_dir, source)
     ev = spec.evaluation
-    held = spec.model_copy(update={"reach": spec.reach.model_copy(update={"seeds": seeds}),
+    held = spec.model_copy(update={"reach": spec.reach.model_copy(update={"seeds": seeds}), "mission": None,
                                    "survival": spec.survival.model_copy(update={"seeds": seeds[:1]})})  # fmt: skip
     cache = folder / "evaluation"
     cache.mkdir(exist_ok=True)
@@ -125,7 +125,8 @@ def evaluate_study(spec: CodesignSpec, folder: str | Path, seeds: Sequence[int],
                 if old["seeds"] == seeds:
                     records[(t.number, hull)] = _judge(spec, old, base_power)
                     continue
-            todo.append((t, hull, candidate(Point(**t.user_attrs["point"]), hulled, spec.space.rotor_mass_kg)))
+            point = Point.from_dict(t.user_attrs["point"], hulled)
+            todo.append((t, hull, candidate(point, hulled, spec.space.rotor_mass_kg)))
     flights = [[{**p, "trial": k} for p in parts(held, cand, base_dir)] for k, (_, _, cand) in enumerate(todo)]
 
     def done(k: int, results: list[dict[str, Any]]) -> None:  # kept at once: a killed evaluation loses no design

@@ -13,9 +13,9 @@ from octospar.codesign.study import CodesignRun, counted, run_codesign
 
 
 def _row(t: Any) -> dict[str, Any]:
-    reach, surv, power = t.values
+    reach, surv, power, *mission = t.values
     return {"trial": t.number, "point": t.user_attrs.get("point"), "reach_m": reach, "survival_m": surv,
-            "hover_power_W": power, "sum_abs_V": t.user_attrs.get("screen", {}).get("sum_abs_V"),
+            "hover_power_W": power, "mission_depth_m": mission[0] if mission else None, "sum_abs_V": t.user_attrs.get("screen", {}).get("sum_abs_V"),
             "screen_failed": t.user_attrs.get("screen_failed"), "folder": t.user_attrs.get("folder")}  # fmt: skip
 
 

@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import lru_cache
@@ -59,17 +60,53 @@ CONTINUOUS = ("D_max_m", "c_top", "c_bottom", "b_frac")
 
 @dataclass(frozen=True)
 class Point:
-    """One candidate of the space; lengths in m, coefficients [-]."""
+    """One candidate of the space; lengths in m, coefficients [-].
+
+    ``c`` and ``b`` (empty in the family) hold one coefficient per pair (``space.directions: pairs``, 4)
+    or per rotor (``rotors``, 8); then ``c_top``, ``c_bottom`` and ``b_frac`` are their means, for the tables.
+    """
 
     D_max_m: float
     c_top: float
     c_bottom: float
     b_frac: float
     rotor: str = BASE_ROTOR
+    c: tuple[float, ...] = ()
+    b: tuple[float, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
-        """The point as Optuna parameters (and JSON)."""
-        return dataclasses.asdict(self)
+        """The point as Optuna parameters (and JSON): the family's four numbers, or ``c_k`` and ``b_k``."""
+        if not self.c:
+            return {"D_max_m": self.D_max_m, "c_top": self.c_top, "c_bottom": self.c_bottom,
+                    "b_frac": self.b_frac, "rotor": self.rotor}  # fmt: skip
+        free = {f"{n}_{k + 1}": v for n, vs in (("c", self.c), ("b", self.b)) for k, v in enumerate(vs)}
+        return {"D_max_m": self.D_max_m, **free, "rotor": self.rotor}
+
+    @classmethod
+    def from_dict(cls, params: Mapping[str, Any], base: Config) -> Point:
+        """The point of :meth:`to_dict`'s parameters (``base`` says which units sit above the centre of mass)."""
+        if "c_1" not in params:
+            return cls(**{k: params[k] for k in (*CONTINUOUS, "rotor") if k in params})
+        n = sum(1 for k in params if k.startswith("c_") and k[2:].isdigit())
+        c = tuple(float(params[f"c_{k + 1}"]) for k in range(n))
+        b = tuple(float(params[f"b_{k + 1}"]) for k in range(n))
+        top = above(base, n)
+        c_top = [x for x, up in zip(c, top, strict=True) if up] or [math.nan]
+        c_bottom = [x for x, up in zip(c, top, strict=True) if not up] or [math.nan]
+        return cls(float(params["D_max_m"]), float(np.mean(c_top)), float(np.mean(c_bottom)), float(np.mean(b)),
+                   str(params.get("rotor", BASE_ROTOR)), c, b)  # fmt: skip
+
+
+def above(base: Config, n: int) -> list[bool]:
+    """Whether each of n pairs (n = N / 2) or rotors (n = N) sits above the centre of mass (position z > 0)."""
+    z_sign = np.asarray(base.vehicle.sign_pattern[2])
+    step = len(z_sign) // n
+    return [bool(z_sign[step * k] > 0) for k in range(n)]
+
+
+def units(mode: str, base: Config) -> int:
+    """How many (c, b) a ``space.directions`` mode has: 0 (the family), one per pair, one per rotor."""
+    return {"family": 0, "pairs": base.vehicle.n_rotors // 2, "rotors": base.vehicle.n_rotors}[mode]
 
 
 def point_key(point: dict[str, Any] | None) -> str:
@@ -86,9 +123,14 @@ class Candidate:
     vehicle: VehicleModel
 
 
-def thesis_point(base: Config) -> Point:
+def thesis_point(base: Config, mode: str = "family") -> Point:
     """The base config's own design as a point: its D_max, the thesis's directions and the HQ 5045."""
-    return Point(D_max_m=base.sizing.D_max_m, rotor=BASE_ROTOR, **THESIS_DIRECTIONS)
+    n = units(mode, base)
+    if n == 0:
+        d = THESIS_DIRECTIONS
+        return Point(base.sizing.D_max_m, d["c_top"], d["c_bottom"], d["b_frac"], BASE_ROTOR)
+    c, b = THESIS_DIRECTIONS["c_top"], THESIS_DIRECTIONS["b_frac"]
+    return Point(base.sizing.D_max_m, c, c, b, BASE_ROTOR, (c,) * n, (b,) * n)
 
 
 @lru_cache(maxsize=1)
@@ -133,12 +175,32 @@ def rotor_set(name: str) -> tuple[ThrustStandData, RotorFit]:
 
 
 def directions(point: Point, base: Config) -> np.ndarray:
-    """Thrust directions X (3, N) of a point [-] (the family of the module docstring)."""
-    z_sign = np.asarray(base.vehicle.sign_pattern[2])
+    """Thrust directions X (3, N) of a point [-] (the family of the module docstring, or per pair or rotor).
+
+    A unit's c is its vertical coefficient, b = b_frac sqrt(1 - c^2) and a = sqrt(1 - b^2 - c^2), with the
+    signs the family gives that rotor; per pair, the second rotor mirrors a as in the family.
+    """
+    n_rot = base.vehicle.n_rotors
+    if point.c and len(point.c) == n_rot:  # each rotor its own (a, b, c), with the family's signs
+        c = np.asarray(point.c)
+        b = np.asarray(point.b) * np.sqrt(1.0 - c**2)
+        a = np.sqrt(np.maximum(1.0 - b**2 - c**2, 0.0))
+        signs = np.sign(_pair_directions(np.full(n_rot // 2, 0.5), np.full(n_rot // 2, 0.5), base))
+        return signs * np.vstack([a, b, c])
+    if point.c:
+        cs, bs = np.asarray(point.c), np.asarray(point.b)
+    else:
+        up = above(base, n_rot // 2)
+        cs = np.array([point.c_top if u else point.c_bottom for u in up])
+        bs = np.full(len(up), point.b_frac)
+    return _pair_directions(cs, bs, base)
+
+
+def _pair_directions(cs: np.ndarray, b_fracs: np.ndarray, base: Config) -> np.ndarray:
+    """X (3, N) from each pair's c and b_frac, with the pairs' signs (``design.pair_signs``)."""
     firsts = []
-    for g, (c_sign, b_sign) in enumerate(base.design.pair_signs):
-        c = point.c_top if z_sign[2 * g] > 0 else point.c_bottom
-        b = point.b_frac * np.sqrt(1.0 - c**2)
+    for (c_sign, b_sign), c, bf in zip(base.design.pair_signs, cs, b_fracs, strict=True):
+        b = bf * np.sqrt(1.0 - c**2)
         a = np.sqrt(max(1.0 - b**2 - c**2, 0.0))
         firsts.append((a, b_sign * b, c_sign * c))
     return directions_from_pairs(np.array(firsts))
@@ -198,8 +260,9 @@ def candidate(point: Point, base: Config, rotor_mass_kg: Mapping[str, float] | N
         blade=dataclasses.replace(base.blade, vehicle_radius_m=point.D_max_m / 2),
         pose_mpc=pose_mpc,
     )
+    mean = " (means)" if point.c else ""
     name = (f"codesign D_max {point.D_max_m:.4g} m, c {point.c_top:.3g}/{point.c_bottom:.3g}, "
-            f"b {point.b_frac:.3g}, {point.rotor}")  # fmt: skip
+            f"b {point.b_frac:.3g}{mean}, {point.rotor}")  # fmt: skip
     vehicle = VehicleModel.from_geometry(directions(point, base), cfg.vehicle.positions(), rotor.K_F_N,
                                          rotor.kappa_m, name=name)  # fmt: skip
     return Candidate(point, cfg, vehicle)

@@ -13,6 +13,7 @@
     reach: {seeds: [1, 2, 3], duration_s: 60, disturbance: 10, geometry: spar}
     survival: {seeds: [1], duration_s: 15, fault_time_s: 5, disturbance: 10, geometry: thesis}
     screens: {condition_max: 7.5, casing_clearance_m: 0.0}
+    mission: {spec: ../missions/m.yaml, seed: 1, runs: 2, depths: [34, 38, 42]}   # optional 4th objective
     sampler: tpe                      # multi-objective TPE (the default), or nsga2
     trials: 50
     seed: 0
@@ -68,6 +69,10 @@ class Space(BaseModel):
     D_max_step_m: Annotated[
         float, Field(ge=0, le=0.5, description="D_max's grid [m] (0: continuous); every size compiles its own solver")
     ] = 0.01
+    directions: Annotated[
+        Literal["family", "pairs", "rotors"],
+        Field(description="family: c_top, c_bottom, b_frac shared; pairs: a c and b per pair; rotors: per rotor"),
+    ] = "family"
 
     @model_validator(mode="after")
     def _masses(self) -> Space:
@@ -160,6 +165,27 @@ class Battery(BaseModel):
         return self.energy_Wh * self.usable_fraction * self.drive_efficiency * 60.0 / power_W
 
 
+class Mission(BaseModel):
+    """The mission objective: the deepest of ``depths`` to which (and to every shallower one) each of ``runs``
+    inspection missions flies in, holds and comes back (:mod:`octospar.codesign.objectives`). The mission
+    spec gives the scenario, the stations' hold, the limits and the model mismatch; the candidate replaces its
+    ``base`` and ``vehicle``, and ``seed`` here replaces its seed (run k flies seed + k)."""
+
+    model_config = _STRICT
+    spec: Annotated[str, Field(min_length=1, description="a mission spec file, relative to this spec")]
+    seed: Annotated[int, Field(ge=0, description="run k flies seed + k; a search seed")] = 1
+    runs: Annotated[int, Field(ge=1, le=50, description="missions per depth")] = 2
+    depths: Annotated[
+        list[Annotated[float, Field(gt=0, le=200)]],
+        Field(min_length=1, max_length=20, description="station depths [m]; empty: the mission's own"),
+    ] = []
+
+    @model_validator(mode="after")
+    def _search_seeds(self) -> Mission:
+        _no_reserved(list(range(self.seed, self.seed + self.runs)))
+        return self
+
+
 class Evaluation(BaseModel):
     """The bar of the held-out evaluation (``octospar codesign SPEC --evaluate SEEDS``) and the hulls it
     flies; its seeds come from the command, never from a spec, which only chooses."""
@@ -183,6 +209,7 @@ class CodesignSpec(BaseModel):
     screens: Screens = Screens()
     battery: Battery = Battery()
     evaluation: Evaluation = Evaluation()
+    mission: Mission | None = None
     sampler: Literal["nsga2", "tpe"] = "tpe"  # the better front on 3 of 3 seeds (docs/codesign.md)
     population: Annotated[int, Field(ge=2, le=1000, description="NSGA-II population size")] = 20
     trials: Annotated[int, Field(ge=1, le=100_000, description="trials in all, the thesis's trial 0 among them")] = 50
@@ -233,4 +260,7 @@ def load_codesign(path: str | Path) -> CodesignSpec:
             space["rotors"] = [beside(r) for r in space["rotors"]]
         if isinstance(space.get("rotor_mass_kg"), dict):
             space["rotor_mass_kg"] = {beside(k): v for k, v in space["rotor_mass_kg"].items()}
+    mission = data.get("mission") if isinstance(data, dict) else None
+    if isinstance(mission, dict) and isinstance(mission.get("spec"), str):
+        mission["spec"] = str((Path(path).parent / mission["spec"]).resolve())
     return parse_codesign(data, str(path))

@@ -28,7 +28,7 @@ from optuna.trial import FrozenTrial, TrialState
 from octospar.codesign.objectives import combine, fly_part, hover_power_W, parts
 from octospar.codesign.parallel import on_dask
 from octospar.codesign.screens import screen_point
-from octospar.codesign.space import CONTINUOUS, Candidate, Point, point_key, rotor_set, thesis_point
+from octospar.codesign.space import CONTINUOUS, Candidate, Point, above, point_key, rotor_set, thesis_point, units
 from octospar.codesign.spec import CodesignSpec, geometry_path
 from octospar.errors import InputError
 from octospar.params import Config, from_dict, to_yaml
@@ -37,7 +37,12 @@ from octospar.studies.campaign.runs import base_layers, layered_config
 from octospar.studies.tuning.study import requeue_interrupted
 
 STUDY_DB = "study.sqlite3"
-DIRECTIONS = ("maximize", "minimize", "minimize")  # reach, survival error, hover power
+DIRECTIONS = ("maximize", "minimize", "minimize")  # reach, survival error, hover power (and mission depth: max)
+
+
+def directions_of(spec: CodesignSpec) -> list[str]:
+    """The study's objective directions: reach, rotor-out error, hover power, and the mission depth if any."""
+    return [*DIRECTIONS, *(["maximize"] if spec.mission is not None else [])]
 
 
 @dataclass
@@ -60,10 +65,20 @@ def base_config(spec: CodesignSpec, base_dir: Path = Path("."), source: str = "c
     return from_dict(layered_config(name, layers, source), source=source)
 
 
-def distributions(spec: CodesignSpec) -> dict[str, optuna.distributions.BaseDistribution]:
-    """Optuna's distributions of the space: the four spans and the rotor choice."""
-    out: dict[str, optuna.distributions.BaseDistribution] = {
-        k: optuna.distributions.FloatDistribution(*getattr(spec.space, k)) for k in CONTINUOUS}  # fmt: skip
+def distributions(spec: CodesignSpec, base: Config) -> dict[str, optuna.distributions.BaseDistribution]:
+    """Optuna's distributions of the space: D_max, the directions (the family's three spans, or ``c_k`` in
+    ``c_top``'s or ``c_bottom``'s span by where unit k sits and ``b_k`` in ``b_frac``'s) and the rotor choice."""
+    float_dist = optuna.distributions.FloatDistribution
+    sp = spec.space
+    out: dict[str, optuna.distributions.BaseDistribution] = {}
+    n = units(sp.directions, base)
+    if n == 0:
+        out.update({k: float_dist(*getattr(sp, k)) for k in CONTINUOUS})
+    else:
+        out["D_max_m"] = float_dist(*sp.D_max_m)
+        up = above(base, n)
+        out.update({f"c_{k + 1}": float_dist(*(sp.c_top if u else sp.c_bottom)) for k, u in enumerate(up)})
+        out.update({f"b_{k + 1}": float_dist(*sp.b_frac) for k in range(n)})
     lo, hi = spec.space.D_max_m
     step = spec.space.D_max_step_m
     if step > 0 and hi - lo >= step:  # the grid from the low end, its last point at or below the high end
@@ -95,7 +110,7 @@ def open_study(spec: CodesignSpec, folder: Path, parallel: bool = False) -> optu
     storage = f"sqlite:///{folder / STUDY_DB}"
     try:
         study = optuna.create_study(study_name=spec.name, storage=storage, sampler=sampler_for(spec, parallel),
-                                    directions=list(DIRECTIONS), load_if_exists=True)  # fmt: skip
+                                    directions=directions_of(spec), load_if_exists=True)  # fmt: skip
     except Exception as exc:  # sqlalchemy and optuna raise their own types
         raise InputError(f"cannot open {storage} ({describe(exc)})", "out") from None
     fingerprint = spec.model_dump_json(exclude={"trials", "battery", "evaluation"})  # what the search depends on
@@ -122,8 +137,8 @@ def counted(trial: FrozenTrial) -> bool:
 
 
 #: what a flown trial keeps of its objectives (a twin asked again copies them)
-_OBJECTIVE_ATTRS = ("reach_m", "survival_m", "hover_power_W", "hover_time_min", "worst_rotor", "flights",
-                    "flight_wall_s")  # fmt: skip
+_OBJECTIVE_ATTRS = ("reach_m", "survival_m", "hover_power_W", "hover_time_min", "mission_depth_m", "worst_rotor",
+                    "flights", "flight_wall_s")  # fmt: skip
 
 
 def _jsonable(values: dict[str, Any]) -> dict[str, Any]:
@@ -164,8 +179,8 @@ def run_codesign(spec: CodesignSpec, folder: str | Path, *, base_dir: Path = Pat
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     base = base_config(spec, base_dir, source)
-    dists = distributions(spec)
-    thesis = thesis_point(base).to_dict()
+    dists = distributions(spec, base)
+    thesis = thesis_point(base, spec.space.directions).to_dict()
     outside = [k for k, d in dists.items() if not d._contains(d.to_internal_repr(thesis[k]))]
     if outside:
         raise InputError(f"{source}: space.{outside[0]}: must contain the base's own design "
@@ -190,10 +205,10 @@ def run_codesign(spec: CodesignSpec, folder: str | Path, *, base_dir: Path = Pat
     def ask() -> list[dict[str, Any]] | None:
         """The next trial's flights, or None when it was screened out or a twin of a flown trial (and told)."""
         trial = study.ask(dists)
-        point = Point(**trial.params)
+        point = Point.from_dict(trial.params, base)
         twin = twins.get(point_key(point.to_dict()))
         if twin is not None:  # asked again (NSGA-II does): the same flights give the same numbers, so reuse them
-            for key in ("point", "screen", "screen_failed", *_OBJECTIVE_ATTRS, "folder"):
+            for key in ("point", "means", "screen", "screen_failed", *_OBJECTIVE_ATTRS, "folder"):
                 trial.set_user_attr(key, twin.user_attrs.get(key))
             trial.set_user_attr("same_as", twin.number)
             study.tell(trial, list(twin.values))
@@ -203,6 +218,8 @@ def run_codesign(spec: CodesignSpec, folder: str | Path, *, base_dir: Path = Pat
         cand, scr = screen_point(point, base, spec.screens.condition_max, spec.screens.casing_clearance_m,
                                  geometry_path(spec.reach.geometry, base_dir), spec.space.rotor_mass_kg)  # fmt: skip
         trial.set_user_attr("point", point.to_dict())
+        if point.c:  # the tables show a free point's means
+            trial.set_user_attr("means", {"c_top": point.c_top, "c_bottom": point.c_bottom, "b_frac": point.b_frac})
         trial.set_user_attr("screen", _jsonable(scr.values))
         is_thesis = bool(trial.user_attrs.get("thesis"))
         if cand is None or (not scr.passed and not is_thesis):
@@ -230,6 +247,8 @@ def run_codesign(spec: CodesignSpec, folder: str | Path, *, base_dir: Path = Pat
             trial.set_user_attr(key, obj[key])
         trial.set_user_attr("folder", str(out.relative_to(folder)))
         values = [obj["reach_m"], obj["survival_m"], obj["hover_power_W"]]
+        if spec.mission is not None:
+            values.append(obj["mission_depth_m"])
         if any(math.isnan(v) for v in values):
             study.tell(trial, state=TrialState.FAIL)
         else:

@@ -44,12 +44,19 @@ class Attainability:
 
 def margin(vehicle: VehicleModel, lb: np.ndarray, ub: np.ndarray, wrench: np.ndarray) -> float:
     """Largest t [N] with lb + t <= f <= ub - t and V f = ``wrench`` (negative: out of reach)."""
+    return _solve(vehicle, lb, ub, wrench)[0]
+
+
+def _solve(
+    vehicle: VehicleModel, lb: np.ndarray, ub: np.ndarray, wrench: np.ndarray
+) -> tuple[float, np.ndarray | None]:
+    """:func:`margin` and the forces f that attain it (None when out of reach)."""
     n = vehicle.n_rotors
     eye = np.eye(n)
     res = linprog(np.r_[np.zeros(n), -1.0], A_ub=np.block([[eye, np.ones((n, 1))], [-eye, np.ones((n, 1))]]),
                   b_ub=np.r_[ub, -lb], A_eq=np.hstack([vehicle.cam, np.zeros((6, 1))]), b_eq=wrench,
                   bounds=[(None, None)] * (n + 1), method="highs")  # fmt: skip
-    return float(res.x[-1]) if res.status == 0 else -np.inf
+    return (float(res.x[-1]), res.x[:n]) if res.status == 0 else (-np.inf, None)
 
 
 def _tilted(body: np.ndarray, angle: np.ndarray) -> np.ndarray:
@@ -75,12 +82,45 @@ def check(config: Config, vehicle: VehicleModel, trajectory: MissionTrajectory, 
     rot = np.array([rotation_np(q) for q in trajectory.attitude(t)])
     body = np.einsum("nij,ni->nj", rot, world)  # R^T F
     off = np.arccos(np.clip(body[:, 2] / np.maximum(np.linalg.norm(body, axis=1), 1e-12), -1.0, 1.0))
-    turns = [0.0] if tilt_deg <= 0 else [0.0, 0.25, 0.5, 0.75, 1.0]
-    best = np.full(len(t), -np.inf)
-    for share in turns:
-        forces = body if share == 0 else _tilted(body, share * np.minimum(off, np.radians(tilt_deg)))
-        wrench = np.round(np.hstack([forces, np.zeros((len(t), 3))]), 4)
-        unique, back = np.unique(wrench, axis=0, return_inverse=True)
-        best = np.maximum(best, np.array([margin(vehicle, lb, ub, w) for w in unique])[np.ravel(back)])
-    k = int(np.argmin(best))
-    return Attainability(float(best[k]), float(t[k]))
+    # the smallest over time of the best margin over the tilts; the least-norm forces pinv(V) w give a lower
+    # bound of each time's margin, so the times are taken from the lowest bound up, and a time whose bound
+    # is already above the smallest margin found cannot be the minimum and needs no LP
+    angle = np.minimum(off, np.radians(tilt_deg))
+    shares = (0.25, 0.5, 0.75, 1.0) if tilt_deg > 0 else ()
+    tried = np.round(np.stack([body, *(_tilted(body, s * angle) for s in shares)]), 4)  # (shares, n, 3)
+    return _smallest(vehicle, lb, ub, tried, t)
+
+
+def _smallest(
+    vehicle: VehicleModel, lb: np.ndarray, ub: np.ndarray, forces: np.ndarray, t: np.ndarray
+) -> Attainability:
+    """min over the times of the max over the attitudes tried of :func:`margin`, ``forces`` (attitudes, times, 3).
+
+    Any f that gives the force F' and the forces f + pinv(V) (F - F') giving F bound F's margin from below.
+    Starting from the least-norm forces, every LP solved tightens those bounds at all times, and the times
+    are solved from the lowest bound up until every bound left is above the smallest margin found: the
+    same minimum with a few LPs.
+    """
+    pinv = vehicle.pinv()[:, :3]
+
+    def bound_from(f: np.ndarray, F: np.ndarray) -> np.ndarray:  # (times,) the lower bound from f giving F
+        g = f[None, None, :] + (forces - F) @ pinv.T  # (attitudes, times, rotors)
+        return np.minimum(g - lb, ub - g).min(axis=2).max(axis=0)
+
+    bound = bound_from(np.zeros(len(lb)), np.zeros(3))
+    lowest, when = np.inf, 0.0
+    solved = np.zeros(len(t), dtype=bool)
+    while True:
+        k = int(np.argmin(np.where(solved, np.inf, bound)))
+        if solved[k] or bound[k] > lowest:
+            return Attainability(float(lowest), when)
+        solved[k] = True
+        best, f_best, F_best = -np.inf, None, forces[0, k]
+        for F in forces[:, k]:
+            m, f = _solve(vehicle, lb, ub, np.r_[F, 0.0, 0.0, 0.0])
+            if m > best:
+                best, f_best, F_best = m, f, F
+        if best < lowest:
+            lowest, when = best, float(t[k])
+        if f_best is not None:
+            bound = np.maximum(bound, bound_from(f_best, F_best))

@@ -40,7 +40,7 @@ from octospar.inspection.trajectory import MissionTrajectory
 from octospar.loop import ClosedLoop
 from octospar.model.layout import STATE
 from octospar.model.vehicle import VehicleModel
-from octospar.params import Config, from_dict, to_yaml
+from octospar.params import Config, from_dict, to_dict, to_yaml
 from octospar.sim.result import EndReason, SimResult
 from octospar.sim.simulator import InitialState, Simulator
 from octospar.studies.campaign.runs import base_layers, layered_config
@@ -52,15 +52,20 @@ if TYPE_CHECKING:
     from octospar.rotors.thrust_stand import ThrustStandData
 
 
-def mission_config(spec: MissionSpec, base_dir: Path = Path("."), source: str = "mission") -> Config:
-    """The config a mission flies: its base, the scenario's blade and torques, its obstacles added.
+def mission_config(spec: MissionSpec, base_dir: Path = Path("."), source: str = "mission",
+                   base: Config | None = None) -> Config:  # fmt: skip
+    """The config a mission flies: its base (or ``base``, in its place), the scenario's blade and torques,
+    its obstacles added.
 
     Raises
     ------
     InputError
         The base or the geometry file is invalid (naming the field).
     """
-    name, layers = base_layers(spec, base_dir, source)
+    if base is None:
+        name, layers = base_layers(spec, base_dir, source)
+    else:
+        name, layers = "octospar", [(f"{source}: base", to_dict(base))]  # a full config: the preset adds nothing
     flight, own = geometry_layer({"geometry": spec.geometry}, base_dir)
     if own is not None:
         layers.append((f"{source}: geometry", own))
