@@ -342,3 +342,23 @@ def test_a_study_with_a_mission_has_its_depth_as_fourth_objective(tmp_path):
     ends = {r["depth_m"]: r["end_reason"] for r in metrics["flights_detail"] if r["kind"] == "mission"}
     assert ends[1.5] == "completed" and ends[60.0].startswith("not planned")
     assert "mission depth [m]" in (tmp_path / "study" / "pareto.md").read_text()
+
+
+def test_start_points_are_flown_first_in_the_study_s_own_mode(tmp_path, cli):
+    import optuna
+
+    from octospar.codesign.run import codesign
+
+    start = "start: [{D_max_m: 0.48, c_top: 0.3, c_bottom: 0.5, b_frac: 0.2}]\n"
+    spec = tmp_path / "tiny.yaml"
+    spec.write_text(TINY.replace("space: {D_max_m: [0.45, 0.5]}", "space: {D_max_m: [0.45, 0.5], directions: pairs}")
+                    + start)  # fmt: skip
+    codesign(spec, tmp_path / "study")
+    trial = optuna.load_study(study_name="tiny", storage=f"sqlite:///{tmp_path / 'study' / 'study.sqlite3'}").trials[1]
+    up = [z > 0 for z in preset().vehicle.sign_pattern[2][::2]]  # the pairs above the centre of mass
+    assert trial.params == {"D_max_m": 0.48, **{f"c_{k + 1}": 0.3 if u else 0.5 for k, u in enumerate(up)},
+                              **{f"b_{k + 1}": 0.2 for k in range(4)}, "rotor": "HQ Prop 5045"}  # fmt: skip
+    for bad, words in (("c_topp: 0.3", "start.0: unknown parameter 'c_topp'"), ("D_max_m: 0.6", "start.0: D_max_m")):
+        spec.write_text(TINY + start.replace("D_max_m: 0.48", bad))
+        code, out, err = cli("codesign", str(spec), "--out", str(tmp_path / bad[:5]))
+        assert code == 2 and words in err and len(err.strip().splitlines()) == 1, err

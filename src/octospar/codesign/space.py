@@ -16,6 +16,9 @@ Parameters of a point (``Point``):
   on its 5-level grid for every pair, so the family holds it; c trades the vertical authority (hover
   efficiency) against the lateral, b the y-axis authority against the x-axis, and the top/bottom split
   lets the rotors that share the weight differ from those that push down (the rotor-out margin).
+  ``space.directions: pairs`` frees the family to a (c, b_frac) per pair (``c_1``..``c_4``, ``b_1``..
+  ``b_4``; the second rotor still mirrors a), ``rotors`` to one per rotor (``c_1``..``c_8``,
+  ``b_1``..``b_8``, each with the signs the family gives it): every direction of the rotor's octant.
 * ``rotor``: a set of the shipped catalogue (App. B.3), or one's own thrust-stand log (a ``.csv`` path,
   :mod:`octospar.rotors.thrust_stand`). The base's HQ Prop 5045 keeps the config's ``rotor`` section;
   another takes K_F and K_tau fitted to its log (Eq. 3.1-3.2), the dynamics kept.
@@ -95,6 +98,24 @@ class Point:
         c_bottom = [x for x, up in zip(c, top, strict=True) if not up] or [math.nan]
         return cls(float(params["D_max_m"]), float(np.mean(c_top)), float(np.mean(c_bottom)), float(np.mean(b)),
                    str(params.get("rotor", BASE_ROTOR)), c, b)  # fmt: skip
+
+
+def in_mode(point: Point, mode: str, base: Config) -> Point:
+    """The same directions as a point of another ``space.directions`` mode (a family point per pair or rotor).
+
+    Raises
+    ------
+    InputError
+        A point with a c and b per unit asked in a mode with fewer parameters.
+    """
+    n = units(mode, base)
+    if len(point.c) == n:
+        return point
+    if point.c:
+        raise InputError(f"a point with {len(point.c)} directions cannot be given in space.directions: {mode}", "start")
+    up = above(base, n)
+    c = tuple(point.c_top if u else point.c_bottom for u in up)
+    return Point(point.D_max_m, point.c_top, point.c_bottom, point.b_frac, point.rotor, c, (point.b_frac,) * n)
 
 
 def above(base: Config, n: int) -> list[bool]:

@@ -23,6 +23,7 @@ Every flight seed chooses a design, so none may be reserved for evaluation (>= 1
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -210,10 +211,23 @@ class CodesignSpec(BaseModel):
     battery: Battery = Battery()
     evaluation: Evaluation = Evaluation()
     mission: Mission | None = None
+    start: Annotated[
+        list[dict[str, float | str]],
+        Field(max_length=200, description="points flown first, after the base's (family or per-unit parameters)"),
+    ] = []
     sampler: Literal["nsga2", "tpe"] = "tpe"  # the better front on 3 of 3 seeds (docs/codesign.md)
     population: Annotated[int, Field(ge=2, le=1000, description="NSGA-II population size")] = 20
     trials: Annotated[int, Field(ge=1, le=100_000, description="trials in all, the thesis's trial 0 among them")] = 50
     seed: Annotated[int, Field(ge=0, description="the sampler's seed")] = 0
+
+    @field_validator("start")
+    @classmethod
+    def _start_keys(cls, points: list[dict[str, float | str]]) -> list[dict[str, float | str]]:
+        for k, p in enumerate(points):
+            unknown = [key for key in p if not re.fullmatch(r"D_max_m|c_top|c_bottom|b_frac|rotor|[cb]_[1-9]\d*", key)]
+            if unknown:
+                raise ValueError(f"start.{k}: unknown parameter {unknown[0]!r}")
+        return points
 
 
 def geometry_path(name: str, base_dir: Path) -> str:

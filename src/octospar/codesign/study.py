@@ -28,7 +28,17 @@ from optuna.trial import FrozenTrial, TrialState
 from octospar.codesign.objectives import combine, fly_part, hover_power_W, parts
 from octospar.codesign.parallel import on_dask
 from octospar.codesign.screens import screen_point
-from octospar.codesign.space import CONTINUOUS, Candidate, Point, above, point_key, rotor_set, thesis_point, units
+from octospar.codesign.space import (
+    CONTINUOUS,
+    Candidate,
+    Point,
+    above,
+    in_mode,
+    point_key,
+    rotor_set,
+    thesis_point,
+    units,
+)
 from octospar.codesign.spec import CodesignSpec, geometry_path
 from octospar.errors import InputError
 from octospar.params import Config, from_dict, to_yaml
@@ -126,6 +136,13 @@ def open_study(spec: CodesignSpec, folder: Path, parallel: bool = False) -> optu
     return study
 
 
+def _start_points(spec: CodesignSpec) -> list[dict[str, Any]]:
+    """The spec's ``start`` points, the rotor the base's where not given."""
+    from octospar.codesign.spec import BASE_ROTOR
+
+    return [{"rotor": BASE_ROTOR, **p} for p in spec.start]
+
+
 def _kept(attrs: dict[str, Any]) -> dict[str, Any]:
     return {"thesis": True} if attrs.get("thesis") else {}
 
@@ -189,8 +206,20 @@ def run_codesign(spec: CodesignSpec, folder: str | Path, *, base_dir: Path = Pat
         rotor_set(name)
     parallel = workers > 1 or scheduler is not None
     study = open_study(spec, folder, parallel)
+    starts = []
+    for k, p in enumerate(_start_points(spec)):
+        try:
+            starts.append(in_mode(Point.from_dict(p, base), spec.space.directions, base).to_dict())
+        except (KeyError, TypeError, ValueError) as exc:
+            raise InputError(f"{source}: start.{k}: incomplete point ({exc})", "start") from None
+    for k, p in enumerate(starts):
+        bad = [name for name, d in dists.items() if name not in p or not d._contains(d.to_internal_repr(p[name]))]
+        if bad:
+            raise InputError(f"{source}: start.{k}: {bad[0]} is missing or outside the space", "start")
     if not study.trials:
         study.enqueue_trial(thesis, user_attrs={"thesis": True})
+        for p in starts:
+            study.enqueue_trial(p)
     run = CodesignRun(study, folder)
     todo = max(0, (trials or spec.trials) - sum(counted(t) for t in study.get_trials(deepcopy=False)))
     t0 = time.perf_counter()
