@@ -362,3 +362,18 @@ def test_start_points_are_flown_first_in_the_study_s_own_mode(tmp_path, cli):
         spec.write_text(TINY + start.replace("D_max_m: 0.48", bad))
         code, out, err = cli("codesign", str(spec), "--out", str(tmp_path / bad[:5]))
         assert code == 2 and words in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_a_study_resumes_only_with_its_spec_a_field_added_since_taken_at_its_default(tmp_path):
+    from octospar.codesign.study import open_study
+
+    spec = parse_codesign({"name": "s"})
+    study = open_study(spec, tmp_path)
+    started = json.loads(study.user_attrs["spec"])
+    del started["start"], started["space"]["directions"]  # as a study started before these fields existed
+    study.set_user_attr("spec", json.dumps(started))
+    open_study(spec, tmp_path)  # their defaults: the same search
+    with pytest.raises(InputError, match=r"another spec \(space, start differ\)"):
+        open_study(parse_codesign({"name": "s", "space": {"directions": "pairs"}, "start": [{"D_max_m": 0.4}]}),
+                   tmp_path)  # fmt: skip
+    open_study(parse_codesign({"name": "s", "trials": 7, "battery": {"energy_Wh": 30}}), tmp_path)  # the budget

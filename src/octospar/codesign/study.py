@@ -43,7 +43,7 @@ from octospar.codesign.spec import CodesignSpec, geometry_path
 from octospar.errors import InputError
 from octospar.params import Config, from_dict, to_yaml
 from octospar.studies.campaign.runner import dask_client, describe
-from octospar.studies.campaign.runs import base_layers, layered_config
+from octospar.studies.campaign.runs import base_layers, layered_config, merge
 from octospar.studies.tuning.study import requeue_interrupted
 
 STUDY_DB = "study.sqlite3"
@@ -123,15 +123,18 @@ def open_study(spec: CodesignSpec, folder: Path, parallel: bool = False) -> optu
                                     directions=directions_of(spec), load_if_exists=True)  # fmt: skip
     except Exception as exc:  # sqlalchemy and optuna raise their own types
         raise InputError(f"cannot open {storage} ({describe(exc)})", "out") from None
-    fingerprint = spec.model_dump_json(exclude={"trials", "battery", "evaluation"})  # what the search depends on
+    free = {"trials", "battery", "evaluation"}  # what may change: the search does not depend on them
+    fingerprint = spec.model_dump_json(exclude=free)
     started = study.user_attrs.get("spec")
     if started is None:
         study.set_user_attr("spec", fingerprint)
     elif started != fingerprint:
-        old, new = json.loads(started), json.loads(fingerprint)
+        defaults = json.loads(CodesignSpec(name=spec.name).model_dump_json(exclude=free))  # a field added since
+        old, new = merge(defaults, json.loads(started)), json.loads(fingerprint)
         differ = [k for k in dict.fromkeys([*old, *new]) if old.get(k) != new.get(k)]
-        raise InputError(f"{folder}: the study there was started with another spec ({', '.join(differ)} differ); use "
-                         "the same spec (only trials, battery and evaluation may change) or another --out", "out")  # fmt: skip
+        if differ:
+            raise InputError(f"{folder}: the study there was started with another spec ({', '.join(differ)} differ); use "
+                             "the same spec (only trials, battery and evaluation may change) or another --out", "out")  # fmt: skip
     requeue_interrupted(study, _kept)
     return study
 
