@@ -12,7 +12,7 @@ from octospar.codesign.screens import common_chord, screen, screen_point
 from octospar.codesign.space import catalogue
 from octospar.design import vehicle_of
 from octospar.errors import InputError
-from octospar.params import preset
+from octospar.params import from_dict, preset
 
 TINY = """name: tiny
 space: {D_max_m: [0.45, 0.5]}
@@ -377,3 +377,31 @@ def test_a_study_resumes_only_with_its_spec_a_field_added_since_taken_at_its_def
         open_study(parse_codesign({"name": "s", "space": {"directions": "pairs"}, "start": [{"D_max_m": 0.4}]}),
                    tmp_path)  # fmt: skip
     open_study(parse_codesign({"name": "s", "trials": 7, "battery": {"energy_Wh": 30}}), tmp_path)  # the budget
+
+
+def test_a_rotor_moved_in_along_its_arm_moves_its_torque_arm_and_its_casing_and_may_meet_the_body():
+    from octospar.codesign.study import distributions
+    from octospar.environment.hull import hull_of
+
+    base = dataclasses.replace(preset(), blade=dataclasses.replace(preset().blade, hull="casings", geometry="spar"))
+    full = thesis_point(base, "rotors", arms=True)
+    assert full.r == (1.0,) * 8 and candidate(full, base).config == candidate(thesis_point(base), base).config
+    moved = Point.from_dict({**full.to_dict(), "r_2": 0.6}, base)
+    c0, c = candidate(full, base), candidate(moved, base)
+    np.testing.assert_allclose(c.vehicle.positions_m[:, 1], 0.6 * c0.vehicle.positions_m[:, 1], rtol=1e-12)
+    np.testing.assert_array_equal(
+        np.delete(c.vehicle.positions_m, 1, axis=1), np.delete(c0.vehicle.positions_m, 1, axis=1)
+    )
+    h0, h = hull_of(c0.config), hull_of(c.config)  # the casing's sphere follows the rotor (centre 0: the case)
+    np.testing.assert_allclose(h.centres_m[2], 0.6 * h0.centres_m[2], rtol=1e-12)
+    np.testing.assert_allclose(np.array(c.config.vehicle.inertia_kg_m2) / c0.config.vehicle.inertia_kg_m2,
+                               (7 + 0.36) / 8, rtol=1e-12)  # fmt: skip
+    assert not np.allclose(c.vehicle.cam[3:], c0.vehicle.cam[3:])  # a shorter torque arm
+    _, s = screen_point(Point.from_dict({**full.to_dict(), "r_2": 0.2}, base), base, 40)
+    assert not s.passed and "rotor 2 meets the central case" in s.reason
+    spec = parse_codesign({"space": {"directions": "pairs", "arm_frac": [0.5, 1.0]}})
+    assert {f"r_{k}" for k in range(1, 5)} <= set(distributions(spec, base))
+    with pytest.raises(InputError, match="arm_frac: the arms move per pair or per rotor"):
+        parse_codesign({"space": {"arm_frac": [0.5, 1.0]}})
+    with pytest.raises(InputError, match="vehicle.arm_scale has 3 entries"):
+        from_dict({"vehicle": {"arm_scale": [1.0, 0.5, 0.5]}})

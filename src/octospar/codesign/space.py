@@ -29,7 +29,10 @@ the frame; it has no rods or arms of its own) scales with L_rod, the rest is fix
 propeller's mass per set from the spec's ``space.rotor_mass_kg``. App. B.3 gives no masses, so by
 default every set weighs what the base's does. The inertia is the cube of Eq. 3.40 (side 2 L_rod /
 sqrt(3), so proportional to m L_rod^2) scaled so that the base point gives the base's flown inertia:
-``I = I_base (m / m_base) (L_rod / L_rod,base)^2`` per axis.
+``I = I_base (m / m_base) (L_rod / L_rod,base)^2`` per axis, times the mean square of the arm shares
+where the rotors sit inside their arms' ends (``space.arm_frac``: ``Vehicle.arm_scale`` moves each
+rotor, its moment arm and its casing toward the centre along its diagonal; an assumption, as if the
+rotors carried the inertia).
 
 The pose MPC's input weights are scaled, not retuned: ``R``, ``R_d``, ``R_after_fault`` and
 ``R_d_after_fault`` times (K_F,base / K_F)^2, so a full-force command costs what it costs the base.
@@ -67,6 +70,8 @@ class Point:
 
     ``c`` and ``b`` (empty in the family) hold one coefficient per pair (``space.directions: pairs``, 4)
     or per rotor (``rotors``, 8); then ``c_top``, ``c_bottom`` and ``b_frac`` are their means, for the tables.
+    ``r`` (empty: every rotor at its arm's end) holds each unit's distance from the centre as a share of
+    its arm (``space.arm_frac``).
     """
 
     D_max_m: float
@@ -76,13 +81,14 @@ class Point:
     rotor: str = BASE_ROTOR
     c: tuple[float, ...] = ()
     b: tuple[float, ...] = ()
+    r: tuple[float, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
         """The point as Optuna parameters (and JSON): the family's four numbers, or ``c_k`` and ``b_k``."""
         if not self.c:
             return {"D_max_m": self.D_max_m, "c_top": self.c_top, "c_bottom": self.c_bottom,
                     "b_frac": self.b_frac, "rotor": self.rotor}  # fmt: skip
-        free = {f"{n}_{k + 1}": v for n, vs in (("c", self.c), ("b", self.b)) for k, v in enumerate(vs)}
+        free = {f"{n}_{k + 1}": v for n, vs in (("c", self.c), ("b", self.b), ("r", self.r)) for k, v in enumerate(vs)}
         return {"D_max_m": self.D_max_m, **free, "rotor": self.rotor}
 
     @classmethod
@@ -93,15 +99,17 @@ class Point:
         n = sum(1 for k in params if k.startswith("c_") and k[2:].isdigit())
         c = tuple(float(params[f"c_{k + 1}"]) for k in range(n))
         b = tuple(float(params[f"b_{k + 1}"]) for k in range(n))
+        r = tuple(float(params[f"r_{k + 1}"]) for k in range(n)) if "r_1" in params else ()
         top = above(base, n)
         c_top = [x for x, up in zip(c, top, strict=True) if up] or [math.nan]
         c_bottom = [x for x, up in zip(c, top, strict=True) if not up] or [math.nan]
         return cls(float(params["D_max_m"]), float(np.mean(c_top)), float(np.mean(c_bottom)), float(np.mean(b)),
-                   str(params.get("rotor", BASE_ROTOR)), c, b)  # fmt: skip
+                   str(params.get("rotor", BASE_ROTOR)), c, b, r)  # fmt: skip
 
 
-def in_mode(point: Point, mode: str, base: Config) -> Point:
-    """The same directions as a point of another ``space.directions`` mode (a family point per pair or rotor).
+def in_mode(point: Point, mode: str, base: Config, arms: bool = False) -> Point:
+    """The same vehicle as a point of another ``space.directions`` mode (a family point per pair or rotor),
+    with each unit at its arm's end where the arms are free (``arms``) and the point gives none.
 
     Raises
     ------
@@ -109,13 +117,15 @@ def in_mode(point: Point, mode: str, base: Config) -> Point:
         A point with a c and b per unit asked in a mode with fewer parameters.
     """
     n = units(mode, base)
-    if len(point.c) == n:
-        return point
-    if point.c:
+    if point.c and len(point.c) != n:
         raise InputError(f"a point with {len(point.c)} directions cannot be given in space.directions: {mode}", "start")
-    up = above(base, n)
-    c = tuple(point.c_top if u else point.c_bottom for u in up)
-    return Point(point.D_max_m, point.c_top, point.c_bottom, point.b_frac, point.rotor, c, (point.b_frac,) * n)
+    if n and not point.c:
+        up = above(base, n)
+        c = tuple(point.c_top if u else point.c_bottom for u in up)
+        point = Point(point.D_max_m, point.c_top, point.c_bottom, point.b_frac, point.rotor, c, (point.b_frac,) * n)
+    if arms and not point.r:
+        point = dataclasses.replace(point, r=(1.0,) * n)
+    return point
 
 
 def above(base: Config, n: int) -> list[bool]:
@@ -144,14 +154,11 @@ class Candidate:
     vehicle: VehicleModel
 
 
-def thesis_point(base: Config, mode: str = "family") -> Point:
-    """The base config's own design as a point: its D_max, the thesis's directions and the HQ 5045."""
-    n = units(mode, base)
-    if n == 0:
-        d = THESIS_DIRECTIONS
-        return Point(base.sizing.D_max_m, d["c_top"], d["c_bottom"], d["b_frac"], BASE_ROTOR)
-    c, b = THESIS_DIRECTIONS["c_top"], THESIS_DIRECTIONS["b_frac"]
-    return Point(base.sizing.D_max_m, c, c, b, BASE_ROTOR, (c,) * n, (b,) * n)
+def thesis_point(base: Config, mode: str = "family", arms: bool = False) -> Point:
+    """The base config's own design as a point: its D_max, the thesis's directions and the HQ 5045, every
+    rotor at its arm's end (in ``mode``; ``arms``: with the arms as parameters)."""
+    d = THESIS_DIRECTIONS
+    return in_mode(Point(base.sizing.D_max_m, d["c_top"], d["c_bottom"], d["b_frac"], BASE_ROTOR), mode, base, arms)
 
 
 @lru_cache(maxsize=1)
@@ -227,6 +234,15 @@ def _pair_directions(cs: np.ndarray, b_fracs: np.ndarray, base: Config) -> np.nd
     return directions_from_pairs(np.array(firsts))
 
 
+def arm_scale(point: Point, base: Config) -> tuple[float, ...]:
+    """Each rotor's share of its arm (``Vehicle.arm_scale``): a pair's ``r`` for both its rotors, or a
+    rotor's own; empty when the point has none or all are 1 [-]."""
+    if not point.r or all(x == 1.0 for x in point.r):
+        return ()
+    n = base.vehicle.n_rotors
+    return tuple(float(x) for x in np.repeat(point.r, n // len(point.r)))
+
+
 def rod_length(D_max_m: float, base: Config) -> float:
     """L_rod of a size: Eq. 2.27's slope anchored at the base's flown rod (E6) [m]."""
     return base.vehicle.rod_length_m + (D_max_m - base.sizing.D_max_m) / 2
@@ -262,7 +278,8 @@ def candidate(point: Point, base: Config, rotor_mass_kg: Mapping[str, float] | N
     m0 = masses.get(BASE_ROTOR, 0.0)
     heavier = masses.get(point.rotor, m0) - m0
     mass = base.vehicle.mass_kg + frame_mass(base) * (L / L0 - 1) + base.vehicle.n_rotors * heavier
-    scale = (mass / base.vehicle.mass_kg) * (L / L0) ** 2
+    arm = arm_scale(point, base)
+    scale = (mass / base.vehicle.mass_kg) * (L / L0) ** 2 * (float(np.mean(np.square(arm))) if arm else 1.0)
     Ixx, Iyy, Izz = (float(i * scale) for i in base.vehicle.inertia_kg_m2)
     inertia = (Ixx, Iyy, Izz)
     rotor = base.rotor
@@ -275,13 +292,15 @@ def candidate(point: Point, base: Config, rotor_mass_kg: Mapping[str, float] | N
                                    R_d_after_fault=mpc.R_d_after_fault * k)  # fmt: skip
     cfg = dataclasses.replace(
         base,
-        vehicle=dataclasses.replace(base.vehicle, mass_kg=mass, rod_length_m=L, inertia_kg_m2=inertia),
+        vehicle=dataclasses.replace(base.vehicle, mass_kg=mass, rod_length_m=L, inertia_kg_m2=inertia, arm_scale=arm),
         rotor=rotor,
         sizing=dataclasses.replace(base.sizing, D_max_m=point.D_max_m),
         blade=dataclasses.replace(base.blade, vehicle_radius_m=point.D_max_m / 2),
         pose_mpc=pose_mpc,
     )
     mean = " (means)" if point.c else ""
+    if arm:
+        mean += f", arms {min(arm):.2f}-{max(arm):.2f}"
     name = (f"codesign D_max {point.D_max_m:.4g} m, c {point.c_top:.3g}/{point.c_bottom:.3g}, "
             f"b {point.b_frac:.3g}{mean}, {point.rotor}")  # fmt: skip
     vehicle = VehicleModel.from_geometry(directions(point, base), cfg.vehicle.positions(), rotor.K_F_N,

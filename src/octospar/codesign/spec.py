@@ -74,6 +74,10 @@ class Space(BaseModel):
         Literal["family", "pairs", "rotors"],
         Field(description="family: c_top, c_bottom, b_frac shared; pairs: a c and b per pair; rotors: per rotor"),
     ] = "family"
+    arm_frac: Annotated[
+        Span,
+        Field(description="with pairs or rotors: each unit's distance from the centre as a share of its arm [-]"),
+    ] = (1.0, 1.0)
 
     @model_validator(mode="after")
     def _masses(self) -> Space:
@@ -83,6 +87,15 @@ class Space(BaseModel):
         unknown = [k for k in masses if k not in self.rotors and k != BASE_ROTOR]
         if unknown:
             raise ValueError(f"rotor_mass_kg: {unknown[0]!r} is not among the rotors")
+        return self
+
+    @model_validator(mode="after")
+    def _arms(self) -> Space:
+        lo, hi = self.arm_frac
+        if not 0.2 <= lo <= hi <= 1.0 or (lo == hi and lo != 1.0):
+            raise ValueError(f"arm_frac: must be [low, high] with 0.2 <= low < high <= 1, or [1, 1] (got {[lo, hi]})")
+        if lo < hi and self.directions == "family":
+            raise ValueError("arm_frac: the arms move per pair or per rotor: set directions: pairs or rotors")
         return self
 
     @field_validator("D_max_m")
@@ -224,7 +237,7 @@ class CodesignSpec(BaseModel):
     @classmethod
     def _start_keys(cls, points: list[dict[str, float | str]]) -> list[dict[str, float | str]]:
         for k, p in enumerate(points):
-            unknown = [key for key in p if not re.fullmatch(r"D_max_m|c_top|c_bottom|b_frac|rotor|[cb]_[1-9]\d*", key)]
+            unknown = [key for key in p if not re.fullmatch(r"D_max_m|c_top|c_bottom|b_frac|rotor|[cbr]_[1-9]\d*", key)]
             if unknown:
                 raise ValueError(f"start.{k}: unknown parameter {unknown[0]!r}")
         return points

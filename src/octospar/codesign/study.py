@@ -77,7 +77,8 @@ def base_config(spec: CodesignSpec, base_dir: Path = Path("."), source: str = "c
 
 def distributions(spec: CodesignSpec, base: Config) -> dict[str, optuna.distributions.BaseDistribution]:
     """Optuna's distributions of the space: D_max, the directions (the family's three spans, or ``c_k`` in
-    ``c_top``'s or ``c_bottom``'s span by where unit k sits and ``b_k`` in ``b_frac``'s) and the rotor choice."""
+    ``c_top``'s or ``c_bottom``'s span by where unit k sits and ``b_k`` in ``b_frac``'s, and ``r_k`` in
+    ``arm_frac``'s where the arms are free) and the rotor choice."""
     float_dist = optuna.distributions.FloatDistribution
     sp = spec.space
     out: dict[str, optuna.distributions.BaseDistribution] = {}
@@ -89,6 +90,8 @@ def distributions(spec: CodesignSpec, base: Config) -> dict[str, optuna.distribu
         up = above(base, n)
         out.update({f"c_{k + 1}": float_dist(*(sp.c_top if u else sp.c_bottom)) for k, u in enumerate(up)})
         out.update({f"b_{k + 1}": float_dist(*sp.b_frac) for k in range(n)})
+        if arms_free(spec):
+            out.update({f"r_{k + 1}": float_dist(*sp.arm_frac) for k in range(n)})
     lo, hi = spec.space.D_max_m
     step = spec.space.D_max_step_m
     if step > 0 and hi - lo >= step:  # the grid from the low end, its last point at or below the high end
@@ -97,6 +100,11 @@ def distributions(spec: CodesignSpec, base: Config) -> dict[str, optuna.distribu
         )
     out["rotor"] = optuna.distributions.CategoricalDistribution(spec.space.rotors)
     return out
+
+
+def arms_free(spec: CodesignSpec) -> bool:
+    """Whether each unit's arm share is a parameter (``space.arm_frac`` a span below 1)."""
+    return spec.space.arm_frac[0] < spec.space.arm_frac[1]
 
 
 def sampler_for(spec: CodesignSpec, parallel: bool = False) -> optuna.samplers.BaseSampler:
@@ -200,7 +208,7 @@ def run_codesign(spec: CodesignSpec, folder: str | Path, *, base_dir: Path = Pat
     folder.mkdir(parents=True, exist_ok=True)
     base = base_config(spec, base_dir, source)
     dists = distributions(spec, base)
-    thesis = thesis_point(base, spec.space.directions).to_dict()
+    thesis = thesis_point(base, spec.space.directions, arms_free(spec)).to_dict()
     outside = [k for k, d in dists.items() if not d._contains(d.to_internal_repr(thesis[k]))]
     if outside:
         raise InputError(f"{source}: space.{outside[0]}: must contain the base's own design "
@@ -212,7 +220,7 @@ def run_codesign(spec: CodesignSpec, folder: str | Path, *, base_dir: Path = Pat
     starts = []
     for k, p in enumerate(_start_points(spec)):
         try:
-            starts.append(in_mode(Point.from_dict(p, base), spec.space.directions, base).to_dict())
+            starts.append(in_mode(Point.from_dict(p, base), spec.space.directions, base, arms_free(spec)).to_dict())
         except (KeyError, TypeError, ValueError) as exc:
             raise InputError(f"{source}: start.{k}: incomplete point ({exc})", "start") from None
     for k, p in enumerate(starts):

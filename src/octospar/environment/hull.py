@@ -91,7 +91,8 @@ def casings(vehicle_radius_m: float, directions: np.ndarray, D_rotor_m: float, L
     vehicle_radius_m
         D_max / 2 [m].
     directions
-        The rotors' position directions (3, N), unit vectors in body axes [-].
+        The rotors' position directions (3, N) in body axes, each of length its share of the full arm
+        (1: the casing touches D_max; ``Vehicle.positions(normalised=True)``) [-].
     D_rotor_m, L_slack_m, L_cube_m
         Propeller diameter, gap from its tip to the ring, side of the central case [m].
 
@@ -107,7 +108,6 @@ def casings(vehicle_radius_m: float, directions: np.ndarray, D_rotor_m: float, L
             f"{2 * vehicle_radius_m:g} m does not hold casings of {2 * r_casing:g} m", "blade.vehicle_radius_m"
         )
     d = np.asarray(directions, dtype=float)
-    d = d / np.linalg.norm(d, axis=0)
     centres = np.vstack([np.zeros(3), arm * d.T])
     return Hull(centres, np.r_[math.sqrt(3) / 2 * L_cube_m, np.full(d.shape[1], r_casing)])
 

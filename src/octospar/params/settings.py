@@ -57,6 +57,10 @@ class Vehicle:
         tuple[tuple[int, ...], ...],
         Field(description="3 x N rotor position signs S; rotor i sits at L_rod * S_i / sqrt(3) [-]"),
     ] = THESIS_SIGNS
+    arm_scale: Annotated[
+        tuple[Annotated[float, Field(ge=0.2, le=1.0)], ...],
+        Field(description="each rotor's distance from the centre as a share of its full arm [-]; empty: all 1"),
+    ] = ()
 
     @field_validator("sign_pattern")
     @classmethod
@@ -84,10 +88,12 @@ class Vehicle:
         ----------
         normalised
             If True return the normalised displacement P_hat = S/sqrt(3) (unit vectors, used
-            by the design search); otherwise the real positions L_rod*S/sqrt(3) [m].
+            by the design search); otherwise the real positions L_rod*S/sqrt(3) [m]. Either is
+            times ``arm_scale`` per rotor when given.
         """
         scale = 1.0 if normalised else self.rod_length_m
-        return scale * np.asarray(self.sign_pattern, dtype=float) / np.sqrt(3.0)
+        out = scale * np.asarray(self.sign_pattern, dtype=float) / np.sqrt(3.0)
+        return out * np.asarray(self.arm_scale) if self.arm_scale else out
 
 
 @dataclass(frozen=True, config=STRICT)
@@ -153,6 +159,9 @@ class Config:
                 f"design.pair_signs has {len(self.design.pair_signs)} pairs but the vehicle has "
                 f"{self.vehicle.n_rotors} rotors (need one pair per two rotors)"
             )
+        if self.vehicle.arm_scale and len(self.vehicle.arm_scale) != self.vehicle.n_rotors:
+            raise ValueError(f"vehicle.arm_scale has {len(self.vehicle.arm_scale)} entries but the vehicle has "
+                             f"{self.vehicle.n_rotors} rotors")  # fmt: skip
         gain = self.truth.rotor_gain
         if gain is not None and len(gain) != self.vehicle.n_rotors:
             raise ValueError(

@@ -1,0 +1,24 @@
+# The safe depth of the thesis's design (the default preset) with the co-designed vehicles' rule:
+# its walls meeting its casings, in the worst case with the random torques x10 and the model mismatch of
+# spar-worst-safe-depth.yaml; seeds from 25,000 (reserved: they chose nothing). Its rotor check may tilt it
+# by up to 40 degrees, as the co-designed vehicles' (spar-worst-safe-depth-mission-0051.yaml) may.
+#   octospar safe-depth configs/missions/spar-worst-safe-depth-casings.yaml --probability 0.9
+name: spar-worst-safe-depth-casings
+base: {preset: octospar, set: {blade.hull: casings}}
+geometry: spar
+scenario: worst-case
+disturbance: 10
+stations:
+  - {depth_m: 34, hold_s: 2}
+  - {depth_m: 36, hold_s: 2}
+  - {depth_m: 38, hold_s: 2}
+  - {depth_m: 40, hold_s: 2}
+  - {depth_m: 42, hold_s: 2}
+  - {depth_m: 44, hold_s: 2}
+limits: {speed_m_s: 1.5, acceleration_m_s2: 1.0, tilt_deg: 40}
+clearance_m: 0.02
+seed: 25000
+mismatch:
+  truth.mass_scale: {uniform: [0.9, 1.1]}
+  truth.inertia_scale: {uniform: [0.8, 1.2], size: 3}
+  truth.rotor_gain: {uniform: [0.95, 1.05], size: 8}
