@@ -405,3 +405,23 @@ def test_a_rotor_moved_in_along_its_arm_moves_its_torque_arm_and_its_casing_and_
         parse_codesign({"space": {"arm_frac": [0.5, 1.0]}})
     with pytest.raises(InputError, match="vehicle.arm_scale has 3 entries"):
         from_dict({"vehicle": {"arm_scale": [1.0, 0.5, 0.5]}})
+
+
+@pytest.mark.parametrize("sampler", ["tpe", "nsga2"])
+def test_screens_as_constraints_tell_the_sampler_an_infeasible_point_that_no_front_shows(tmp_path, sampler):
+    import optuna
+
+    from octospar.codesign.pareto import flown, front
+    from octospar.codesign.run import codesign
+
+    point = {"D_max_m": 0.5, "c_top": 0.3, "c_bottom": 0.1, "b_frac": 0.2, "rotor": "HQ Prop 5045"}  # cond(V) 238
+    spec = tmp_path / "tiny.yaml"
+    spec.write_text(TINY + f"screens: {{as_constraints: true}}\nsampler: {sampler}\nstart: [{json.dumps(point)}]\n")
+    info = codesign(spec, tmp_path / "study")
+    study = optuna.load_study(study_name="tiny", storage=f"sqlite:///{tmp_path / 'study' / 'study.sqlite3'}")
+    t = study.trials[1]
+    assert t.state == optuna.trial.TrialState.COMPLETE and t.user_attrs["screened"].startswith("cond(V)")
+    assert t.values == [0.0, 10.0, 1e5] and t.system_attrs["constraints"] == [1.0]  # what the sampler reads
+    assert study.trials[0].system_attrs["constraints"] == [-1.0]  # the flown base: feasible
+    assert [x.number for x in flown(study)] == [0] == [x.number for x in front(study)]
+    assert info["screened"] == 1 and info["flights"] == 9

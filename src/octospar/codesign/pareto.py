@@ -39,9 +39,10 @@ def point_row(t: FrozenTrial) -> dict:
 
 
 def flown(study: optuna.Study) -> list[FrozenTrial]:
-    """The complete trials (flown, every objective known), without the twins that took a flown point's numbers."""
+    """The complete trials (flown, every objective known), without the twins that took a flown point's numbers
+    and the screened trials told as infeasible (``screens.as_constraints``)."""
     return [t for t in study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,))
-            if t.values is not None and "same_as" not in t.user_attrs]  # fmt: skip
+            if t.values is not None and "same_as" not in t.user_attrs and "screened" not in t.user_attrs]  # fmt: skip
 
 
 def front(study: optuna.Study) -> list[FrozenTrial]:
@@ -176,7 +177,8 @@ def hypervolume_history(study: optuna.Study) -> list[tuple[int, float]]:
     out, good = [], []
     box = HV_BOX_MISSION if len(study.directions) > 3 else HV_BOX
     for t in sorted(study.get_trials(deepcopy=False), key=lambda t: t.number):
-        if t.state == TrialState.COMPLETE and t.values is not None and not t.user_attrs.get("screen_failed"):
+        told = t.state == TrialState.COMPLETE and t.values is not None and "screened" not in t.user_attrs
+        if told and not t.user_attrs.get("screen_failed"):
             good.append(_values(t))
         out.append((t.number + 1, hypervolume(np.array(good), box) if good else 0.0))
     return out

@@ -160,6 +160,13 @@ class Screens(BaseModel):
     casing_clearance_m: Annotated[
         float, Field(ge=-0.2, le=0.1, description="least casing-casing gap [m]; negative: a common chord allowed")
     ] = 0.0
+    as_constraints: Annotated[
+        bool,
+        Field(
+            description="tell a screened trial as infeasible (a violated constraint), not failed, so the "
+            "sampler learns where the screens are"
+        ),  # fmt: skip
+    ] = False
 
 
 class Battery(BaseModel):

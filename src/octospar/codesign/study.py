@@ -109,11 +109,27 @@ def arms_free(spec: CodesignSpec) -> bool:
 
 def sampler_for(spec: CodesignSpec, parallel: bool = False) -> optuna.samplers.BaseSampler:
     """NSGA-II (``nsga2``, population ``spec.population``) or multi-objective TPE (``tpe``), seeded."""
+    constraints = _screened if spec.screens.as_constraints else None
     if spec.sampler == "tpe":
-        with warnings.catch_warnings():  # multivariate and constant_liar are "experimental" in Optuna 4.9
+        with warnings.catch_warnings():  # multivariate, constant_liar, constraints_func: "experimental" in Optuna 4.9
             warnings.filterwarnings("ignore", category=optuna.exceptions.ExperimentalWarning)
-            return optuna.samplers.TPESampler(seed=spec.seed, multivariate=True, constant_liar=parallel)
-    return optuna.samplers.NSGAIISampler(seed=spec.seed, population_size=spec.population)
+            return optuna.samplers.TPESampler(seed=spec.seed, multivariate=True, constant_liar=parallel,
+                                              constraints_func=constraints)  # fmt: skip
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", category=optuna.exceptions.ExperimentalWarning)
+        return optuna.samplers.NSGAIISampler(seed=spec.seed, population_size=spec.population,
+                                             constraints_func=constraints)  # fmt: skip
+
+
+def _screened(trial: FrozenTrial) -> list[float]:
+    """The one constraint of ``screens.as_constraints``: violated (1) by a screened trial, met (-1) otherwise."""
+    return [1.0 if "screened" in trial.user_attrs else -1.0]
+
+
+def screened_values(spec: CodesignSpec) -> list[float]:
+    """What a screened trial is told with ``screens.as_constraints``: the worst of each objective in the
+    hypervolume's box and beyond (no reach, 10 m after a rotor-out, 100 kW), never on a front."""
+    return [0.0, 10.0, 1e5, *([0.0] if spec.mission is not None else [])]
 
 
 def open_study(spec: CodesignSpec, folder: Path, parallel: bool = False) -> optuna.Study:
@@ -236,7 +252,8 @@ def run_codesign(spec: CodesignSpec, folder: str | Path, *, base_dir: Path = Pat
     t0 = time.perf_counter()
     cands: dict[int, tuple[optuna.Trial, Candidate]] = {}
     twins = {point_key(t.user_attrs.get("point")): t for t in study.get_trials(
-        deepcopy=False, states=(TrialState.COMPLETE,)) if not t.user_attrs.get("same_as")}  # fmt: skip
+        deepcopy=False, states=(TrialState.COMPLETE,)) if not t.user_attrs.get("same_as")
+        and "screened" not in t.user_attrs}  # fmt: skip
 
     def finished(trial: optuna.Trial) -> None:
         if on_trial is not None:
@@ -264,7 +281,10 @@ def run_codesign(spec: CodesignSpec, folder: str | Path, *, base_dir: Path = Pat
         is_thesis = bool(trial.user_attrs.get("thesis"))
         if cand is None or (not scr.passed and not is_thesis):
             trial.set_user_attr("screened", scr.reason)
-            study.tell(trial, state=TrialState.FAIL)  # not PRUNED: Optuna 4.9's multi-objective TPE fails on those
+            if spec.screens.as_constraints:  # infeasible: the sampler learns the screens from it
+                study.tell(trial, screened_values(spec))
+            else:  # not PRUNED: Optuna 4.9's multi-objective TPE fails on those
+                study.tell(trial, state=TrialState.FAIL)
             run.screened += 1
             finished(trial)
             return None
