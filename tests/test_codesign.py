@@ -342,6 +342,11 @@ def test_a_study_with_a_mission_has_its_depth_as_fourth_objective(tmp_path):
     ends = {r["depth_m"]: r["end_reason"] for r in metrics["flights_detail"] if r["kind"] == "mission"}
     assert ends[1.5] == "completed" and ends[60.0].startswith("not planned")
     assert "mission depth [m]" in (tmp_path / "study" / "pareto.md").read_text()
+    flown = next(r for r in metrics["flights_detail"] if r["kind"] == "mission" and r["depth_m"] == 1.5)
+    spec.write_text(spec.read_text().replace("depths: [1.5, 60]}", f"depths: [1.5], max_attitude_deg: "
+                                             f"{0.5 * flown['peak_attitude_error_deg']}}}"))  # fmt: skip
+    strict = codesign(spec, tmp_path / "strict")  # the same flight, its attitude error now over the limit
+    assert strict["front"][0]["mission_depth_m"] == 0.0
 
 
 def test_start_points_are_flown_first_in_the_study_s_own_mode(tmp_path, cli):

@@ -8,7 +8,8 @@
   rows of the rotor's thrust-stand log) at the least-norm hover forces [W];
 * mission depth (with a ``mission`` section): the deepest of its depths to which every run of the
   inspection mission, and every run to each shallower depth, flies in, holds and comes back
-  (``completed``); 0 when the shallowest fails [m]. Runs are the mission's (its scenario, limits and
+  (``completed``), its peak attitude error within ``mission.max_attitude_deg`` where given; 0 when
+  the shallowest fails [m]. Runs are the mission's (its scenario, limits and
   model mismatch: run k draws the k-th mismatch and flies ``mission.seed + k``), flown by the candidate
   with its own config and vehicle. A depth that the rotors cannot give, or that the vehicle cannot
   be planned through, fails without a flight. It is a search objective on few runs; whether a depth
@@ -58,7 +59,8 @@ def mission_parts(spec: CodesignSpec, candidate: Candidate, base_dir: Path = Pat
     for depth in m.depths or sorted({s.depth_m for s in mission.stations}):
         for run in mission_runs(to_depth(mission, depth), config, m.runs):
             out.append({"kind": "mission", "seed": run.seed, "rotor": None, "depth_m": depth,
-                        "mission": run.flight["mission"], "config": run.config, "vehicle": vehicle})  # fmt: skip
+                        "mission": run.flight["mission"], "config": run.config, "vehicle": vehicle,
+                        "max_attitude_deg": m.max_attitude_deg})  # fmt: skip
     return out
 
 
@@ -68,14 +70,19 @@ def _fly_mission(part: dict[str, Any]) -> dict[str, Any]:
     from octospar.inspection.spec import parse_mission
 
     t0 = time.perf_counter()
+    attitude = error = None
     try:
         f = fly_inspection(parse_mission(part["mission"]), config=from_dict(part["config"], source="candidate"),
                            vehicle=VehicleModel.from_dict(part["vehicle"]), seed=part["seed"], with_coverage=False)  # fmt: skip
         status = str(f.metrics["status"])
+        attitude, error = f.metrics.get("peak_attitude_error_deg"), f.metrics.get("peak_pos_error_m")
     except InputError as exc:  # the vehicle cannot be planned to this station (too narrow for it)
         status = f"not planned: {exc}"
+    limit = part.get("max_attitude_deg")
+    passed = status == "completed" and (limit is None or (attitude is not None and attitude <= limit))
     return {"kind": "mission", "rotor": None, "seed": part["seed"], "depth_m": part["depth_m"],
-            "value": float(status == "completed"), "end_reason": status, "wall_s": time.perf_counter() - t0}  # fmt: skip
+            "value": float(passed), "end_reason": status, "peak_attitude_error_deg": attitude,
+            "peak_pos_error_m": error, "wall_s": time.perf_counter() - t0}  # fmt: skip
 
 
 def mission_depth(results: list[dict[str, Any]]) -> float:
@@ -113,8 +120,8 @@ def fly_part(part: dict[str, Any]) -> dict[str, Any]:
     """Fly one flight of :func:`parts`; returns its kind, rotor, seed, value, end reason and wall time.
 
     The value is ``distance_m`` for reach, ``peak_pos_error_after_fault_m`` (inf unless the flight
-    completed with its fault) for survival, 1 for a completed mission and 0 for any other (its status
-    the end reason).
+    completed with its fault) for survival, 1 for a mission that passed (completed, within the attitude
+    limit) and 0 for any other (its status the end reason, with its peak attitude and position errors).
     """
     from octospar.studies.flights import fly
 

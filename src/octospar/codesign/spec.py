@@ -188,7 +188,8 @@ class Battery(BaseModel):
 
 class Mission(BaseModel):
     """The mission objective: the deepest of ``depths`` to which (and to every shallower one) each of ``runs``
-    inspection missions flies in, holds and comes back (:mod:`octospar.codesign.objectives`). The mission
+    inspection missions flies in, holds and comes back (:mod:`octospar.codesign.objectives`), within
+    ``max_attitude_deg`` of its reference attitude where given (the camera's pointing). The mission
     spec gives the scenario, the stations' hold, the limits and the model mismatch; the candidate replaces its
     ``base`` and ``vehicle``, and ``seed`` here replaces its seed (run k flies seed + k)."""
 
@@ -200,6 +201,10 @@ class Mission(BaseModel):
         list[Annotated[float, Field(gt=0, le=200)]],
         Field(min_length=1, max_length=20, description="station depths [m]; empty: the mission's own"),
     ] = []
+    max_attitude_deg: Annotated[
+        float | None,
+        Field(gt=0, le=180, description="a run passes only if its peak attitude error stays within this [deg]"),
+    ] = None
 
     @model_validator(mode="after")
     def _search_seeds(self) -> Mission:
