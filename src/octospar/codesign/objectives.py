@@ -86,7 +86,7 @@ def _fly_mission(part: dict[str, Any]) -> dict[str, Any]:
 
 
 def mission_depth(results: list[dict[str, Any]]) -> float:
-    """The deepest depth whose mission runs, and every shallower depth's, all completed; 0 if none [m]."""
+    """The deepest depth whose mission runs, and every shallower depth's, all passed; 0 if none [m]."""
     ok: dict[float, bool] = {}
     for r in results:
         if r["kind"] == "mission":
