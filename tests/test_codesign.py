@@ -133,8 +133,9 @@ def test_a_killed_trial_is_failed_and_its_point_asked_again(tmp_path):
     import optuna
 
     from octospar.codesign.run import codesign
+    from octospar.codesign.sampling import distributions
     from octospar.codesign.spec import load_codesign
-    from octospar.codesign.study import distributions, open_study
+    from octospar.codesign.study import open_study
 
     spec = tmp_path / "tiny.yaml"
     spec.write_text(TINY.replace("trials: 2", "trials: 1"))
@@ -155,8 +156,9 @@ def test_a_killed_trial_is_failed_and_its_point_asked_again(tmp_path):
 def test_the_shipped_spec_is_valid_and_holds_the_base_design():
     from pathlib import Path
 
+    from octospar.codesign.sampling import distributions
     from octospar.codesign.spec import load_codesign
-    from octospar.codesign.study import base_config, distributions
+    from octospar.codesign.study import base_config
 
     path = Path(__file__).resolve().parents[1] / "configs" / "codesign" / "spar.yaml"
     s = load_codesign(path)
@@ -208,7 +210,8 @@ def test_tpe_asks_past_screened_trials(tmp_path):
     # screened trials are told FAIL, which it leaves out
     import optuna
 
-    from octospar.codesign.study import distributions, open_study
+    from octospar.codesign.sampling import distributions
+    from octospar.codesign.study import open_study
 
     s = parse_codesign({"name": "t", "sampler": "tpe", "reach": {"seeds": [1]}})
     study = open_study(s, tmp_path, parallel=True)
