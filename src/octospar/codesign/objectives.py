@@ -31,6 +31,7 @@ import numpy as np
 
 from octospar.codesign.space import Candidate, rotor_set
 from octospar.codesign.spec import CodesignSpec, geometry_path
+from octospar.errors import InputError
 from octospar.model.vehicle import VehicleModel
 from octospar.params import from_dict, to_dict
 
@@ -65,7 +66,6 @@ def mission_parts(spec: CodesignSpec, candidate: Candidate, base_dir: Path = Pat
 
 
 def _fly_mission(part: dict[str, Any]) -> dict[str, Any]:
-    from octospar.errors import InputError
     from octospar.inspection.fly import fly_inspection
     from octospar.inspection.spec import parse_mission
 

@@ -215,13 +215,8 @@ def directions(point: Point, base: Config) -> np.ndarray:
         a = np.sqrt(np.maximum(1.0 - b**2 - c**2, 0.0))
         signs = np.sign(_pair_directions(np.full(n_rot // 2, 0.5), np.full(n_rot // 2, 0.5), base))
         return signs * np.vstack([a, b, c])
-    if point.c:
-        cs, bs = np.asarray(point.c), np.asarray(point.b)
-    else:
-        up = above(base, n_rot // 2)
-        cs = np.array([point.c_top if u else point.c_bottom for u in up])
-        bs = np.full(len(up), point.b_frac)
-    return _pair_directions(cs, bs, base)
+    pairs = point if point.c else in_mode(point, "pairs", base)  # the family: each pair's c and b from it
+    return _pair_directions(np.asarray(pairs.c), np.asarray(pairs.b), base)
 
 
 def _pair_directions(cs: np.ndarray, b_fracs: np.ndarray, base: Config) -> np.ndarray:

@@ -90,13 +90,6 @@ def open_study(spec: CodesignSpec, folder: Path, parallel: bool = False) -> optu
     return study
 
 
-def _start_points(spec: CodesignSpec) -> list[dict[str, Any]]:
-    """The spec's ``start`` points, the rotor the base's where not given."""
-    from octospar.codesign.spec import BASE_ROTOR
-
-    return [{"rotor": BASE_ROTOR, **p} for p in spec.start]
-
-
 def _kept(attrs: dict[str, Any]) -> dict[str, Any]:
     return {"thesis": True} if attrs.get("thesis") else {}
 
@@ -160,16 +153,16 @@ def run_codesign(spec: CodesignSpec, folder: str | Path, *, base_dir: Path = Pat
         rotor_set(name)
     parallel = workers > 1 or scheduler is not None
     study = open_study(spec, folder, parallel)
-    starts = []
-    for k, p in enumerate(_start_points(spec)):
+    starts = []  # the spec's points in the study's mode (a point without a rotor takes the base's)
+    for k, given in enumerate(spec.start):
         try:
-            starts.append(in_mode(Point.from_dict(p, base), spec.space.directions, base, arms_free(spec)).to_dict())
+            p = in_mode(Point.from_dict(given, base), spec.space.directions, base, arms_free(spec)).to_dict()
         except (KeyError, TypeError, ValueError) as exc:
             raise InputError(f"{source}: start.{k}: incomplete point ({exc})", "start") from None
-    for k, p in enumerate(starts):
         bad = [name for name, d in dists.items() if name not in p or not d._contains(d.to_internal_repr(p[name]))]
         if bad:
             raise InputError(f"{source}: start.{k}: {bad[0]} is missing or outside the space", "start")
+        starts.append(p)
     if not study.trials:
         study.enqueue_trial(thesis, user_attrs={"thesis": True})
         for p in starts:

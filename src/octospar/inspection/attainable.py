@@ -82,9 +82,6 @@ def check(config: Config, vehicle: VehicleModel, trajectory: MissionTrajectory, 
     rot = np.array([rotation_np(q) for q in trajectory.attitude(t)])
     body = np.einsum("nij,ni->nj", rot, world)  # R^T F
     off = np.arccos(np.clip(body[:, 2] / np.maximum(np.linalg.norm(body, axis=1), 1e-12), -1.0, 1.0))
-    # the smallest over time of the best margin over the tilts; the least-norm forces pinv(V) w give a lower
-    # bound of each time's margin, so the times are taken from the lowest bound up, and a time whose bound
-    # is already above the smallest margin found cannot be the minimum and needs no LP
     angle = np.minimum(off, np.radians(tilt_deg))
     shares = (0.25, 0.5, 0.75, 1.0) if tilt_deg > 0 else ()
     tried = np.round(np.stack([body, *(_tilted(body, s * angle) for s in shares)]), 4)  # (shares, n, 3)
