@@ -282,10 +282,25 @@ def test_pose_weights_free_x_only_in_the_tube_and_hold_it_after_a_rotor_is_lost(
 def test_reference_lookahead_is_preview_velocity_and_acceleration_in_one_evaluation():
     cfg = scenario_config(preset("octospar"), "worst-case", disturbance=10.0, geometry="spar")
     ref = Reference(cfg.blade, 0.5, 1.0, "centre_line", "trajectory")
-    for t in (0.5, 3.3, 17.0):  # before the ramp starts, and on it
+    for t in (0.5, 3.3, 17.0, 3.30371):  # before the ramp starts, on it, and off the lookahead's 10 ms grid
         preview, v, a = ref.lookahead(t, 40, 0.01)
         ts = t + 0.01 * np.arange(40)
-        np.testing.assert_array_equal(preview, ref.preview(t, 40, 0.01))
-        np.testing.assert_array_equal(v, ref.velocity(ts))
-        np.testing.assert_array_equal(a, ref.acceleration(ts))
+        # on the grid the times are whole multiples of 10 ms, which t + k 0.01 misses by a rounding error
+        exact = dict(rtol=0, atol=0) if t == 3.30371 else dict(rtol=1e-12, atol=1e-9)
+        np.testing.assert_allclose(preview, ref.preview(t, 40, 0.01), **exact)
+        np.testing.assert_allclose(v, ref.velocity(ts), **exact)
+        np.testing.assert_allclose(a, ref.acceleration(ts), **exact)
     assert np.any(v != 0) and np.any(a != 0)
+
+
+def test_reference_lookahead_on_its_grid_does_not_depend_on_what_was_asked_before():
+    cfg = scenario_config(preset("octospar"), "worst-case", disturbance=10.0, geometry="spar")
+    times = np.round(np.arange(2.0, 9.0, 0.01), 2)
+    fresh = Reference(cfg.blade, 0.5, 1.0, "centre_line", "trajectory")
+    backwards = {t: fresh.lookahead(t, 40, 0.01) for t in times[::-1]}  # each block evaluated anew
+    for t in times[::37]:
+        once = Reference(cfg.blade, 0.5, 1.0, "centre_line", "trajectory").lookahead(t, 40, 0.01)
+        for got, want in zip(backwards[t], once):
+            np.testing.assert_array_equal(got, want)
+    slow = Reference(cfg.blade, 0.5, 1.0, "centre_line", "trajectory").lookahead(3.0, 40, 0.015)  # 5 ms grid
+    np.testing.assert_allclose(slow[0], fresh.preview(3.0, 40, 0.015), rtol=1e-12, atol=1e-12)

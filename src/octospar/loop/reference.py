@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import math
 from dataclasses import dataclass
 from typing import Literal
 
@@ -35,6 +36,7 @@ from octospar.environment import centre_line, oscillation
 from octospar.params import Blade
 
 _H = 0.05  # s, difference step for the reference's velocity and acceleration
+_GRID_BLOCK = 256  # a lookahead's grid positions are evaluated this many samples ahead at a time
 
 
 def _rate_knots(pauses: list[tuple[float, float]], stop_s: float) -> tuple[np.ndarray, np.ndarray]:
@@ -83,11 +85,41 @@ class Differentiated:
         t = np.asarray(t, dtype=float)
         return (self.position(t + _H) - 2 * self.position(t) + self.position(t - _H)) / _H**2
 
+    @functools.cached_property
+    def _grids(self) -> dict[float, tuple[int, np.ndarray]]:
+        """By grid step g [s]: the index i0 of the first kept position and the positions at (i0 + i) g."""
+        return {}
+
+    def _on_grid(self, t: float, n: int, step_s: float) -> np.ndarray | None:
+        """The positions (3, n + 1, 3) [m] at t + k step_s - H, + 0, + H, k = 0..n, read from positions kept at
+        the whole multiples of g, the greatest common divisor of step_s and H (None where t, step_s or H is
+        off that grid). Each is the position at its own multiple of g, computed once for ``_GRID_BLOCK``
+        samples ahead: a loop's lookahead moves one sample a tick, and one evaluation serves hundreds."""
+        us = step_s * 1e6
+        if abs(us - round(us)) > 1e-6:
+            return None
+        g = math.gcd(round(us), round(_H * 1e6)) / 1e6
+        i0 = round(t / g)
+        if abs(t - i0 * g) > 1e-9:
+            return None
+        a, c = round(step_s / g), round(_H / g)
+        lo, hi = i0 - c, i0 + a * n + c
+        start, kept = self._grids.get(g, (0, np.zeros((0, 3))))
+        if lo < start or hi >= start + len(kept):
+            start, kept = lo, self.position(np.arange(lo, hi + a * _GRID_BLOCK + 1) * g)
+            self._grids[g] = start, kept
+        at = i0 - start
+        return np.stack([kept[at + d : at + d + a * n + 1 : a] for d in (-c, 0, c)])
+
     def _lookahead(self, t: float, n: int, step_s: float, with_velocity: bool):
         """[v_ref (zero unless ``with_velocity``), p_ref] at t + k step_s, k = 1..n, and the velocity [m/s]
-        and acceleration [m/s²] at k = 0..n-1, each (n, .), from one evaluation of the position."""
-        ts = t + _steps(n + 1, step_s)
-        p_minus, p, p_plus = self.position(np.concatenate([ts - _H, ts, ts + _H])).reshape(3, n + 1, 3)
+        and acceleration [m/s²] at k = 0..n-1, each (n, .), from the positions on a grid (:meth:`_on_grid`)
+        or, off it, from one evaluation of the position."""
+        grid = self._on_grid(t, n, step_s)
+        if grid is None:
+            ts = t + _steps(n + 1, step_s)
+            grid = self.position(np.concatenate([ts - _H, ts, ts + _H])).reshape(3, n + 1, 3)
+        p_minus, p, p_plus = grid
         v = (p_plus - p_minus) / (2 * _H)
         out = np.zeros((n, 6))
         out[:, 3:] = p[1:]
