@@ -4,9 +4,10 @@
  * cost), D (dead time [samples]), NR (rotors), LIN (the CasADi-generated step and Jacobians (x, w, ext) -> (x+, dx+/dx,
  * dx+/dw)), LIN_SZ_IW and LIN_SZ_W (its work sizes), and that function's code.
  *
- * The OCP state is s = [x (13), f (NR rotor forces), u_prev (NR)]; the dead time's known commands are applied
- * before the OCP, so move j acts at prediction step j + D. One step: f~ = a f + b u (exact lag),
- * x+ = RK4(x, CAM f~), u_prev+ = u. The cost is octospar's residual squared: sqrt(Q) on the state error after
+ * The dead time's known commands are applied before the OCP, so move j acts at prediction step j + D. One step:
+ * f~ = a f + b u (the exact lag of the NR rotor forces), x+ = RK4(x, CAM f~), u_prev+ = u. The rigid body sees the
+ * forces only through their wrench w = CAM f, whose lag is the same, w~ = a w + b CAM u (one lag for all rotors),
+ * so the QP's state is s = [x (13), w (6), u_prev (NR)]: 27 entries instead of the 29 with f, exactly the same QP. The cost is octospar's residual squared: sqrt(Q) on the state error after
  * each step ([v, p, w, q[1:4]] of x less the stage's reference), sqrt(R) on u - u_ff, sqrt(R_d) on
  * u - u_prev. The step linearises at the given states (multiple shooting, the gaps in the QP; or along the
  * rollout of the guess) and solves the linear-quadratic problem by a Riccati recursion that uses the
@@ -16,13 +17,14 @@
 #include <string.h>
 
 #define NX 13
-#define NZ (NX + NR)
-#define NS (NX + 2 * NR)
+#define NW 6
+#define NZ (NX + NW)
+#define NS (NZ + NR)
 /* the active set's tolerance: a free input beyond its bound by more [N], a fixed one whose multiplier has the
  * wrong sign by more [cost/N]; rounding noise below it would make the set flip from pass to pass */
 #define AS_TOL 1e-9
 
-static double Xs[N + 1][NX], Fs[N + 1][NR], PHI[N][NX][NX], GF[N][NX][NR], GAP[N][NX];
+static double Xs[N + 1][NX], Fs[N + 1][NR], PHI[N][NX][NX], GW[N][NX][NW], GAP[N][NX];
 static double KK[N][NR][NS], KF[N][NR], LO[N][NR], HI[N][NR];
 static double QUU[N][NR][NR], QSU[N][NS][NR], QU[N][NR], DU[N][NR], GRAD[N][NR], DX[N + 1][NX];
 /* the value function after each stage, kept for the next active-set pass: the active set changes mostly in
@@ -79,7 +81,7 @@ static void chol_solve(const double L[NR][NR], int m, double* y) {
  * their bounds; stores the gains and each stage's Q-function (for the multipliers). 0, or 2 if a block of the
  * free inputs' Hessian is not positive definite. */
 static int backward(const double* U, const double* u_last, const double* uff, const double* ref, const double* W,
-                    double R, double RD, double a, const int* act, int kstart) {
+                    double R, double RD, double a, const double* cam, const int* act, int kstart) {
   const double b = 1.0 - a;
   static double P[NS][NS], p[NS], pc[NS];
   if (kstart == N - 1) {
@@ -95,7 +97,7 @@ static int backward(const double* U, const double* u_last, const double* uff, co
         P[SEL[j]][SEL[j]] += W[j];
         p[SEL[j]] += W[j] * state_error(Xs[k + 1], ref + 12 * (k + D), j);
       }
-    /* T = [PHI | GF] maps z = (x, f~) to x+; V+ as a quadratic in (z, u): H, Hzu, P's u block, hz, p's u part */
+    /* T = [PHI | GW] maps z = (x, w~) to x+; V+ as a quadratic in (z, u): H, Hzu, P's u block, hz, p's u part */
     /* the gap shifts V+'s gradient: p + P c (c in x only) */
     for (int i = 0; i < NS; i++) {
       double s = 0;
@@ -106,9 +108,9 @@ static int backward(const double* U, const double* u_last, const double* uff, co
     double T[NX][NZ], M[NZ][NS], H[NZ][NZ], Hzu[NZ][NR], hz[NZ];
     for (int i = 0; i < NX; i++) {
       for (int j = 0; j < NX; j++) T[i][j] = PHI[k][i][j];
-      for (int r = 0; r < NR; r++) T[i][NX + r] = GF[k][i][r];
+      for (int c = 0; c < NW; c++) T[i][NX + c] = GW[k][i][c];
     }
-    /* M = T' P[x rows] = T' [Pxx Pxf Pxu] (NZ x NS) */
+    /* M = T' P[x rows] = T' [Pxx Pxw Pxu] (NZ x NS) */
     for (int i = 0; i < NZ; i++) {
       for (int j = 0; j < NS; j++) M[i][j] = 0;
       hz[i] = i >= NX ? pc[i] : 0.0;
@@ -120,7 +122,7 @@ static int backward(const double* U, const double* u_last, const double* uff, co
         hz[i] += t * pc[l];
         for (int j = 0; j < NS; j++) M[i][j] += t * P[l][j];
       }
-    /* H = T' Pxx T + T' Pxf E + E' Pfx T + E' Pff E */
+    /* H = T' Pxx T + T' Pxw E + E' Pwx T + E' Pww E */
     for (int i = 0; i < NZ; i++) { /* the lower triangle, then its mirror */
       for (int j = 0; j <= i; j++) H[i][j] = 0;
       for (int l = 0; l < NX; l++) {
@@ -129,15 +131,38 @@ static int backward(const double* U, const double* u_last, const double* uff, co
       }
       for (int j = 0; j < i; j++) H[j][i] = H[i][j];
     }
+    for (int i = 0; i < NZ; i++) {
+      for (int c = 0; c < NW; c++) {
+        H[i][NX + c] += M[i][NX + c];
+        H[NX + c][i] += M[i][NX + c];
+      }
+      for (int r = 0; r < NR; r++) Hzu[i][r] = M[i][NZ + r] + (i >= NX ? P[i][NZ + r] : 0.0);
+    }
+    for (int d = 0; d < NW; d++)
+      for (int c = 0; c < NW; c++) H[NX + d][NX + c] += P[NX + d][NX + c];
+    /* w~ = a w + b C u (C = CAM): HC = H[:, w] C, and the w rows of Hzu and hz through C */
+    double HC[NZ][NR], CHC[NR][NR], CHzu[NR][NR], Chz[NR];
     for (int i = 0; i < NZ; i++)
       for (int r = 0; r < NR; r++) {
-        H[i][NX + r] += M[i][NX + r];
-        H[NX + r][i] += M[i][NX + r];
-        Hzu[i][r] = M[i][NZ + r] + (i >= NX ? P[i][NZ + r] : 0.0);
+        double t = 0;
+        for (int c = 0; c < NW; c++) t += H[i][NX + c] * cam[c * NR + r];
+        HC[i][r] = t;
       }
-    for (int r = 0; r < NR; r++)
-      for (int c = 0; c < NR; c++) H[NX + r][NX + c] += P[NX + r][NX + c];
-    /* the Q-function in (s, u) with f~ = a f + b u, plus the stage's input cost */
+    for (int r = 0; r < NR; r++) {
+      double t = 0;
+      for (int c = 0; c < NW; c++) t += cam[c * NR + r] * hz[NX + c];
+      Chz[r] = t;
+      for (int q = 0; q < NR; q++) {
+        double h = 0, z = 0;
+        for (int c = 0; c < NW; c++) {
+          h += cam[c * NR + r] * HC[NX + c][q];
+          z += cam[c * NR + r] * Hzu[NX + c][q];
+        }
+        CHC[r][q] = h;
+        CHzu[r][q] = z;
+      }
+    }
+    /* the Q-function in (s, u), plus the stage's input cost */
     const double* u = U + k * NR;
     const double* up = k ? U + (k - 1) * NR : u_last;
     double(*Qsu)[NR] = QSU[k];
@@ -147,17 +172,17 @@ static int backward(const double* U, const double* u_last, const double* uff, co
     for (int i = 0; i < NZ; i++) {
       double scale = i >= NX ? a : 1.0;
       qs[i] = scale * hz[i];
-      for (int r = 0; r < NR; r++) Qus[r][i] = Qsu[i][r] = scale * (b * H[i][NX + r] + Hzu[i][r]);
+      for (int r = 0; r < NR; r++) Qus[r][i] = Qsu[i][r] = scale * (b * HC[i][r] + Hzu[i][r]);
     }
     for (int r = 0; r < NR; r++) {
       double du = u[r] - up[r];
       qs[NZ + r] = -RD * du;
       for (int c = 0; c < NR; c++) {
         Qus[c][NZ + r] = Qsu[NZ + r][c] = r == c ? -RD : 0.0;
-        Quu[r][c] = b * b * H[NX + r][NX + c] + b * (Hzu[NX + r][c] + Hzu[NX + c][r]) + P[NZ + r][NZ + c];
+        Quu[r][c] = b * b * CHC[r][c] + b * (CHzu[r][c] + CHzu[c][r]) + P[NZ + r][NZ + c];
       }
       Quu[r][r] += R + RD;
-      qu[r] = b * hz[NX + r] + pc[NZ + r] + R * (u[r] - uff[k * NR + r]) + RD * du;
+      qu[r] = b * Chz[r] + pc[NZ + r] + R * (u[r] - uff[k * NR + r]) + RD * du;
     }
     /* the inputs on their bounds are fixed there; the free ones: k_F = -Quu_FF^-1 (qu_F + Quu_FC k_C) and
      * K_F = -Quu_FF^-1 Qus_F = -L^-T Y with Y = L^-1 Qus_F; and V(s) = Qss - Y'Y */
@@ -210,7 +235,7 @@ static int backward(const double* U, const double* u_last, const double* uff, co
       for (int r = 0; r < NR; r++) s += Qsu[i][r] * kf[r] + KK[k][r][i] * g[r];
       p[i] = s;
     }
-    /* P = Qss - Y'Y, Qss: H with f~ = a f on (x, f), R_d on the u_prev diagonal (lower triangle, then mirrored) */
+    /* P = Qss - Y'Y, Qss: H with w~ = a w on (x, w), R_d on the u_prev diagonal (lower triangle, then mirrored) */
     for (int i = 0; i < NX; i++)
       for (int j = 0; j <= i; j++) P[i][j] = H[i][j];
     for (int i = NX; i < NZ; i++) {
@@ -236,12 +261,12 @@ static int backward(const double* U, const double* u_last, const double* uff, co
 
 /* Forward pass on the linearised dynamics: the steps DU and the cost's gradient in each input, GRAD (the
  * bound's multiplier where an input is fixed on it). */
-static void forward(double a) {
+static void forward(double a, const double* cam) {
   const double b = 1.0 - a;
   double ds[NS];
   for (int i = 0; i < NS; i++) ds[i] = 0;
   for (int k = 0; k < N; k++) {
-    double ft[NR], xn[NX];
+    double wt[NW], xn[NX];
     for (int r = 0; r < NR; r++) {
       double s = KF[k][r];
       for (int c = 0; c < NS; c++) s += KK[k][r][c] * ds[c];
@@ -252,22 +277,24 @@ static void forward(double a) {
       for (int c = 0; c < NR; c++) g += QUU[k][r][c] * DU[k][c];
       for (int c = 0; c < NS; c++) g += QSU[k][c][r] * ds[c];
       GRAD[k][r] = g;
-      ft[r] = a * ds[NX + r] + b * DU[k][r];
+    }
+    for (int c = 0; c < NW; c++) {
+      double s = 0;
+      for (int r = 0; r < NR; r++) s += cam[c * NR + r] * DU[k][r];
+      wt[c] = a * ds[NX + c] + b * s;
     }
     for (int i = 0; i < NX; i++) {
       double s = 0;
       for (int j = 0; j < NX; j++) s += PHI[k][i][j] * ds[j];
-      for (int r = 0; r < NR; r++) s += GF[k][i][r] * ft[r];
+      for (int c = 0; c < NW; c++) s += GW[k][i][c] * wt[c];
       xn[i] = s + GAP[k][i];
     }
     for (int i = 0; i < NX; i++) {
       ds[i] = xn[i];
       DX[k + 1][i] = xn[i];
     }
-    for (int r = 0; r < NR; r++) {
-      ds[NX + r] = ft[r];
-      ds[NZ + r] = DU[k][r];
-    }
+    for (int c = 0; c < NW; c++) ds[NX + c] = wt[c];
+    for (int r = 0; r < NR; r++) ds[NZ + r] = DU[k][r];
   }
 }
 
@@ -336,11 +363,7 @@ int pose_rti(const double* x0, const double* f0, const double* pending, const do
     for (int i = 0; i < NX; i++) GAP[k][i] = xn[i] - Xs[k + 1][i];
     for (int i = 0; i < NX; i++) {
       for (int j = 0; j < NX; j++) PHI[k][i][j] = jx[j * NX + i];
-      for (int r = 0; r < NR; r++) {
-        double s = 0;
-        for (int c = 0; c < 6; c++) s += jw[c * NX + i] * cam[c * NR + r];
-        GF[k][i][r] = s;
-      }
+      for (int c = 0; c < NW; c++) GW[k][i][c] = jw[c * NX + i];
     }
     if (k + D < NP)
       for (int j = 0; j < 12; j++) cost += W[j] * pow(state_error(Xs[k + 1], ref + 12 * (k + D), j), 2);
@@ -355,12 +378,12 @@ int pose_rti(const double* x0, const double* f0, const double* pending, const do
   int changed = 1, pass = 0, kstart = N - 1;
   while (changed && pass < max_pass) {
     pass++;
-    if (backward(U, u_last, uff, ref, W, R, RD, a, act, kstart)) {
+    if (backward(U, u_last, uff, ref, W, R, RD, a, cam, act, kstart)) {
       info[1] = pass;
       info[2] = 2;
       return 0;
     }
-    forward(a);
+    forward(a, cam);
     changed = 0;
     int last = -1;
     for (int k = 0; k < N; k++)

@@ -5,7 +5,8 @@ One real-time iteration (RTI) of Gauss-Newton SQP is one call of a C function: t
 shooting; the first solve rolls out its guess), a backward Riccati recursion that exploits the step's
 structure (``pose_rti.c``) inside a primal-dual active-set method for the input bounds, and the forward
 pass. The dead time's known commands are applied before the OCP, so the OCP's state is [x (13), f (8),
-u_prev (8)]. The C source is assembled once per model and horizon, compiled with gcc and cached on disk
+u_prev (8)]; the QP carries the rotor forces as their wrench w = CAM f (6 entries, the same lag for every
+rotor), so its state has 27 entries. The C source is assembled once per model and horizon, compiled with gcc and cached on disk
 beside the other compiled functions.
 """
 
