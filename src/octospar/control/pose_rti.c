@@ -20,6 +20,9 @@
 #define NW 6
 #define NZ (NX + NW)
 #define NS (NZ + NR)
+/* rows padded with zeros to whole AVX2 vectors: the products run over whole rows with no scalar remainder */
+#define SP ((NS + 3) / 4 * 4)
+#define ZP ((NZ + 3) / 4 * 4)
 /* the active set's tolerance: a free input beyond its bound by more [N], a fixed one whose multiplier has the
  * wrong sign by more [cost/N]; rounding noise below it would make the set flip from pass to pass */
 #define AS_TOL 1e-9
@@ -30,7 +33,7 @@ static double QUU[N][NR][NR], QSU[N][NS][NR], QU[N][NR], DU[N][NR], GRAD[N][NR],
 /* the value function after each stage, kept for the next active-set pass: the active set changes mostly in
  * the first stages (on recorded spar problems at most the 15th), and a pass redoes only the stages up to
  * the last change (the plans are the same bit for bit; multi-pass solves took 41 % less, p99 18 % less) */
-static double PK[N][NS][NS], PVK[N][NS];
+static double PK[N][NS][SP], PVK[N][NS];
 static double lin_w[LIN_SZ_W > 0 ? LIN_SZ_W : 1];
 static casadi_int lin_iw[LIN_SZ_IW > 0 ? LIN_SZ_IW : 1];
 
@@ -83,7 +86,7 @@ static void chol_solve(const double L[NR][NR], int m, double* y) {
 static int backward(const double* U, const double* u_last, const double* uff, const double* ref, const double* W,
                     double R, double RD, double a, const double* cam, const int* act, int kstart) {
   const double b = 1.0 - a;
-  static double P[NS][NS], p[NS], pc[NS];
+  static double P[NS][SP], p[NS], pc[NS]; /* P's padding columns stay zero */
   if (kstart == N - 1) {
     memset(P, 0, sizeof P);
     memset(p, 0, sizeof p);
@@ -105,14 +108,15 @@ static int backward(const double* U, const double* u_last, const double* uff, co
       pc[i] = p[i] + s;
     }
     /* (loops ordered so that the innermost runs along contiguous rows: the compiler vectorises them) */
-    double T[NX][NZ], M[NZ][NS], H[NZ][NZ], Hzu[NZ][NR], hz[NZ];
+    double T[NX][ZP], M[NZ][SP], H[NZ][ZP], Hzu[NZ][NR], hz[NZ];
     for (int i = 0; i < NX; i++) {
+      for (int j = NZ; j < ZP; j++) T[i][j] = 0.0;
       for (int j = 0; j < NX; j++) T[i][j] = PHI[k][i][j];
       for (int c = 0; c < NW; c++) T[i][NX + c] = GW[k][i][c];
     }
     /* M = T' P[x rows] = T' [Pxx Pxw Pxu] (NZ x NS) */
     for (int i = 0; i < NZ; i++) {
-      for (int j = 0; j < NS; j++) M[i][j] = 0;
+      for (int j = 0; j < SP; j++) M[i][j] = 0;
       hz[i] = i >= NX ? pc[i] : 0.0;
     }
     for (int l = 0; l < NX; l++)
@@ -120,14 +124,14 @@ static int backward(const double* U, const double* u_last, const double* uff, co
         double t = T[l][i];
         if (t == 0.0) continue; /* about half of dx+/dx is structurally zero */
         hz[i] += t * pc[l];
-        for (int j = 0; j < NS; j++) M[i][j] += t * P[l][j];
+        for (int j = 0; j < SP; j++) M[i][j] += t * P[l][j];
       }
     /* H = T' Pxx T + T' Pxw E + E' Pwx T + E' Pww E */
-    for (int i = 0; i < NZ; i++) { /* the lower triangle, then its mirror */
-      for (int j = 0; j <= i; j++) H[i][j] = 0;
+    for (int i = 0; i < NZ; i++) { /* whole rows; the mirror of the lower triangle then overwrites the upper */
+      for (int j = 0; j < ZP; j++) H[i][j] = 0;
       for (int l = 0; l < NX; l++) {
         double m = M[i][l];
-        for (int j = 0; j <= i; j++) H[i][j] += m * T[l][j];
+        for (int j = 0; j < ZP; j++) H[i][j] += m * T[l][j];
       }
       for (int j = 0; j < i; j++) H[j][i] = H[i][j];
     }
@@ -168,7 +172,9 @@ static int backward(const double* U, const double* u_last, const double* uff, co
     double(*Qsu)[NR] = QSU[k];
     double(*Quu)[NR] = QUU[k];
     double* qu = QU[k];
-    double qs[NS], Qus[NR][NS]; /* Qus = Qsu' */
+    double qs[NS], Qus[NR][SP]; /* Qus = Qsu' */
+    for (int r = 0; r < NR; r++)
+      for (int c = NS; c < SP; c++) Qus[r][c] = 0.0;
     for (int i = 0; i < NZ; i++) {
       double scale = i >= NX ? a : 1.0;
       qs[i] = scale * hz[i];
@@ -203,20 +209,20 @@ static int backward(const double* U, const double* u_last, const double* uff, co
     }
     chol_solve(L, m, y);
     for (int i = 0; i < m; i++) kf[idx[i]] = -y[i];
-    static double Y[NR][NS], Z[NR][NS];
+    static double Y[NR][SP], Z[NR][SP];
     for (int i = 0; i < m; i++) {
-      for (int c = 0; c < NS; c++) Y[i][c] = Qus[idx[i]][c];
+      for (int c = 0; c < SP; c++) Y[i][c] = Qus[idx[i]][c];
       for (int l = 0; l < i; l++) {
         double t = L[i][l];
-        for (int c = 0; c < NS; c++) Y[i][c] -= t * Y[l][c];
+        for (int c = 0; c < SP; c++) Y[i][c] -= t * Y[l][c];
       }
-      for (int c = 0; c < NS; c++) Y[i][c] *= inv[i];
+      for (int c = 0; c < SP; c++) Y[i][c] *= inv[i];
     }
     for (int i = m - 1; i >= 0; i--) {
-      for (int c = 0; c < NS; c++) Z[i][c] = Y[i][c];
+      for (int c = 0; c < SP; c++) Z[i][c] = Y[i][c];
       for (int l = i + 1; l < m; l++) {
         double t = L[l][i];
-        for (int c = 0; c < NS; c++) Z[i][c] -= t * Z[l][c];
+        for (int c = 0; c < SP; c++) Z[i][c] -= t * Z[l][c];
       }
       for (int c = 0; c < NS; c++) {
         Z[i][c] *= inv[i];
@@ -235,7 +241,8 @@ static int backward(const double* U, const double* u_last, const double* uff, co
       for (int r = 0; r < NR; r++) s += Qsu[i][r] * kf[r] + KK[k][r][i] * g[r];
       p[i] = s;
     }
-    /* P = Qss - Y'Y, Qss: H with w~ = a w on (x, w), R_d on the u_prev diagonal (lower triangle, then mirrored) */
+    /* P = Qss - Y'Y, Qss: H with w~ = a w on (x, w), R_d on the u_prev diagonal (whole rows, then the lower
+     * triangle mirrored) */
     for (int i = 0; i < NX; i++)
       for (int j = 0; j <= i; j++) P[i][j] = H[i][j];
     for (int i = NX; i < NZ; i++) {
@@ -249,7 +256,7 @@ static int backward(const double* U, const double* u_last, const double* uff, co
     for (int l = 0; l < m; l++)
       for (int i = 0; i < NS; i++) {
         double t = Y[l][i];
-        for (int j = 0; j <= i; j++) P[i][j] -= t * Y[l][j];
+        for (int j = 0; j < SP; j++) P[i][j] -= t * Y[l][j];
       }
     for (int i = 0; i < NS; i++)
       for (int j = 0; j < i; j++) P[j][i] = P[i][j];
