@@ -70,7 +70,8 @@ def _steps(n: int, step_s: float) -> np.ndarray:
 
 class Differentiated:
     """Velocity, acceleration and a preview controller's lookahead as central differences over +-50 ms of
-    the subclass's ``position(t) -> (..., 3)`` [m]."""
+    the subclass's ``position(t) -> (..., 3)`` [m], which must be a function of t alone: the lookahead keeps
+    the positions it computed (:meth:`_on_grid`)."""
 
     def position(self, t) -> np.ndarray:  # pragma: no cover - the subclass's
         raise NotImplementedError
