@@ -7,9 +7,10 @@
  * The dead time's known commands are applied before the OCP, so move j acts at prediction step j + D. One step:
  * f~ = a f + b u (the exact lag of the NR rotor forces), x+ = RK4(x, CAM f~), u_prev+ = u. The rigid body sees the
  * forces only through their wrench w = CAM f, whose lag is the same, w~ = a w + b CAM u (one lag for all rotors),
- * so the QP's state is s = [x (13), w (6), u_prev (NR)]: 27 entries instead of the 29 with f, exactly the same QP. The cost is octospar's residual squared: sqrt(Q) on the state error after
- * each step ([v, p, w, q[1:4]] of x less the stage's reference), sqrt(R) on u - u_ff, sqrt(R_d) on
- * u - u_prev. The step linearises at the given states (multiple shooting, the gaps in the QP; or along the
+ * so the QP's state is s = [x (13), w (6), u_prev (NR)]: 27 entries for eight rotors instead of the 29 with f,
+ * and exactly the same QP. The cost is octospar's residual squared: sqrt(Q) on the state error after each step
+ * ([v, p, w, q[1:4]] of x less the stage's reference), sqrt(R) on u - u_ff, sqrt(R_d) on u - u_prev. The step
+ * linearises at the given states (multiple shooting, the gaps in the QP; or along the
  * rollout of the guess) and solves the linear-quadratic problem by a Riccati recursion that uses the
  * structure of the step (the lag is diagonal, u_prev does not feed the dynamics), inside a primal-dual
  * active-set method for the input bounds. */
