@@ -304,3 +304,6 @@ def test_reference_lookahead_on_its_grid_does_not_depend_on_what_was_asked_befor
             np.testing.assert_array_equal(got, want)
     slow = Reference(cfg.blade, 0.5, 1.0, "centre_line", "trajectory").lookahead(3.0, 40, 0.015)  # 5 ms grid
     np.testing.assert_allclose(slow[0], fresh.preview(3.0, 40, 0.015), rtol=1e-12, atol=1e-12)
+    odd = Reference(cfg.blade, 0.5, 1.0, "centre_line", "trajectory")  # a 10 us grid: looked ahead directly
+    np.testing.assert_array_equal(odd.lookahead(3.0, 40, 0.01001)[0], odd.preview(3.0, 40, 0.01001))
+    assert not odd._grids

@@ -12,7 +12,7 @@
  * ([v, p, w, q[1:4]] of x less the stage's reference), sqrt(R) on u - u_ff, sqrt(R_d) on u - u_prev. The step
  * linearises at the given states (multiple shooting, the gaps in the QP; or along the
  * rollout of the guess) and solves the linear-quadratic problem by a Riccati recursion that uses the
- * structure of the step (the lag is diagonal, u_prev does not feed the dynamics), inside a primal-dual
+ * structure of the step (one lag for every rotor, u_prev does not feed the dynamics), inside a primal-dual
  * active-set method for the input bounds. */
 
 #include <string.h>

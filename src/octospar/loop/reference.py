@@ -37,6 +37,9 @@ from octospar.params import Blade
 
 _H = 0.05  # s, difference step for the reference's velocity and acceleration
 _GRID_BLOCK = 256  # a lookahead's grid positions are evaluated this many samples ahead at a time
+#: the finest grid [µs]: a finer one (a sample time sharing few factors with 50 ms) would evaluate more positions
+#: per tick than the direct lookahead's 3 (n + 1), so it is looked ahead directly
+_GRID_MIN_US = 1000
 
 
 def _rate_knots(pauses: list[tuple[float, float]], stop_s: float) -> tuple[np.ndarray, np.ndarray]:
@@ -94,20 +97,24 @@ class Differentiated:
     def _on_grid(self, t: float, n: int, step_s: float) -> np.ndarray | None:
         """The positions (3, n + 1, 3) [m] at t + k step_s - H, + 0, + H, k = 0..n, read from positions kept at
         the whole multiples of g, the greatest common divisor of step_s and H (None where t, step_s or H is
-        off that grid). Each is the position at its own multiple of g, computed once for ``_GRID_BLOCK``
-        samples ahead: a loop's lookahead moves one sample a tick, and one evaluation serves hundreds."""
+        off that grid, or g is under ``_GRID_MIN_US``). Each is the position at its own multiple of g, computed
+        once for ``_GRID_BLOCK`` samples ahead: a loop's lookahead moves one sample a tick, and one evaluation
+        serves hundreds."""
         us = step_s * 1e6
-        if abs(us - round(us)) > 1e-6:
+        if not (math.isfinite(us) and math.isfinite(t)) or abs(us - round(us)) > 1e-6 or round(us) < 1:
             return None
-        g = math.gcd(round(us), round(_H * 1e6)) / 1e6
+        g_us = math.gcd(round(us), round(_H * 1e6))  # [µs]
+        if g_us < _GRID_MIN_US:
+            return None
+        g = g_us / 1e6
         i0 = round(t / g)
         if abs(t - i0 * g) > 1e-9:
             return None
-        a, c = round(step_s / g), round(_H / g)
+        a, c = round(us) // g_us, round(_H * 1e6) // g_us
         lo, hi = i0 - c, i0 + a * n + c
         start, kept = self._grids.get(g, (0, np.zeros((0, 3))))
-        if lo < start or hi >= start + len(kept):
-            start, kept = lo, self.position(np.arange(lo, hi + a * _GRID_BLOCK + 1) * g)
+        if lo < start or hi >= start + len(kept):  # the times in whole µs, then one division: correctly rounded
+            start, kept = lo, self.position(np.arange(lo, hi + a * _GRID_BLOCK + 1) * float(g_us) / 1e6)
             self._grids[g] = start, kept
         at = i0 - start
         return np.stack([kept[at + d : at + d + a * n + 1 : a] for d in (-c, 0, c)])
