@@ -6,8 +6,8 @@ shooting; the first solve rolls out its guess), a backward Riccati recursion tha
 structure (``pose_rti.c``) inside a primal-dual active-set method for the input bounds, and the forward
 pass. The dead time's known commands are applied before the OCP, so the OCP's state is [x (13), f (8),
 u_prev (8)]; the QP carries the rotor forces as their wrench w = CAM f (6 entries, the same lag for every
-rotor), so its state has 27 entries. The C source is assembled once per model and horizon, compiled with gcc and cached on disk
-beside the other compiled functions.
+rotor), so its state has 27 entries. The C source is assembled once per model and horizon, compiled with
+gcc and cached on disk beside the other compiled functions.
 """
 
 from __future__ import annotations

@@ -71,6 +71,18 @@ def _steps(n: int, step_s: float) -> np.ndarray:
     return out
 
 
+@functools.cache
+def _grid_of(step_s: float) -> tuple[int, int, int] | None:
+    """The lookahead's grid for a sample time step_s [s]: g = gcd(step_s, H) [µs] and step_s and H in steps
+    of g; None where step_s is not a positive whole number of µs or g is under ``_GRID_MIN_US``."""
+    us = step_s * 1e6
+    if not math.isfinite(us) or abs(us - round(us)) > 1e-6 or round(us) < 1:
+        return None
+    h_us = round(_H * 1e6)
+    g_us = math.gcd(round(us), h_us)
+    return (g_us, round(us) // g_us, h_us // g_us) if g_us >= _GRID_MIN_US else None
+
+
 class Differentiated:
     """Velocity, acceleration and a preview controller's lookahead as central differences over +-50 ms of
     the subclass's ``position(t) -> (..., 3)`` [m], which must be a function of t alone: the lookahead keeps
@@ -90,8 +102,8 @@ class Differentiated:
         return (self.position(t + _H) - 2 * self.position(t) + self.position(t - _H)) / _H**2
 
     @functools.cached_property
-    def _grids(self) -> dict[float, tuple[int, np.ndarray]]:
-        """By grid step g [s]: the index i0 of the first kept position and the positions at (i0 + i) g."""
+    def _grids(self) -> dict[int, tuple[int, np.ndarray]]:
+        """By grid step g [µs]: the index i0 of the first kept position and the positions at (i0 + i) g."""
         return {}
 
     def _on_grid(self, t: float, n: int, step_s: float) -> np.ndarray | None:
@@ -100,22 +112,19 @@ class Differentiated:
         off that grid, or g is under ``_GRID_MIN_US``). Each is the position at its own multiple of g, computed
         once for ``_GRID_BLOCK`` samples ahead: a loop's lookahead moves one sample a tick, and one evaluation
         serves hundreds."""
-        us = step_s * 1e6
-        if not (math.isfinite(us) and math.isfinite(t)) or abs(us - round(us)) > 1e-6 or round(us) < 1:
+        grid = _grid_of(step_s)
+        if grid is None or not math.isfinite(t):
             return None
-        g_us = math.gcd(round(us), round(_H * 1e6))  # [µs]
-        if g_us < _GRID_MIN_US:
-            return None
+        g_us, a, c = grid
         g = g_us / 1e6
         i0 = round(t / g)
         if abs(t - i0 * g) > 1e-9:
             return None
-        a, c = round(us) // g_us, round(_H * 1e6) // g_us
         lo, hi = i0 - c, i0 + a * n + c
-        start, kept = self._grids.get(g, (0, np.zeros((0, 3))))
+        start, kept = self._grids.get(g_us, (0, np.zeros((0, 3))))
         if lo < start or hi >= start + len(kept):  # the times in whole µs, then one division: correctly rounded
             start, kept = lo, self.position(np.arange(lo, hi + a * _GRID_BLOCK + 1) * float(g_us) / 1e6)
-            self._grids[g] = start, kept
+            self._grids[g_us] = start, kept
         at = i0 - start
         return np.stack([kept[at + d : at + d + a * n + 1 : a] for d in (-c, 0, c)])
 
