@@ -28,13 +28,66 @@
  * wrong sign by more [cost/N]; rounding noise below it would make the set flip from pass to pass */
 #define AS_TOL 1e-9
 
+/* Products of a matrix and rows of whole vectors, C[i][:] (+)= or -= sum_l A(i, l) B[l][:], two rows of C held in
+ * registers over all l (the row-by-row form was bound by its stores). The sums run over l in order, so every
+ * entry is that of the plain loop bit for bit, in every build. A(i, l) = A[i * ai + l * al]. GCC's vector
+ * extension: 4 doubles where the build has AVX, 2 (SSE2) otherwise. */
+#ifdef __AVX__
+#define VL 4
+#else
+#define VL 2
+#endif
+typedef double vd __attribute__((vector_size(VL * sizeof(double))));
+static inline vd ld(const double* p) {
+  vd r;
+  memcpy(&r, p, sizeof r);
+  return r;
+}
+static inline void st(double* p, vd v) { memcpy(p, &v, sizeof v); }
+#define ROW_PRODUCT(NAME, NV, OP)                                                                                \
+  static inline __attribute__((always_inline)) void NAME(int n, int nl, const double* A, int ai, int al,     \
+                                                         const double* B, int ldb, double* C, int ldc,       \
+                                                         int zero) {                                         \
+    int i = 0;                                                                                               \
+    for (; i + 1 < n; i += 2) {                                                                              \
+      vd c0[NV], c1[NV];                                                                                     \
+      for (int v = 0; v < NV; v++) {                                                                         \
+        c0[v] = zero ? (vd){0} : ld(C + i * ldc + VL * v);                                                   \
+        c1[v] = zero ? (vd){0} : ld(C + (i + 1) * ldc + VL * v);                                             \
+      }                                                                                                      \
+      for (int l = 0; l < nl; l++) {                                                                         \
+        const double a0 = A[i * ai + l * al], a1 = A[(i + 1) * ai + l * al];                                 \
+        for (int v = 0; v < NV; v++) {                                                                       \
+          const vd b = ld(B + l * ldb + VL * v);                                                             \
+          c0[v] OP a0 * b;                                                                                   \
+          c1[v] OP a1 * b;                                                                                   \
+        }                                                                                                    \
+      }                                                                                                      \
+      for (int v = 0; v < NV; v++) {                                                                         \
+        st(C + i * ldc + VL * v, c0[v]);                                                                     \
+        st(C + (i + 1) * ldc + VL * v, c1[v]);                                                               \
+      }                                                                                                      \
+    }                                                                                                        \
+    for (; i < n; i++) {                                                                                     \
+      vd c0[NV];                                                                                             \
+      for (int v = 0; v < NV; v++) c0[v] = zero ? (vd){0} : ld(C + i * ldc + VL * v);                        \
+      for (int l = 0; l < nl; l++)                                                                           \
+        for (int v = 0; v < NV; v++) c0[v] OP A[i * ai + l * al] * ld(B + l * ldb + VL * v);                 \
+      for (int v = 0; v < NV; v++) st(C + i * ldc + VL * v, c0[v]);                                          \
+    }                                                                                                        \
+  }
+ROW_PRODUCT(add_rows_s, SP / VL, +=)
+ROW_PRODUCT(add_rows_z, ZP / VL, +=)
+ROW_PRODUCT(sub_rows_s, SP / VL, -=)
+
 static double Xs[N + 1][NX], Fs[N + 1][NR], PHI[N][NX][NX], GW[N][NX][NW], GAP[N][NX];
-static double KK[N][NR][NS], KF[N][NR], LO[N][NR], HI[N][NR];
-static double QUU[N][NR][NR], QSU[N][NS][NR], QU[N][NR], DU[N][NR], GRAD[N][NR], DX[N + 1][NX];
-/* the value function after each stage, kept for the next active-set pass: the active set changes mostly in
- * the first stages (on recorded spar problems at most the 15th), and a pass redoes only the stages up to
- * the last change (the plans are the same bit for bit; multi-pass solves took 41 % less, p99 18 % less) */
-static double PK[N][NS][SP], PVK[N][NS];
+static double KK[N][NR][SP], KF[N][NR], LO[N][NR], HI[N][NR];
+static double QUU[N][NR][NR], QUS[N][NR][SP], QU[N][NR], DU[N][NR], GRAD[N][NR], DX[N + 1][NX];
+/* the value function of each s_k plus s_k's state cost (1/2 s'PK s + PVK's), its padding columns zero; kept for the
+ * next active-set pass: the active set changes mostly in the first stages (on recorded spar problems at most the
+ * 15th), and a pass redoes only the stages up to the last change (the plans are the same bit for bit; multi-pass
+ * solves took 41 % less, p99 18 % less) */
+static double PK[N + 1][NS][SP], PVK[N + 1][SP];
 static double lin_w[LIN_SZ_W > 0 ? LIN_SZ_W : 1];
 static casadi_int lin_iw[LIN_SZ_IW > 0 ? LIN_SZ_IW : 1];
 
@@ -51,6 +104,15 @@ static const int SEL[12] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 10, 11, 12};
 
 /* ref: one stage's 12 entries [v, p, w, q[1:4]] */
 static double state_error(const double* x, const double* ref, int j) { return x[SEL[j]] - ref[j]; }
+
+/* Adds the state cost of s_k, if it has one, to the quadratic 1/2 s'P s + p's (the deviation along the guess). */
+static void state_cost(int k, const double* ref, const double* W, double P[NS][SP], double* p) {
+  if (k + D > NP) return;
+  for (int j = 0; j < 12; j++) {
+    P[SEL[j]][SEL[j]] += W[j];
+    p[SEL[j]] += W[j] * state_error(Xs[k], ref + 12 * (k - 1 + D), j);
+  }
+}
 
 /* Cholesky of the rows/cols `idx` (m of them) of the NR x NR matrix H into L (lower, m x m); 0 if not PD. */
 static int cholesky(const double H[NR][NR], const int* idx, int m, double L[NR][NR]) {
@@ -87,20 +149,13 @@ static void chol_solve(const double L[NR][NR], int m, double* y) {
 static int backward(const double* U, const double* u_last, const double* uff, const double* ref, const double* W,
                     double R, double RD, double a, const double* cam, const int* act, int kstart) {
   const double b = 1.0 - a;
-  static double P[NS][SP], p[NS], pc[NS]; /* P's padding columns stay zero */
   if (kstart == N - 1) {
-    memset(P, 0, sizeof P);
-    memset(p, 0, sizeof p);
-  } else { /* stages after kstart are those of the last pass: start from its value function there */
-    memcpy(P, PK[kstart + 1], sizeof P);
-    memcpy(p, PVK[kstart + 1], sizeof p);
-  }
+    memset(PK[N], 0, sizeof PK[N]);
+    memset(PVK[N], 0, sizeof PVK[N]);
+    state_cost(N, ref, W, PK[N], PVK[N]);
+  } /* else the stages after kstart are those of the last pass: start from its value function there */
   for (int k = kstart; k >= 0; k--) {
-    if (k + 1 + D <= NP) /* the state cost of s_{k+1} */
-      for (int j = 0; j < 12; j++) {
-        P[SEL[j]][SEL[j]] += W[j];
-        p[SEL[j]] += W[j] * state_error(Xs[k + 1], ref + 12 * (k + D), j);
-      }
+    double(*P)[SP] = PK[k + 1], *p = PVK[k + 1], (*Pn)[SP] = PK[k], *pn = PVK[k], pc[NS];
     /* T = [PHI | GW] maps z = (x, w~) to x+; V+ as a quadratic in (z, u): H, Hzu, P's u block, hz, p's u part */
     /* the gap shifts V+'s gradient: p + P c (c in x only) */
     for (int i = 0; i < NS; i++) {
@@ -117,25 +172,15 @@ static int backward(const double* U, const double* u_last, const double* uff, co
     }
     /* M = T' P[x rows] = T' [Pxx Pxw Pxu] (NZ x NS) */
     for (int i = 0; i < NZ; i++) {
-      for (int j = 0; j < SP; j++) M[i][j] = 0;
-      hz[i] = i >= NX ? pc[i] : 0.0;
+      double s = i >= NX ? pc[i] : 0.0;
+      for (int l = 0; l < NX; l++) s += T[l][i] * pc[l];
+      hz[i] = s;
     }
-    for (int l = 0; l < NX; l++)
-      for (int i = 0; i < NZ; i++) {
-        double t = T[l][i];
-        if (t == 0.0) continue; /* about half of dx+/dx is structurally zero */
-        hz[i] += t * pc[l];
-        for (int j = 0; j < SP; j++) M[i][j] += t * P[l][j];
-      }
-    /* H = T' Pxx T + T' Pxw E + E' Pwx T + E' Pww E */
-    for (int i = 0; i < NZ; i++) { /* whole rows; the mirror of the lower triangle then overwrites the upper */
-      for (int j = 0; j < ZP; j++) H[i][j] = 0;
-      for (int l = 0; l < NX; l++) {
-        double m = M[i][l];
-        for (int j = 0; j < ZP; j++) H[i][j] += m * T[l][j];
-      }
+    add_rows_s(NZ, NX, &T[0][0], 1, ZP, &P[0][0], SP, &M[0][0], SP, 1);
+    /* H = T' Pxx T + T' Pxw E + E' Pwx T + E' Pww E: whole rows, then the lower triangle mirrored */
+    add_rows_z(NZ, NX, &M[0][0], SP, 1, &T[0][0], ZP, &H[0][0], ZP, 1);
+    for (int i = 0; i < NZ; i++)
       for (int j = 0; j < i; j++) H[j][i] = H[i][j];
-    }
     for (int i = 0; i < NZ; i++) {
       for (int c = 0; c < NW; c++) {
         H[i][NX + c] += M[i][NX + c];
@@ -170,22 +215,21 @@ static int backward(const double* U, const double* u_last, const double* uff, co
     /* the Q-function in (s, u), plus the stage's input cost */
     const double* u = U + k * NR;
     const double* up = k ? U + (k - 1) * NR : u_last;
-    double(*Qsu)[NR] = QSU[k];
     double(*Quu)[NR] = QUU[k];
     double* qu = QU[k];
-    double qs[NS], Qus[NR][SP]; /* Qus = Qsu' */
-    for (int r = 0; r < NR; r++)
-      for (int c = NS; c < SP; c++) Qus[r][c] = 0.0;
+    double(*Qus)[SP] = QUS[k]; /* the Hessian's (u, s) block, its padding columns zero */
+    double qs[SP];
+    for (int c = NS; c < SP; c++) qs[c] = 0.0;
     for (int i = 0; i < NZ; i++) {
       double scale = i >= NX ? a : 1.0;
       qs[i] = scale * hz[i];
-      for (int r = 0; r < NR; r++) Qus[r][i] = Qsu[i][r] = scale * (b * HC[i][r] + Hzu[i][r]);
+      for (int r = 0; r < NR; r++) Qus[r][i] = scale * (b * HC[i][r] + Hzu[i][r]);
     }
     for (int r = 0; r < NR; r++) {
       double du = u[r] - up[r];
       qs[NZ + r] = -RD * du;
       for (int c = 0; c < NR; c++) {
-        Qus[c][NZ + r] = Qsu[NZ + r][c] = r == c ? -RD : 0.0;
+        Qus[c][NZ + r] = r == c ? -RD : 0.0;
         Quu[r][c] = b * b * CHC[r][c] + b * (CHzu[r][c] + CHzu[c][r]) + P[NZ + r][NZ + c];
       }
       Quu[r][r] += R + RD;
@@ -199,7 +243,7 @@ static int backward(const double* U, const double* u_last, const double* uff, co
     for (int r = 0; r < NR; r++) {
       kf[r] = ak[r] < 0 ? LO[k][r] : ak[r] > 0 ? HI[k][r] : 0.0;
       if (!ak[r]) idx[m++] = r;
-      for (int c = 0; c < NS; c++) KK[k][r][c] = 0;
+      else memset(KK[k][r], 0, sizeof KK[k][r]); /* the free inputs' rows are written below */
     }
     if (!cholesky(Quu, idx, m, L)) return 2;
     double y[NR];
@@ -211,23 +255,28 @@ static int backward(const double* U, const double* u_last, const double* uff, co
     chol_solve(L, m, y);
     for (int i = 0; i < m; i++) kf[idx[i]] = -y[i];
     static double Y[NR][SP], Z[NR][SP];
-    for (int i = 0; i < m; i++) {
-      for (int c = 0; c < SP; c++) Y[i][c] = Qus[idx[i]][c];
+    for (int i = 0; i < m; i++) { /* each row held in registers */
+      vd row[SP / VL];
+      for (int v = 0; v < SP / VL; v++) row[v] = ld(Qus[idx[i]] + VL * v);
       for (int l = 0; l < i; l++) {
-        double t = L[i][l];
-        for (int c = 0; c < SP; c++) Y[i][c] -= t * Y[l][c];
+        const double t = L[i][l];
+        for (int v = 0; v < SP / VL; v++) row[v] -= t * ld(Y[l] + VL * v);
       }
-      for (int c = 0; c < SP; c++) Y[i][c] *= inv[i];
+      const double s = inv[i];
+      for (int v = 0; v < SP / VL; v++) st(Y[i] + VL * v, row[v] * s);
     }
     for (int i = m - 1; i >= 0; i--) {
-      for (int c = 0; c < SP; c++) Z[i][c] = Y[i][c];
+      vd row[SP / VL];
+      for (int v = 0; v < SP / VL; v++) row[v] = ld(Y[i] + VL * v);
       for (int l = i + 1; l < m; l++) {
-        double t = L[l][i];
-        for (int c = 0; c < SP; c++) Z[i][c] -= t * Z[l][c];
+        const double t = L[l][i];
+        for (int v = 0; v < SP / VL; v++) row[v] -= t * ld(Z[l] + VL * v);
       }
-      for (int c = 0; c < NS; c++) {
-        Z[i][c] *= inv[i];
-        KK[k][idx[i]][c] = -Z[i][c];
+      const double s = inv[i];
+      for (int v = 0; v < SP / VL; v++) {
+        row[v] *= s;
+        st(Z[i] + VL * v, row[v]);
+        st(KK[k][idx[i]] + VL * v, -row[v]);
       }
     }
     /* p = qs + Qsu k + K'(Quu k + qu) */
@@ -237,32 +286,26 @@ static int backward(const double* U, const double* u_last, const double* uff, co
       g[r] = qu[r];
       for (int c = 0; c < NR; c++) g[r] += Quu[r][c] * kf[c];
     }
-    for (int i = 0; i < NS; i++) {
-      double s = qs[i];
-      for (int r = 0; r < NR; r++) s += Qsu[i][r] * kf[r] + KK[k][r][i] * g[r];
-      p[i] = s;
-    }
-    /* P = Qss - Y'Y, Qss: H with w~ = a w on (x, w), R_d on the u_prev diagonal (whole rows, then the lower
-     * triangle mirrored) */
-    for (int i = 0; i < NX; i++)
-      for (int j = 0; j <= i; j++) P[i][j] = H[i][j];
-    for (int i = NX; i < NZ; i++) {
-      for (int j = 0; j < NX; j++) P[i][j] = a * H[i][j];
-      for (int j = NX; j <= i; j++) P[i][j] = a * a * H[i][j];
-    }
-    for (int i = NZ; i < NS; i++) {
-      for (int j = 0; j < i; j++) P[i][j] = 0.0;
-      P[i][i] = RD;
-    }
-    for (int l = 0; l < m; l++)
-      for (int i = 0; i < NS; i++) {
-        double t = Y[l][i];
-        for (int j = 0; j < SP; j++) P[i][j] -= t * Y[l][j];
+    for (int v = 0; v < SP / VL; v++) {
+      vd s = ld(qs + VL * v);
+      for (int r = 0; r < NR; r++) {
+        const double kr = kf[r], gr = g[r];
+        s += ld(Qus[r] + VL * v) * kr + ld(KK[k][r] + VL * v) * gr;
       }
-    for (int i = 0; i < NS; i++)
-      for (int j = 0; j < i; j++) P[j][i] = P[i][j];
-    memcpy(PK[k], P, sizeof P);
-    memcpy(PVK[k], p, sizeof p);
+      st(pn + VL * v, s);
+    }
+    /* P = Qss - Y'Y, Qss: H with w~ = a w on (x, w), R_d on the u_prev diagonal. Qss is symmetric and each
+     * entry's products are summed in the same order as its mirror's, so P is symmetric bit for bit. */
+    const double aa = a * a;
+    for (int i = 0; i < NZ; i++) {
+      for (int j = 0; j < NX; j++) Pn[i][j] = i < NX ? H[i][j] : a * H[i][j];
+      for (int j = NX; j < NZ; j++) Pn[i][j] = i < NX ? a * H[i][j] : aa * H[i][j];
+      for (int j = NZ; j < NS; j++) Pn[i][j] = 0.0;
+    }
+    for (int i = NZ; i < NS; i++)
+      for (int j = 0; j < NS; j++) Pn[i][j] = i == j ? RD : 0.0;
+    sub_rows_s(NS, m, &Y[0][0], 1, SP, &Y[0][0], SP, &Pn[0][0], SP, 0);
+    if (k) state_cost(k, ref, W, Pn, pn);
   }
   return 0;
 }
@@ -283,7 +326,7 @@ static void forward(double a, const double* cam) {
     for (int r = 0; r < NR; r++) {
       double g = QU[k][r];
       for (int c = 0; c < NR; c++) g += QUU[k][r][c] * DU[k][c];
-      for (int c = 0; c < NS; c++) g += QSU[k][c][r] * ds[c];
+      for (int c = 0; c < NS; c++) g += QUS[k][r][c] * ds[c];
       GRAD[k][r] = g;
     }
     for (int c = 0; c < NW; c++) {
