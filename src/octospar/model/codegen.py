@@ -65,6 +65,12 @@ LEAN_FLAGS = ("-fno-tree-ch", "-fno-tree-vrp", "-fno-thread-jumps", "-fno-gcse",
               "-fno-tree-pre")  # fmt: skip
 #: C files larger than this [bytes] are compiled with :data:`LEAN_FLAGS`
 LARGE_C_BYTES = 1_000_000
+#: gcc flags of every generated function. CasADi's helpers (casadi_sq, casadi_fmax, ...) are global functions,
+#: which -fPIC may not inline without -fno-semantic-interposition: with it the spar plant's ten steps took
+#: 39 us instead of 51 us, the numbers the same bit for bit
+CFLAGS = ("-O3", "-fno-semantic-interposition")
+#: in the cached libraries' names, so a change of flags compiles again
+_FLAGS_TAG = hashlib.sha1(" ".join(CFLAGS).encode()).hexdigest()[:6]
 
 
 def compiled_count() -> int:
@@ -107,7 +113,7 @@ def build_library(
 
 
 def _compile(fn: ca.Function, kind: str) -> ca.Function | None:
-    """C-compile ``fn`` with gcc -O3 (and :data:`LEAN_FLAGS` for a large file), cached on disk by its name and
+    """C-compile ``fn`` with :data:`CFLAGS` (and :data:`LEAN_FLAGS` for a large file), cached on disk by its name and
     CasADi's version; None if no compiler works.
 
     Only :func:`native` calls it, with ``fn`` renamed by :func:`content_named`: the name says what ``fn``
@@ -122,7 +128,7 @@ def _compile(fn: ca.Function, kind: str) -> ca.Function | None:
     # The C file's name prefixes every helper symbol: it must differ between functions, or two
     # loaded libraries would resolve each other's helpers (the dynamic linker takes the first).
     stem = fn.name()
-    lib = cache_dir(kind) / f"{stem}_casadi{ca.CasadiMeta.version()}.so"
+    lib = cache_dir(kind) / f"{stem}_casadi{ca.CasadiMeta.version()}_{_FLAGS_TAG}.so"
     if not lib.exists():
         with tempfile.TemporaryDirectory(dir=lib.parent) as tmp:
             gen = ca.CodeGenerator(f"{stem}.c", {"with_header": False})
@@ -133,7 +139,7 @@ def _compile(fn: ca.Function, kind: str) -> ca.Function | None:
             size = c_file.stat().st_size
             lean = LEAN_FLAGS if size > LARGE_C_BYTES else ()
             _notice(stem, size, lib.parent)
-            error = build_library(cc, c_file, out, lib, ("-O3", *lean))
+            error = build_library(cc, c_file, out, lib, (*CFLAGS, *lean))
             if error is not None:
                 _uncompiled(f"{cc} could not compile {stem}.c ({error[:120]})")
                 return None
