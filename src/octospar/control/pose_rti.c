@@ -80,7 +80,8 @@ ROW_PRODUCT(add_rows_s, SP / VL, +=)
 ROW_PRODUCT(add_rows_z, ZP / VL, +=)
 ROW_PRODUCT(sub_rows_s, SP / VL, -=)
 
-static double Xs[N + 1][NX], Fs[N + 1][NR], PHI[N][NX][NX], GW[N][NX][NW], GAP[N][NX];
+/* TT[k] = [dx+/dx | dx+/dw] of step k (NX x ZP, its padding zero) */
+static double Xs[N + 1][NX], Fs[N + 1][NR], TT[N][NX][ZP], GAP[N][NX];
 static double KK[N][NR][SP], KF[N][NR], LO[N][NR], HI[N][NR];
 static double QUU[N][NR][NR], QUS[N][NR][SP], QU[N][NR], DU[N][NR], GRAD[N][NR], DX[N + 1][NX];
 /* the value function of each s_k plus s_k's state cost (1/2 s'PK s + PVK's), its padding columns zero; kept for the
@@ -164,12 +165,8 @@ static int backward(const double* U, const double* u_last, const double* uff, co
       pc[i] = p[i] + s;
     }
     /* (loops ordered so that the innermost runs along contiguous rows: the compiler vectorises them) */
-    double T[NX][ZP], M[NZ][SP], H[NZ][ZP], Hzu[NZ][NR], hz[NZ];
-    for (int i = 0; i < NX; i++) {
-      for (int j = NZ; j < ZP; j++) T[i][j] = 0.0;
-      for (int j = 0; j < NX; j++) T[i][j] = PHI[k][i][j];
-      for (int c = 0; c < NW; c++) T[i][NX + c] = GW[k][i][c];
-    }
+    const double(*T)[ZP] = TT[k];
+    double M[NZ][SP], H[NZ][ZP], Hzu[NZ][NR], hz[NZ];
     /* M = T' P[x rows] = T' [Pxx Pxw Pxu] (NZ x NS) */
     for (int i = 0; i < NZ; i++) {
       double s = i >= NX ? pc[i] : 0.0;
@@ -336,8 +333,8 @@ static void forward(double a, const double* cam) {
     }
     for (int i = 0; i < NX; i++) {
       double s = 0;
-      for (int j = 0; j < NX; j++) s += PHI[k][i][j] * ds[j];
-      for (int c = 0; c < NW; c++) s += GW[k][i][c] * wt[c];
+      for (int j = 0; j < NX; j++) s += TT[k][i][j] * ds[j];
+      for (int c = 0; c < NW; c++) s += TT[k][i][NX + c] * wt[c];
       xn[i] = s + GAP[k][i];
     }
     for (int i = 0; i < NX; i++) {
@@ -413,8 +410,8 @@ int pose_rti(const double* x0, const double* f0, const double* pending, const do
     }
     for (int i = 0; i < NX; i++) GAP[k][i] = xn[i] - Xs[k + 1][i];
     for (int i = 0; i < NX; i++) {
-      for (int j = 0; j < NX; j++) PHI[k][i][j] = jx[j * NX + i];
-      for (int c = 0; c < NW; c++) GW[k][i][c] = jw[c * NX + i];
+      for (int j = 0; j < NX; j++) TT[k][i][j] = jx[j * NX + i];
+      for (int c = 0; c < NW; c++) TT[k][i][NX + c] = jw[c * NX + i];
     }
     if (k + D < NP)
       for (int j = 0; j < 12; j++) cost += W[j] * pow(state_error(Xs[k + 1], ref + 12 * (k + D), j), 2);
