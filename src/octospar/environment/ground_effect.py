@@ -39,6 +39,16 @@ def _ceiling(d, ge: GroundEffect):
     return ca.if_else(d < ge.active_radii * R, 1 / (1 - ge.rho / ge.a1 * (R / (ge.a2 + d)) ** 2), 1.0)
 
 
+def _facing(d, away, ge: GroundEffect):
+    """``_ground(d)`` where ``away`` (a CasADi condition), ``_ceiling(d)`` elsewhere: one formula with the
+    branch's constants chosen, the same numbers as the branch's own with one division instead of two (every
+    disc against every wall in each of RK4's four stages: the spar plant's costliest part)."""
+    R = ge.rotor_radius_m
+    d = ca.fmax(d, ca.if_else(away, R / 4 + 1e-7, 1e-3))
+    c = ca.if_else(away, ge.rho, ge.rho / ge.a1)
+    return ca.if_else(d < ge.active_radii * R, 1 / (1 - c * (R / ca.if_else(away, 4 * d, ge.a2 + d)) ** 2), 1.0)
+
+
 def _capped(factor, ge: GroundEffect):
     return factor if ge.max_factor is None else ca.fmin(factor, ge.max_factor)
 
@@ -90,7 +100,7 @@ def rotor_wall_wrench(rotation, forces, rotor_positions, rotor_directions,
         extra = ca.SX.zeros(3)
         for n, d in walls(offset) if callable(walls) else _fixed(walls, offset):
             along = ca.dot(n, thrust)  # > 0: pushes away from the wall, its wake blows onto it
-            k = _capped(ca.if_else(along > 0, _ground(d, ge), _ceiling(d, ge)), ge)
+            k = _capped(_facing(d, along > 0, ge), ge)
             extra += (k - 1) * along * n
         force += extra
         torque += ca.cross(r_i, ca.mtimes(rotation.T, extra))
