@@ -462,3 +462,38 @@ int pose_rti(const double* x0, const double* f0, const double* pending, const do
     }
   return 0;
 }
+
+/* pose_rti as one solve of a receding horizon: with `warm`, first the last solve's predicted states X and active
+ * set act (its outputs, in place) shifted by one move, the last repeated, the states' quaternions flipped where
+ * x0 changed hemisphere (q and -q), and the guess U clipped into [lb, ub]. A failed iteration (status 1 or 2, or
+ * an error) leaves U and act as they came in and X NaN, so the next solve starts from the rollout of its guess. */
+int pose_rti_solve(const double* x0, const double* f0, const double* pending, const double* u_last,
+                   const double* ext, const double* ref, const double* uff, const double* sqrt_q, double sqrt_r,
+                   double sqrt_rd, const double* lb, const double* ub, const double* cam, double a, int max_pass,
+                   double* U, double* X, int* act, double* info, int warm) {
+  static double U0[N * NR];
+  static int act0[N * NR];
+  if (warm) {
+    memmove(X, X + NX, N * NX * sizeof(double));
+    memmove(act, act + NR, (N - 1) * NR * sizeof(int));
+    double dot = 0;
+    for (int i = 9; i < 13; i++) dot += X[i] * x0[i];
+    if (dot < 0)
+      for (int k = 0; k <= N; k++)
+        for (int i = 9; i < 13; i++) X[k * NX + i] = -X[k * NX + i];
+    for (int j = 0; j < N * NR; j++) {
+      const double u = U[j] < lb[j % NR] ? lb[j % NR] : U[j];
+      U[j] = u > ub[j % NR] ? ub[j % NR] : u; /* NaN stays NaN, as in numpy's clip */
+    }
+  }
+  memcpy(U0, U, sizeof U0);
+  memcpy(act0, act, sizeof act0);
+  const int rc = pose_rti(x0, f0, pending, u_last, ext, ref, uff, sqrt_q, sqrt_r, sqrt_rd, lb, ub, cam, a, max_pass, U,
+                          X, act, info);
+  if (rc || info[2] == 1 || info[2] == 2) {
+    memcpy(U, U0, sizeof U0);
+    memcpy(act, act0, sizeof act0);
+    for (int i = 0; i < (N + 1) * NX; i++) X[i] = NAN;
+  }
+  return rc;
+}

@@ -127,18 +127,18 @@ class RiccatiRTI:
         lib = _LIBS[key]
         if lib is None:
             raise RuntimeError("the pose NMPC's Riccati solver needs a C compiler (gcc or cc)")
-        self._fn = lib.pose_rti
-        self._fn.restype = ctypes.c_int
+        self._fn, self._solve = lib.pose_rti, lib.pose_rti_solve
+        self._fn.restype = self._solve.restype = ctypes.c_int
         self.lb, self.ub = np.asarray(lb, dtype=float), np.asarray(ub, dtype=float)
         self.max_iter, self.max_pass, self.lag = max_iter, max_pass, float(lag)
         self.passes: list[int] = []
         self.cam = np.ascontiguousarray(cam, dtype=float)
         self._U = np.zeros(self.n * N)
-        #: the active set of the last solve (N, n): -1 on the lower bound, 1 on the upper, 0 free
+        #: the active set of the last solve (N, n): -1 on the lower bound, 1 on the upper, 0 free (the C shifts it)
         self.active = np.zeros((N, self.n), dtype=np.int32)
         self._act = np.zeros((N, self.n), dtype=np.int32)
         self._info = np.zeros(3)
-        #: the predicted states ((N + 1), 13) of the last plan, NaN before the first solve
+        #: the predicted states ((N + 1), 13) of the last plan, NaN before the first solve (the C shifts them)
         self.states = np.full((N + 1, 13), np.nan)
         self._X = np.zeros((N + 1, 13))
         self._p = np.zeros(layout.size)
@@ -147,10 +147,11 @@ class RiccatiRTI:
         ptr = lambda a, sl=slice(None): ctypes.cast(a[sl].ctypes.data, _D)  # noqa: E731  (views share memory)
         self._args = [ptr(self._p, s[k]) for k in ("x", "f", "pending", "u_last", "wrench_ext", "ref", "u_ff",
                                                     "sqrt_Q")]  # fmt: skip
-        self._ptrs = (ptr(self._lb), ptr(self._ub), ptr(self.cam), ptr(self._U), ptr(self._X),
-                      ctypes.cast(self._act.ctypes.data, ctypes.POINTER(ctypes.c_int)), ptr(self._info))  # fmt: skip
+        ints = lambda a: ctypes.cast(a.ctypes.data, ctypes.POINTER(ctypes.c_int))  # noqa: E731
+        self._ptrs = (ptr(self._lb), ptr(self._ub), ptr(self.cam), ptr(self._U), ptr(self._X), ints(self._act),
+                      ptr(self._info))  # fmt: skip
+        self._warm = (ptr(self.states), ints(self.active), ptr(self._info))  # solve()'s: shifted in place by the C
         self._r, self._rr = s["sqrt_R"].start, s["sqrt_R_d"].start
-        self._x_q = slice(s["x"].start + 9, s["x"].start + 13)  # x0's quaternion in p
 
     def reset(self) -> None:
         """Forget the last solve's active set and predicted states (the next solve starts as the first)."""
@@ -180,25 +181,26 @@ class RiccatiRTI:
         return self._U.copy(), float(self._info[0]), int(self._info[1]), status
 
     def solve(self, u0: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, SolveInfo]:
-        """Solve from the guess ``u0`` (clipped into the bounds) and the last solve's predicted states, shifted
-        (multiple shooting; the first solve shoots from the rollout of ``u0``), their quaternions' sign that of
-        x0's; the cost is that of the last linearisation point."""
+        """Solve from the guess ``u0`` (clipped into the bounds) and the last solve's predicted states and
+        active set, shifted (multiple shooting; the first solve shoots from the rollout of ``u0``), the states'
+        quaternions' sign that of x0's; the cost is that of the last linearisation point. The warm start and a
+        failed iteration's undoing (``pose_rti_solve``) run in C, on :attr:`states` and :attr:`active`."""
         t0 = time.perf_counter()
-        U = np.minimum(np.maximum(np.asarray(u0, dtype=float), self.lb), self.ub)
+        self._p[:] = p
+        self._U[:] = u0
+        self._lb[:], self._ub[:] = self.lb[: self.n], self.ub[: self.n]
+        lb, ub, cam, Up = self._ptrs[:4]
+        X, act, info = self._warm
         status, cost, it = "max_iter" if self.max_iter > 1 else "ok", math.nan, 0
-        active = np.concatenate([self.active[1:], self.active[-1:]])  # shifted with the plan
-        states = np.concatenate([self.states[1:], self.states[-1:]])
-        if states[0, 9:13] @ p[self._x_q] < 0:  # x0 changed hemisphere (q and -q): the nodes' quaternions follow
-            states[:, 9:13] *= -1
+        scalars = (ctypes.c_double(p[self._r]), ctypes.c_double(p[self._rr]), lb, ub, cam, ctypes.c_double(self.lag),
+                   ctypes.c_int(self.max_pass), Up, X, act, info)  # fmt: skip
         for it in range(1, self.max_iter + 1):  # noqa: B007
-            new, cost, passes, code = self.iterate(U, p, active, states)
-            self.passes.append(passes)
-            if code in (1, 2):
+            rc = self._solve(*self._args, *scalars, ctypes.c_int(it == 1))
+            code, cost = 1 if rc else int(self._info[2]), float(self._info[0])
+            self.passes.append(int(self._info[1]))
+            if code in (1, 2):  # the plan, the states (NaN) and the active set as the C left them
                 status = "nonfinite" if code == 1 else "qp_failed"
-                states = np.full_like(states, np.nan)  # start again from the rollout of the kept plan
                 break
             if code == 3:
                 status = "max_iter"  # a feasible plan, clamped, whose active set had not settled
-            U, active, states = new, self._act.copy(), self._X.copy()
-        self.active, self.states = active, states
-        return U, SolveInfo(status, it, cost, time.perf_counter() - t0)
+        return self._U.copy(), SolveInfo(status, it, cost, time.perf_counter() - t0)
