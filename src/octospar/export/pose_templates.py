@@ -52,10 +52,10 @@ DRIVER = """\
 #define NU OCTO_POSE_NU
 #define NX OCTO_POSE_NX
 
-int pose_rti(const double *x0, const double *f0, const double *pending, const double *u_last, const double *ext,
-             const double *ref, const double *uff, const double *sqrt_q, double sqrt_r, double sqrt_rd,
-             const double *lb, const double *ub, const double *cam, double a, int max_pass, double *U, double *X,
-             int *act, double *info);
+int pose_rti_solve(const double *x0, const double *f0, const double *pending, const double *u_last,
+                   const double *ext, const double *ref, const double *uff, const double *sqrt_q, double sqrt_r,
+                   double sqrt_rd, const double *lb, const double *ub, const double *cam, double a, int max_pass,
+                   double *U, double *X, int *act, double *info, int warm);
 
 static const double CAM[6 * NU] = {${cam}};
 static const double LB0[NU] = {${lb}};
@@ -76,44 +76,26 @@ void octo_pose_set_bounds(octo_pose_mpc *m, const double *lb, const double *ub) 
 }
 
 int octo_pose_solve(octo_pose_mpc *m, const double *p, double *u, octo_pose_info *info) {
-  static double guess[N * NU], U[N * NU], Un[N * NU], X[(N + 1) * NX], Xn[(N + 1) * NX];
-  static int act[N * NU], actn[N * NU];
+  static double guess[N * NU], U[N * NU];
   double out[3] = {NAN, 0, 0};
-  /* the warm start: plan, states and active set shifted by one move */
+  /* the warm start: the plan shifted by one move (pose_rti_solve shifts the states and the active set) */
   memcpy(guess, m->plan + NU, (N - 1) * NU * sizeof(double));
   memcpy(guess + (N - 1) * NU, m->plan + (N - 1) * NU, NU * sizeof(double));
-  memcpy(act, m->active + NU, (N - 1) * NU * sizeof(int));
-  memcpy(act + (N - 1) * NU, m->active + (N - 1) * NU, NU * sizeof(int));
-  memcpy(X, m->states + NX, N * NX * sizeof(double));
-  memcpy(X + N * NX, m->states + N * NX, NX * sizeof(double));
-  double dot = 0; /* x0 changed hemisphere (q and -q): the nodes' quaternions follow */
-  for (int i = 9; i < 13; i++) dot += X[i] * p[OCTO_POSE_P_X + i];
-  if (dot < 0)
-    for (int i = 0; i < (N + 1) * NX; i++) X[i] = i % NX >= 9 ? -X[i] : X[i];
-  for (int i = 0; i < N * NU; i++) U[i] = fmin(fmax(guess[i], m->lb[i % NU]), m->ub[i % NU]);
+  memcpy(U, guess, sizeof U);
   int status = ${max_iter} > 1 ? 1 : 0, it = 0;
   for (int k = 1; k <= ${max_iter}; k++) {
     it = k;
-    memcpy(Un, U, sizeof U);
-    memcpy(Xn, X, sizeof X);
-    memcpy(actn, act, sizeof act);
-    int rc = pose_rti(p + OCTO_POSE_P_X, p + OCTO_POSE_P_F, p + OCTO_POSE_P_PENDING, p + OCTO_POSE_P_U_LAST,
-                      p + OCTO_POSE_P_WRENCH_EXT, p + OCTO_POSE_P_REF, p + OCTO_POSE_P_U_FF, p + OCTO_POSE_P_SQRT_Q,
-                      p[OCTO_POSE_P_SQRT_R], p[OCTO_POSE_P_SQRT_R_D], m->lb, m->ub, CAM, ${lag}, ${max_pass}, Un, Xn,
-                      actn, out);
+    int rc = pose_rti_solve(p + OCTO_POSE_P_X, p + OCTO_POSE_P_F, p + OCTO_POSE_P_PENDING, p + OCTO_POSE_P_U_LAST,
+                            p + OCTO_POSE_P_WRENCH_EXT, p + OCTO_POSE_P_REF, p + OCTO_POSE_P_U_FF,
+                            p + OCTO_POSE_P_SQRT_Q, p[OCTO_POSE_P_SQRT_R], p[OCTO_POSE_P_SQRT_R_D], m->lb, m->ub, CAM,
+                            ${lag}, ${max_pass}, U, m->states, m->active, out, k == 1);
     int code = rc ? 1 : (int)out[2];
-    if (code == 1 || code == 2) {
+    if (code == 1 || code == 2) { /* the states are NaN: the next solve starts from the rollout of its guess */
       status = code == 1 ? 3 : 2;
-      for (int i = 0; i < (N + 1) * NX; i++) X[i] = NAN; /* start again from the rollout of the kept plan */
       break;
     }
     if (code == 3) status = 1; /* a feasible plan, clamped, whose active set had not settled */
-    memcpy(U, Un, sizeof U);
-    memcpy(X, Xn, sizeof X);
-    memcpy(act, actn, sizeof act);
   }
-  memcpy(m->active, act, sizeof act);
-  memcpy(m->states, X, sizeof X);
   memcpy(m->plan, status <= 1 ? U : guess, sizeof U);
   memcpy(u, m->plan, NU * sizeof(double));
   if (info) {
