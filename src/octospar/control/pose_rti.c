@@ -157,14 +157,13 @@ static int backward(const double* U, const double* u_last, const double* uff, co
   } /* else the stages after kstart are those of the last pass: start from its value function there */
   for (int k = kstart; k >= 0; k--) {
     double(*P)[SP] = PK[k + 1], *p = PVK[k + 1], (*Pn)[SP] = PK[k], *pn = PVK[k], pc[NS];
-    /* T = [PHI | GW] maps z = (x, w~) to x+; V+ as a quadratic in (z, u): H, Hzu, P's u block, hz, p's u part */
+    /* T = [dx+/dx | dx+/dw] maps z = (x, w~) to x+; V+ as a quadratic in (z, u): H, Hzu, P's u block, hz, p's u part */
     /* the gap shifts V+'s gradient: p + P c (c in x only) */
     for (int i = 0; i < NS; i++) {
       double s = 0;
       for (int l = 0; l < NX; l++) s += P[i][l] * GAP[k][l];
       pc[i] = p[i] + s;
     }
-    /* (loops ordered so that the innermost runs along contiguous rows: the compiler vectorises them) */
     const double(*T)[ZP] = TT[k];
     double M[NZ][SP], H[NZ][ZP], Hzu[NZ][NR], hz[NZ];
     /* M = T' P[x rows] = T' [Pxx Pxw Pxu] (NZ x NS) */
@@ -276,7 +275,7 @@ static int backward(const double* U, const double* u_last, const double* uff, co
         st(KK[k][idx[i]] + VL * v, -row[v]);
       }
     }
-    /* p = qs + Qsu k + K'(Quu k + qu) */
+    /* p = qs + Qus' k + K'(Quu k + qu) */
     double g[NR];
     for (int r = 0; r < NR; r++) {
       KF[k][r] = kf[r];
