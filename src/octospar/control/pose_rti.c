@@ -296,10 +296,10 @@ static int backward(const double* U, const double* u_last, const double* uff, co
     for (int i = 0; i < NZ; i++) {
       for (int j = 0; j < NX; j++) Pn[i][j] = i < NX ? H[i][j] : a * H[i][j];
       for (int j = NX; j < NZ; j++) Pn[i][j] = i < NX ? a * H[i][j] : aa * H[i][j];
-      for (int j = NZ; j < NS; j++) Pn[i][j] = 0.0;
+      for (int j = NZ; j < SP; j++) Pn[i][j] = 0.0; /* the padding too: it stays zero whatever came before */
     }
     for (int i = NZ; i < NS; i++)
-      for (int j = 0; j < NS; j++) Pn[i][j] = i == j ? RD : 0.0;
+      for (int j = 0; j < SP; j++) Pn[i][j] = i == j ? RD : 0.0;
     sub_rows_s(NS, m, &Y[0][0], 1, SP, &Y[0][0], SP, &Pn[0][0], SP, 0);
     if (k) state_cost(k, ref, W, Pn, pn);
   }
@@ -465,7 +465,8 @@ int pose_rti(const double* x0, const double* f0, const double* pending, const do
 /* pose_rti as one solve of a receding horizon: with `warm`, first the last solve's predicted states X and active
  * set act (its outputs, in place) shifted by one move, the last repeated, the states' quaternions flipped where
  * x0 changed hemisphere (q and -q), and the guess U clipped into [lb, ub]. A failed iteration (status 1 or 2, or
- * an error) leaves U and act as they came in and X NaN, so the next solve starts from the rollout of its guess. */
+ * an error) leaves U and act as they were before it (after the warm start) and X NaN, so the next solve starts
+ * from the rollout of its guess. */
 int pose_rti_solve(const double* x0, const double* f0, const double* pending, const double* u_last,
                    const double* ext, const double* ref, const double* uff, const double* sqrt_q, double sqrt_r,
                    double sqrt_rd, const double* lb, const double* ub, const double* cam, double a, int max_pass,

@@ -134,12 +134,10 @@ class RiccatiRTI:
         self.passes: list[int] = []
         self.cam = np.ascontiguousarray(cam, dtype=float)
         self._U = np.zeros(self.n * N)
-        #: the active set of the last solve (N, n): -1 on the lower bound, 1 on the upper, 0 free (the C shifts it)
-        self.active = np.zeros((N, self.n), dtype=np.int32)
+        self._active = np.zeros((N, self.n), dtype=np.int32)
         self._act = np.zeros((N, self.n), dtype=np.int32)
         self._info = np.zeros(3)
-        #: the predicted states ((N + 1), 13) of the last plan, NaN before the first solve (the C shifts them)
-        self.states = np.full((N + 1, 13), np.nan)
+        self._states = np.full((N + 1, 13), np.nan)
         self._X = np.zeros((N + 1, 13))
         self._p = np.zeros(layout.size)
         self._lb, self._ub = np.zeros(self.n), np.zeros(self.n)
@@ -150,8 +148,20 @@ class RiccatiRTI:
         ints = lambda a: ctypes.cast(a.ctypes.data, ctypes.POINTER(ctypes.c_int))  # noqa: E731
         self._ptrs = (ptr(self._lb), ptr(self._ub), ptr(self.cam), ptr(self._U), ptr(self._X), ints(self._act),
                       ptr(self._info))  # fmt: skip
-        self._warm = (ptr(self.states), ints(self.active), ptr(self._info))  # solve()'s: shifted in place by the C
+        self._warm = (ptr(self._states), ints(self._active), ptr(self._info))  # solve()'s: shifted in place by the C
         self._r, self._rr = s["sqrt_R"].start, s["sqrt_R_d"].start
+
+    @property
+    def active(self) -> np.ndarray:
+        """The active set of the last solve (N, n): -1 on the lower bound, 1 on the upper, 0 free (the C's own
+        buffer, which the next solve shifts in place)."""
+        return self._active
+
+    @property
+    def states(self) -> np.ndarray:
+        """The predicted states ((N + 1), 13) of the last plan, NaN before the first solve and after a failed one
+        (the C's own buffer, which the next solve shifts in place)."""
+        return self._states
 
     def reset(self) -> None:
         """Forget the last solve's active set and predicted states (the next solve starts as the first)."""

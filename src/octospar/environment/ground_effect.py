@@ -41,8 +41,9 @@ def _ceiling(d, ge: GroundEffect):
 
 def _facing(d, away, ge: GroundEffect):
     """``_ground(d)`` where ``away`` (a CasADi condition), ``_ceiling(d)`` elsewhere: one formula with the
-    branch's constants chosen, the same numbers as the branch's own with one division instead of two (every
-    disc against every wall in each of RK4's four stages: the spar plant's costliest part)."""
+    branch's constants chosen, the same numbers as the branch's own with half the divisions (CasADi evaluates
+    both branches of an if_else; this runs for every disc against every wall in each of RK4's four stages, the
+    spar plant's costliest part)."""
     R = ge.rotor_radius_m
     d = ca.fmax(d, ca.if_else(away, R / 4 + 1e-7, 1e-3))
     c = ca.if_else(away, ge.rho, ge.rho / ge.a1)

@@ -70,7 +70,7 @@ LARGE_C_BYTES = 1_000_000
 #: 39 us instead of 51 us, the numbers the same bit for bit
 CFLAGS = ("-O3", "-fno-semantic-interposition")
 #: in the cached libraries' names, so a change of flags compiles again
-_FLAGS_TAG = hashlib.sha1(" ".join(CFLAGS).encode()).hexdigest()[:6]
+_FLAGS_TAG = hashlib.sha1(" ".join((*CFLAGS, *LEAN_FLAGS, str(LARGE_C_BYTES))).encode()).hexdigest()[:6]
 
 
 def compiled_count() -> int:
@@ -113,8 +113,8 @@ def build_library(
 
 
 def _compile(fn: ca.Function, kind: str) -> ca.Function | None:
-    """C-compile ``fn`` with :data:`CFLAGS` (and :data:`LEAN_FLAGS` for a large file), cached on disk by its name and
-    CasADi's version; None if no compiler works.
+    """C-compile ``fn`` with :data:`CFLAGS` (and :data:`LEAN_FLAGS` for a large file), cached on disk by its name,
+    CasADi's version and a tag of the flags; None if no compiler works.
 
     Only :func:`native` calls it, with ``fn`` renamed by :func:`content_named`: the name says what ``fn``
     computes, and for one CasADi version the same expression graph gives the same C code, so a cached
@@ -140,6 +140,8 @@ def _compile(fn: ca.Function, kind: str) -> ca.Function | None:
             lean = LEAN_FLAGS if size > LARGE_C_BYTES else ()
             _notice(stem, size, lib.parent)
             error = build_library(cc, c_file, out, lib, (*CFLAGS, *lean))
+            if error is not None:  # a compiler that does not know one of CFLAGS: -O3 alone
+                error = build_library(cc, c_file, out, lib, ("-O3", *lean))
             if error is not None:
                 _uncompiled(f"{cc} could not compile {stem}.c ({error[:120]})")
                 return None
