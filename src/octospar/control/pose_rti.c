@@ -44,41 +44,42 @@ static inline vd ld(const double* p) {
   return r;
 }
 static inline void st(double* p, vd v) { memcpy(p, &v, sizeof v); }
-#define ROW_PRODUCT(NAME, NV, OP)                                                                                \
-  static inline __attribute__((always_inline)) void NAME(int n, int nl, const double* A, int ai, int al,     \
-                                                         const double* B, int ldb, double* C, int ldc,       \
-                                                         int zero) {                                         \
-    int i = 0;                                                                                               \
-    for (; i + 1 < n; i += 2) {                                                                              \
-      vd c0[NV], c1[NV];                                                                                     \
-      for (int v = 0; v < NV; v++) {                                                                         \
-        c0[v] = zero ? (vd){0} : ld(C + i * ldc + VL * v);                                                   \
-        c1[v] = zero ? (vd){0} : ld(C + (i + 1) * ldc + VL * v);                                             \
-      }                                                                                                      \
-      for (int l = 0; l < nl; l++) {                                                                         \
-        const double a0 = A[i * ai + l * al], a1 = A[(i + 1) * ai + l * al];                                 \
-        for (int v = 0; v < NV; v++) {                                                                       \
-          const vd b = ld(B + l * ldb + VL * v);                                                             \
-          c0[v] OP a0 * b;                                                                                   \
-          c1[v] OP a1 * b;                                                                                   \
-        }                                                                                                    \
-      }                                                                                                      \
-      for (int v = 0; v < NV; v++) {                                                                         \
-        st(C + i * ldc + VL * v, c0[v]);                                                                     \
-        st(C + (i + 1) * ldc + VL * v, c1[v]);                                                               \
-      }                                                                                                      \
-    }                                                                                                        \
-    for (; i < n; i++) {                                                                                     \
-      vd c0[NV];                                                                                             \
-      for (int v = 0; v < NV; v++) c0[v] = zero ? (vd){0} : ld(C + i * ldc + VL * v);                        \
-      for (int l = 0; l < nl; l++)                                                                           \
-        for (int v = 0; v < NV; v++) c0[v] OP A[i * ai + l * al] * ld(B + l * ldb + VL * v);                 \
-      for (int v = 0; v < NV; v++) st(C + i * ldc + VL * v, c0[v]);                                          \
-    }                                                                                                        \
+/* rows of nv vectors (nv <= SP / VL); zero: C starts from zero; sub: the sum is subtracted. Always inlined with
+ * constant nv, zero and sub, so each call compiles to its own loops. */
+static inline __attribute__((always_inline)) void row_product(int n, int nl, const double* A, int ai, int al,
+                                                              const double* B, int ldb, double* C, int ldc, int nv,
+                                                              int zero, int sub) {
+  int i = 0;
+  for (; i + 1 < n; i += 2) {
+    vd c0[SP / VL], c1[SP / VL];
+    for (int v = 0; v < nv; v++) {
+      c0[v] = zero ? (vd){0} : ld(C + i * ldc + VL * v);
+      c1[v] = zero ? (vd){0} : ld(C + (i + 1) * ldc + VL * v);
+    }
+    for (int l = 0; l < nl; l++) {
+      const double a0 = A[i * ai + l * al], a1 = A[(i + 1) * ai + l * al];
+      for (int v = 0; v < nv; v++) {
+        const vd b = ld(B + l * ldb + VL * v);
+        c0[v] = sub ? c0[v] - a0 * b : c0[v] + a0 * b;
+        c1[v] = sub ? c1[v] - a1 * b : c1[v] + a1 * b;
+      }
+    }
+    for (int v = 0; v < nv; v++) {
+      st(C + i * ldc + VL * v, c0[v]);
+      st(C + (i + 1) * ldc + VL * v, c1[v]);
+    }
   }
-ROW_PRODUCT(add_rows_s, SP / VL, +=)
-ROW_PRODUCT(add_rows_z, ZP / VL, +=)
-ROW_PRODUCT(sub_rows_s, SP / VL, -=)
+  for (; i < n; i++) {
+    vd c0[SP / VL];
+    for (int v = 0; v < nv; v++) c0[v] = zero ? (vd){0} : ld(C + i * ldc + VL * v);
+    for (int l = 0; l < nl; l++)
+      for (int v = 0; v < nv; v++) {
+        const vd t = A[i * ai + l * al] * ld(B + l * ldb + VL * v);
+        c0[v] = sub ? c0[v] - t : c0[v] + t;
+      }
+    for (int v = 0; v < nv; v++) st(C + i * ldc + VL * v, c0[v]);
+  }
+}
 
 /* TT[k] = [dx+/dx | dx+/dw] of step k (NX x ZP, its padding zero) */
 static double Xs[N + 1][NX], Fs[N + 1][NR], TT[N][NX][ZP], GAP[N][NX];
@@ -172,9 +173,9 @@ static int backward(const double* U, const double* u_last, const double* uff, co
       for (int l = 0; l < NX; l++) s += T[l][i] * pc[l];
       hz[i] = s;
     }
-    add_rows_s(NZ, NX, &T[0][0], 1, ZP, &P[0][0], SP, &M[0][0], SP, 1);
+    row_product(NZ, NX, &T[0][0], 1, ZP, &P[0][0], SP, &M[0][0], SP, SP / VL, 1, 0);
     /* H = T' Pxx T + T' Pxw E + E' Pwx T + E' Pww E: whole rows, then the lower triangle mirrored */
-    add_rows_z(NZ, NX, &M[0][0], SP, 1, &T[0][0], ZP, &H[0][0], ZP, 1);
+    row_product(NZ, NX, &M[0][0], SP, 1, &T[0][0], ZP, &H[0][0], ZP, ZP / VL, 1, 0);
     for (int i = 0; i < NZ; i++)
       for (int j = 0; j < i; j++) H[j][i] = H[i][j];
     for (int i = 0; i < NZ; i++) {
@@ -300,7 +301,7 @@ static int backward(const double* U, const double* u_last, const double* uff, co
     }
     for (int i = NZ; i < NS; i++)
       for (int j = 0; j < SP; j++) Pn[i][j] = i == j ? RD : 0.0;
-    sub_rows_s(NS, m, &Y[0][0], 1, SP, &Y[0][0], SP, &Pn[0][0], SP, 0);
+    row_product(NS, m, &Y[0][0], 1, SP, &Y[0][0], SP, &Pn[0][0], SP, SP / VL, 0, 1);
     if (k) state_cost(k, ref, W, Pn, pn);
   }
   return 0;

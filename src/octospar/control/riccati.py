@@ -146,9 +146,10 @@ class RiccatiRTI:
         self._args = [ptr(self._p, s[k]) for k in ("x", "f", "pending", "u_last", "wrench_ext", "ref", "u_ff",
                                                     "sqrt_Q")]  # fmt: skip
         ints = lambda a: ctypes.cast(a.ctypes.data, ctypes.POINTER(ctypes.c_int))  # noqa: E731
-        self._ptrs = (ptr(self._lb), ptr(self._ub), ptr(self.cam), ptr(self._U), ptr(self._X), ints(self._act),
-                      ptr(self._info))  # fmt: skip
-        self._warm = (ptr(self._states), ints(self._active), ptr(self._info))  # solve()'s: shifted in place by the C
+        self._ptrs = (ptr(self._lb), ptr(self._ub), ptr(self.cam))
+        self._out = (ptr(self._U), ptr(self._info))
+        self._iterated = (ptr(self._X), ints(self._act))  # iterate()'s states and active set
+        self._warm = (ptr(self._states), ints(self._active))  # solve()'s: shifted in place by the C
         self._r, self._rr = s["sqrt_R"].start, s["sqrt_R_d"].start
 
     @property
@@ -168,6 +169,16 @@ class RiccatiRTI:
         self.active[:] = 0
         self.states[:] = np.nan
 
+    def _load(self, p: np.ndarray, U: np.ndarray, X, act) -> tuple:
+        """p, the plan U and the first move's bounds copied into the C's buffers; the arguments of ``pose_rti``
+        on them, with the states X and the active set act (pointers)."""
+        self._p[:] = p
+        self._U[:] = U
+        self._lb[:], self._ub[:] = self.lb[: self.n], self.ub[: self.n]
+        Up, info = self._out
+        return (*self._args, ctypes.c_double(p[self._r]), ctypes.c_double(p[self._rr]), *self._ptrs,
+                ctypes.c_double(self.lag), ctypes.c_int(self.max_pass), Up, X, act, info)  # fmt: skip
+
     def iterate(self, U: np.ndarray, p: np.ndarray, active: np.ndarray | None = None,
                 states: np.ndarray | None = None) -> tuple[np.ndarray, float, int, int]:  # fmt: skip
         """One RTI from the plan U, the active set ``active`` (default: all free) and the predicted states
@@ -179,14 +190,9 @@ class RiccatiRTI:
         ``max_pass``: clamped). The solution's active set and predicted states are left in ``self._act``
         and ``self._X``.
         """
-        self._p[:] = p
-        self._U[:] = U
         self._act[:] = 0 if active is None else active
         self._X[:] = np.nan if states is None else states
-        self._lb[:], self._ub[:] = self.lb[: self.n], self.ub[: self.n]
-        lb, ub, cam, Up, X, act, info = self._ptrs
-        rc = self._fn(*self._args, ctypes.c_double(p[self._r]), ctypes.c_double(p[self._rr]), lb, ub, cam,
-                      ctypes.c_double(self.lag), ctypes.c_int(self.max_pass), Up, X, act, info)  # fmt: skip
+        rc = self._fn(*self._load(p, U, *self._iterated))
         status = 1 if rc else int(self._info[2])
         return self._U.copy(), float(self._info[0]), int(self._info[1]), status
 
@@ -196,16 +202,10 @@ class RiccatiRTI:
         quaternions' sign that of x0's; the cost is that of the last linearisation point. The warm start and a
         failed iteration's undoing (``pose_rti_solve``) run in C, on :attr:`states` and :attr:`active`."""
         t0 = time.perf_counter()
-        self._p[:] = p
-        self._U[:] = u0
-        self._lb[:], self._ub[:] = self.lb[: self.n], self.ub[: self.n]
-        lb, ub, cam, Up = self._ptrs[:4]
-        X, act, info = self._warm
+        args = self._load(p, u0, *self._warm)
         status, cost, it = "max_iter" if self.max_iter > 1 else "ok", math.nan, 0
-        scalars = (ctypes.c_double(p[self._r]), ctypes.c_double(p[self._rr]), lb, ub, cam, ctypes.c_double(self.lag),
-                   ctypes.c_int(self.max_pass), Up, X, act, info)  # fmt: skip
         for it in range(1, self.max_iter + 1):  # noqa: B007
-            rc = self._solve(*self._args, *scalars, ctypes.c_int(it == 1))
+            rc = self._solve(*args, ctypes.c_int(it == 1))
             code, cost = 1 if rc else int(self._info[2]), float(self._info[0])
             self.passes.append(int(self._info[1]))
             if code in (1, 2):  # the plan, the states (NaN) and the active set as the C left them

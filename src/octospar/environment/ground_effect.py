@@ -27,16 +27,29 @@ import casadi as ca
 from octospar.params import GroundEffect
 
 
-def _ground(d, ge: GroundEffect):
+def _factor(d, floor, c, denominator, ge: GroundEffect):
+    """1 / (1 - c (R / denominator(d))^2) where d, kept above ``floor`` [m], is under ``active_radii`` R; else 1."""
+    d = ca.fmax(d, floor)
     R = ge.rotor_radius_m
-    d = ca.fmax(d, R / 4 + 1e-7)
-    return ca.if_else(d < ge.active_radii * R, 1 / (1 - ge.rho * (R / (4 * d)) ** 2), 1.0)
+    return ca.if_else(d < ge.active_radii * R, 1 / (1 - c * (R / denominator(d)) ** 2), 1.0)
+
+
+def _eq_3_46(ge: GroundEffect):
+    """The ground effect's (floor, c, denominator) for :func:`_factor` (the pole at R/4 kept off)."""
+    return ge.rotor_radius_m / 4 + 1e-7, ge.rho, lambda d: 4 * d
+
+
+def _eq_3_47(ge: GroundEffect):
+    """The ceiling effect's (floor, c, denominator) for :func:`_factor`."""
+    return 1e-3, ge.rho / ge.a1, lambda d: ge.a2 + d
+
+
+def _ground(d, ge: GroundEffect):
+    return _factor(d, *_eq_3_46(ge), ge)
 
 
 def _ceiling(d, ge: GroundEffect):
-    R = ge.rotor_radius_m
-    d = ca.fmax(d, 1e-3)
-    return ca.if_else(d < ge.active_radii * R, 1 / (1 - ge.rho / ge.a1 * (R / (ge.a2 + d)) ** 2), 1.0)
+    return _factor(d, *_eq_3_47(ge), ge)
 
 
 def _facing(d, away, ge: GroundEffect):
@@ -44,10 +57,9 @@ def _facing(d, away, ge: GroundEffect):
     branch's constants chosen, the same numbers as the branch's own with half the divisions (CasADi evaluates
     both branches of an if_else; this runs for every disc against every wall in each of RK4's four stages, the
     spar plant's costliest part)."""
-    R = ge.rotor_radius_m
-    d = ca.fmax(d, ca.if_else(away, R / 4 + 1e-7, 1e-3))
-    c = ca.if_else(away, ge.rho, ge.rho / ge.a1)
-    return ca.if_else(d < ge.active_radii * R, 1 / (1 - c * (R / ca.if_else(away, 4 * d, ge.a2 + d)) ** 2), 1.0)
+    (floor_g, c_g, den_g), (floor_c, c_c, den_c) = _eq_3_46(ge), _eq_3_47(ge)
+    return _factor(d, ca.if_else(away, floor_g, floor_c), ca.if_else(away, c_g, c_c),
+                   lambda x: ca.if_else(away, den_g(x), den_c(x)), ge)  # fmt: skip
 
 
 def _capped(factor, ge: GroundEffect):
