@@ -45,11 +45,13 @@ def _eq_3_47(ge: GroundEffect):
 
 
 def _ground(d, ge: GroundEffect):
-    return _factor(d, *_eq_3_46(ge), ge)
+    floor, c, denominator = _eq_3_46(ge)
+    return _factor(d, floor, c, denominator, ge)
 
 
 def _ceiling(d, ge: GroundEffect):
-    return _factor(d, *_eq_3_47(ge), ge)
+    floor, c, denominator = _eq_3_47(ge)
+    return _factor(d, floor, c, denominator, ge)
 
 
 def _facing(d, away, ge: GroundEffect):
