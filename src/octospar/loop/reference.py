@@ -102,16 +102,18 @@ class Differentiated:
         return (self.position(t + _H) - 2 * self.position(t) + self.position(t - _H)) / _H**2
 
     @functools.cached_property
-    def _grids(self) -> dict[int, tuple[int, np.ndarray]]:
-        """By grid step g [µs]: the index i0 of the first kept position and the positions at (i0 + i) g."""
+    def _grids(self) -> dict[int, tuple[int, np.ndarray, np.ndarray, np.ndarray]]:
+        """By grid step g [µs]: the index i0 of the first kept position, and the positions, velocities and
+        accelerations at (i0 + i) g (read-only; the derivatives NaN within H of the block's ends)."""
         return {}
 
-    def _on_grid(self, t: float, n: int, step_s: float) -> np.ndarray | None:
-        """The positions (3, n + 1, 3) [m] at t + k step_s - H, + 0, + H, k = 0..n, read from positions kept at
-        the whole multiples of g, the greatest common divisor of step_s and H (None where t, step_s or H is
-        off that grid, or g is under ``_GRID_MIN_US``). Each is the position at its own multiple of g, computed
-        once for ``_GRID_BLOCK`` samples ahead: a loop's lookahead moves one sample a tick, and one evaluation
-        serves hundreds."""
+    def _on_grid(self, t: float, n: int, step_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """The positions [m], velocities [m/s] and accelerations [m/s²] (each (n + 1, 3), read-only views) at
+        t + k step_s, k = 0..n, read from those kept at the whole multiples of g, the greatest common divisor of
+        step_s and H (None where t, step_s or H is off that grid, or g is under ``_GRID_MIN_US``). Each is
+        computed once for ``_GRID_BLOCK`` samples ahead, the derivatives from the kept positions by the central
+        differences of :meth:`velocity` and :meth:`acceleration`, entry by entry as they are: a loop's
+        lookahead moves one sample a tick, and one evaluation serves hundreds."""
         grid = _grid_of(step_s)
         if grid is None or not math.isfinite(t):
             return None
@@ -121,28 +123,36 @@ class Differentiated:
         if abs(t - i0 * g) > 1e-9:
             return None
         lo, hi = i0 - c, i0 + a * n + c
-        start, kept = self._grids.get(g_us, (0, np.zeros((0, 3))))
-        if lo < start or hi >= start + len(kept):  # the times in whole µs, then one division: correctly rounded
-            start, kept = lo, self.position(np.arange(lo, hi + a * _GRID_BLOCK + 1) * float(g_us) / 1e6)
-            self._grids[g_us] = start, kept
-        at = i0 - start
-        return np.stack([kept[at + d : at + d + a * n + 1 : a] for d in (-c, 0, c)])
+        kept = self._grids.get(g_us)
+        if kept is None or lo < kept[0] or hi >= kept[0] + len(kept[1]):
+            # the times in whole µs, then one division: correctly rounded
+            p = self.position(np.arange(lo, hi + a * _GRID_BLOCK + 1) * float(g_us) / 1e6)
+            v, acc = np.full_like(p, np.nan), np.full_like(p, np.nan)
+            v[c:-c] = (p[2 * c :] - p[: -2 * c]) / (2 * _H)
+            acc[c:-c] = (p[2 * c :] - 2 * p[c:-c] + p[: -2 * c]) / _H**2
+            for arr in (p, v, acc):
+                arr.flags.writeable = False
+            kept = self._grids[g_us] = (lo, p, v, acc)
+        at = i0 - kept[0]
+        p, v, acc = (arr[at : at + a * n + 1 : a] for arr in kept[1:])
+        return p, v, acc
 
     def _lookahead(self, t: float, n: int, step_s: float, with_velocity: bool):
         """[v_ref (zero unless ``with_velocity``), p_ref] at t + k step_s, k = 1..n, and the velocity [m/s]
-        and acceleration [m/s²] at k = 0..n-1, each (n, .), from the positions on a grid (:meth:`_on_grid`)
-        or, off it, from one evaluation of the position."""
-        grid = self._on_grid(t, n, step_s)
-        if grid is None:
+        and acceleration [m/s²] at k = 0..n-1, each (n, .), from the positions on a grid (:meth:`_on_grid`;
+        the velocity and acceleration read-only) or, off it, from one evaluation of the position."""
+        found = self._on_grid(t, n, step_s)
+        if found is None:
             ts = t + _steps(n + 1, step_s)
-            grid = self.position(np.concatenate([ts - _H, ts, ts + _H])).reshape(3, n + 1, 3)
-        p_minus, p, p_plus = grid
-        v = (p_plus - p_minus) / (2 * _H)
+            p_minus, p, p_plus = self.position(np.concatenate([ts - _H, ts, ts + _H])).reshape(3, n + 1, 3)
+            v, acc = (p_plus - p_minus) / (2 * _H), (p_plus - 2 * p + p_minus) / _H**2
+        else:
+            p, v, acc = found
         out = np.zeros((n, 6))
         out[:, 3:] = p[1:]
         if with_velocity:
             out[:, :3] = v[1:]
-        return out, v[:-1], ((p_plus - 2 * p + p_minus) / _H**2)[:-1]
+        return out, v[:-1], acc[:-1]
 
 
 @dataclass(frozen=True)
