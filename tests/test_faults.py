@@ -99,7 +99,7 @@ def test_position_dropout_keeps_the_imu_and_dead_reckons_velocity():
     np.testing.assert_allclose(e.p, [0.1, 0.0, 0.0], atol=1e-9)  # the last fix's velocity for 0.1 s
 
 
-def _synthetic_detection(gain_of_t, *, rotor=2, seed=0, duration_s=4.0, dropout=(0.0, 0.0)):
+def _synthetic_detection(gain_of_t, *, rotor=2, seed=0, duration_s=4.0, dropout=(0.0, 0.0), compiled=True):
     """Hover level on held commands with the believed vehicle; rotor ``rotor`` (0-based) realises
     gain_of_t(t) of its force from then on, through the rotors' lag. Returns (detector, first time)."""
     import math
@@ -110,7 +110,7 @@ def _synthetic_detection(gain_of_t, *, rotor=2, seed=0, duration_s=4.0, dropout=
     cfg = preset("octospar")
     v, cam, dt = cfg.vehicle, vehicle_of(cfg).cam, 0.01
     J, m, level = np.asarray(v.inertia_kg_m2), v.mass_kg, np.array([1.0, 0, 0, 0])
-    det = FaultDetector(cfg.fault_detection, v, cfg.rotor, cam, dt)
+    det = FaultDetector(cfg.fault_detection, v, cfg.rotor, cam, dt, compiled=compiled)
     commands = vehicle_of(cfg).allocate(np.array([0, 0, m * v.gravity_m_s2, 0, 0, 0]))
     rng, w, f = np.random.default_rng(seed), np.zeros(3), commands.copy()
     lag = math.exp(-dt / cfg.rotor.time_constant_s)
@@ -134,6 +134,19 @@ def test_detector_names_a_lost_rotor_within_tens_of_ms_and_its_remaining_force()
     lost = vehicle_of(preset("octospar")).allocate(np.array([0, 0, 8.26, 0, 0, 0]))[2]
     truth = lost * np.exp(-(t - 2.0 + 0.01) / preset("octospar").rotor.time_constant_s)
     assert lost < 0 and det.remaining_N == pytest.approx(truth, abs=0.4)  # a loss of 1-1.5 N so far
+
+
+@pytest.mark.parametrize("rotor", [0, 5, 7])
+def test_the_compiled_detector_computes_what_the_numpy_one_does(rotor):
+    lost = lambda t: 0.0 if t >= 2.0 else 1.0  # noqa: E731
+    (native, t_native), (numpy, t_numpy) = (_synthetic_detection(lost, rotor=rotor, seed=rotor, dropout=(1.0, 1.1),
+                                                                 compiled=c) for c in (True, False))  # fmt: skip
+    assert native.residual._fast is not None and numpy.residual._fast is None
+    assert native.rotor == numpy.rotor == rotor and t_native == t_numpy
+    assert native.remaining_N == pytest.approx(numpy.remaining_N, abs=1e-9)
+    np.testing.assert_allclose(native._mean, numpy._mean, rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(native._var, numpy._var, rtol=1e-10, atol=1e-14)
+    assert native._count == numpy._count > 100
 
 
 def test_detector_waits_after_a_dropout_of_every_sensor():

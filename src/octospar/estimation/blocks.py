@@ -181,10 +181,15 @@ class RotorResponse:
             self.forces = commands.copy()
             self._queue.extend([commands.copy()] * self.delay)
             return None
-        self._queue.append(commands.copy())
         before = self.forces
-        self.forces = self.a * before + (1 - self.a) * self._queue.popleft()
+        self.forces = self.a * before + (1 - self.a) * self.push(commands)
         return before, self.forces
+
+    def push(self, commands: np.ndarray) -> np.ndarray:
+        """Queue ``commands`` [N] (after the first :meth:`step`) and return the command acting now, the one
+        queued the dead time ago [N]; :attr:`forces` is the caller's to advance then."""
+        self._queue.append(np.array(commands, dtype=float))
+        return self._queue.popleft()
 
 
 def _rigid_body_step(vehicle: Vehicle, cam: np.ndarray, dt: float) -> ca.Function:

@@ -34,7 +34,9 @@ import math
 import numpy as np
 
 from octospar.estimation.blocks import RotorResponse
+from octospar.estimation.symbolic import residual_function, residual_statistics_function
 from octospar.model.blocks import Estimate, Measurement, all_finite
+from octospar.model.codegen import FastFunction
 from octospar.model.quaternion import rotation_np
 from octospar.params import FaultDetection, Rotor, Vehicle
 
@@ -75,9 +77,11 @@ class WrenchResidual:
         The CAM (6, N) [-, m].
     dt
         Sensor period [s].
+    compiled
+        Compute the residual in one native call (CasADi-generated C) instead of numpy.
     """
 
-    def __init__(self, vehicle: Vehicle, rotor: Rotor, cam: np.ndarray, dt: float):
+    def __init__(self, vehicle: Vehicle, rotor: Rotor, cam: np.ndarray, dt: float, *, compiled: bool = True):
         self.m, self.drag = vehicle.mass_kg, vehicle.drag_N_s_m
         self.g = np.array([0.0, 0.0, vehicle.gravity_m_s2])
         self.J = np.asarray(vehicle.inertia_kg_m2, dtype=float)
@@ -86,6 +90,10 @@ class WrenchResidual:
         self._cam_force, self._cam_torque = self.cam[:3], self.cam[3:]
         self.rotors = RotorResponse(rotor, dt)
         self._w: np.ndarray | None = None
+        self._fast = FastFunction(residual_function(self.cam.shape[1]), kind="estimation") if compiled else None
+        if self._fast is not None:  # the constant inputs stay in their buffers: the calls pass None for them
+            self._fast.inputs[7][...] = self.cam
+            self._fast.inputs[8][...] = [self.m, self.drag, vehicle.gravity_m_s2, dt, self.rotors.a, *self._J]
 
     @property
     def forces(self) -> np.ndarray | None:
@@ -104,8 +112,14 @@ class WrenchResidual:
         commands
             Rotor force commands acting from this sample on [N].
         """
-        step = self.rotors.step(commands)
         w_prev, self._w = self._w, (m.w.copy() if m.valid else None)
+        rotors = self.rotors
+        if self._fast is not None and rotors.forces is not None and w_prev is not None and m.valid:
+            before = rotors.forces  # the rotors' lag in the same native call
+            forces, r = self._fast(m.a, estimate.v, estimate.q, m.w, w_prev, before, rotors.push(commands), None, None)
+            rotors.forces = forces.copy()
+            return r.copy()
+        step = rotors.step(commands)
         if step is None or w_prev is None or not m.valid:
             return None
         before, forces = step
@@ -131,12 +145,16 @@ class FaultDetector:
         The CAM (6, N) the controller believes [-, m].
     dt
         Sensor period [s].
+    compiled
+        Compute the residual and its statistics in native calls (CasADi-generated C) instead of numpy.
     """
 
-    def __init__(self, settings: FaultDetection, vehicle: Vehicle, rotor: Rotor, cam: np.ndarray, dt: float):
+    def __init__(self, settings: FaultDetection, vehicle: Vehicle, rotor: Rotor, cam: np.ndarray, dt: float, *,
+                 compiled: bool = True):  # fmt: skip
         self.settings = settings
         self.cam = np.asarray(cam, dtype=float)
-        self.residual = WrenchResidual(vehicle, rotor, cam, dt)
+        self.residual = WrenchResidual(vehicle, rotor, cam, dt, compiled=compiled)
+        self._stats = FastFunction(residual_statistics_function(), kind="estimation") if compiled else None
         self.rotor: int | None = None  #: the faulty rotor (0-based), once detected
         self.time_s: float | None = None  #: when it was detected [s]
         self.remaining_N = 0.0  #: the force the rotor still gave then, estimated [N]
@@ -170,16 +188,22 @@ class FaultDetector:
             return None
         if self._mean is None:
             self._mean = r.copy()
-        d = r - self._mean
-        sigma = np.sqrt(self._var)
         self._count += 1
         alpha = max(1.0 / self._count, self.residual.dt / self.settings.baseline_s)  # a plain mean at first
-        bound = 3 * sigma if self._count > 10 else np.abs(d)  # robust once there is a spread to bound by
-        self._mean += alpha * np.minimum(np.maximum(d, -bound), bound)  # np.clip's values, without its cost
-        self._var += alpha * (np.minimum(d**2, bound**2) - self._var)
+        robust = self._count > 10  # the deviation bounded by 3 sigma once there is a spread to bound it by
+        if self._stats is not None:  # the same operations in one native call
+            d, sigma, mean, var, z = self._stats(r, self._mean, self._var, alpha, 1.0 if robust else 0.0)
+            d, sigma, z_now, self._mean[:], self._var[:] = d.copy(), sigma.copy(), z.copy(), mean, var
+        else:
+            d = r - self._mean
+            sigma = np.sqrt(self._var)
+            bound = 3 * sigma if robust else np.abs(d)
+            self._mean += alpha * np.minimum(np.maximum(d, -bound), bound)  # np.clip's values, without its cost
+            self._var += alpha * (np.minimum(d**2, bound**2) - self._var)
+            z_now = None
         if since < self.settings.arm_after_s or any(s <= 0 for s in sigma.tolist()):
             return None
-        self._recent.append(d / sigma)
+        self._recent.append(d / sigma if z_now is None else z_now)
         z = _window_mean(self._recent) * math.sqrt(len(self._recent))
         forces = self.residual.forces
         assert forces is not None  # set by the first sample, which gives no residual

@@ -1,7 +1,9 @@
-"""The UKF and AKF steps as CasADi functions (compiled once, called through buffers).
+"""The UKF, AKF, wrench-observer and fault-detector steps as CasADi functions (compiled once, called
+through buffers).
 
-They compute what the numpy reference code in :mod:`octospar.estimation.ukf` and
-:mod:`octospar.estimation.akf` computes, in one native call each. Every number that a
+They compute what the numpy reference code in :mod:`octospar.estimation.ukf`,
+:mod:`octospar.estimation.akf`, :mod:`octospar.estimation.wrench` and :mod:`octospar.estimation.fault`
+computes, in one native call each. Every number that a
 setting can change (weights, Q, R, mass, sample time, ...) is an input, so one compiled
 library serves every tuning candidate. The filters fall back to the numpy code when a step
 returns non-finite numbers (a covariance that lost definiteness).
@@ -149,3 +151,41 @@ def wrench_step_function(n_rotors: int) -> ca.Function:
     xt_n, Pt_n = _kf6(xt, Pt, w_dot, jac_w, 1 / J, wm, upd, dt, q_w, q_tau, r_w)
     return ca.Function("wrench_step", [xf, Pf, xt, Pt, q, f_des, f1, f2, V, vm, wm, upd, p],
                        [xf_n, Pf_n, xt_n, Pt_n, f_p])  # fmt: skip
+
+
+#: fault-detector residual parameters: mass, drag, gravity, dt, the rotor lag over dt, J (3)
+RESIDUAL_PARAMS = 8
+
+
+@cache
+def residual_function(n_rotors: int) -> ca.Function:
+    """(a, v, q, w, w_prev, before, acting, V, p) -> (forces, r): the rotor forces after one sample of lag from
+    ``before`` towards the command ``acting``, and the residual wrench of :class:`~octospar.estimation.fault.WrenchResidual`
+    (the IMU's body wrench less the CAM V times those forces, the torque's at the sample's mean)."""
+    n = n_rotors
+    acc, vel, q, w, wp = (ca.SX.sym(k, s) for k, s in (("a", 3), ("v", 3), ("q", 4), ("w", 3), ("wp", 3)))
+    before, acting, V, p = ca.SX.sym("before", n), ca.SX.sym("acting", n), ca.SX.sym("V", 6, n), ca.SX.sym("p", 8)
+    mass, drag, gravity, dt, lag = (p[i] for i in range(5))
+    J = p[5:8]
+    forces = lag * before + (1 - lag) * acting
+    world = mass * (acc + ca.vertcat(0, 0, gravity)) + drag * vel
+    mid = 0.5 * (w + wp)
+    torque = J * (w - wp) / dt + ca.cross(mid, J * mid)
+    r = ca.vertcat(ca.mtimes(rotation(q).T, world) - ca.mtimes(V[:3, :], forces),
+                   torque - ca.mtimes(V[3:, :], 0.5 * (before + forces)))  # fmt: skip
+    return ca.Function("fault_residual", [acc, vel, q, w, wp, before, acting, V, p], [forces, r])
+
+
+@cache
+def residual_statistics_function() -> ca.Function:
+    """(r, mean, var, alpha, robust) -> (d, sigma, mean+, var+, d / sigma): the detector's robust running baseline
+    and spread (:class:`~octospar.estimation.fault.FaultDetector`), the deviation clipped at 3 sigma where
+    ``robust`` > 0.5 (else not at all), each entry by the numpy code's operations."""
+    r, mean, var = ca.SX.sym("r", 6), ca.SX.sym("mean", 6), ca.SX.sym("var", 6)
+    alpha, robust = ca.SX.sym("alpha"), ca.SX.sym("robust")
+    d = r - mean
+    sigma = ca.sqrt(var)
+    bound = ca.if_else(robust > 0.5, 3 * sigma, ca.fabs(d))
+    mean_n = mean + alpha * ca.fmin(ca.fmax(d, -bound), bound)
+    var_n = var + alpha * (ca.fmin(d**2, bound**2) - var)
+    return ca.Function("fault_statistics", [r, mean, var, alpha, robust], [d, sigma, mean_n, var_n, d / sigma])

@@ -74,9 +74,9 @@ class ClosedLoop:
         self.estimator, self.observer, self.controller, self.allocator = blocks_for(config, vehicle, self.tick_s,
                                                                                     self.own)  # fmt: skip
         self.vehicle, self.cam = vehicle, vehicle.cam
-        fd = config.fault_detection
+        fd, dt = config.fault_detection, 1.0 / config.sensors.rate_hz
         self.detector = (
-            FaultDetector(fd, config.vehicle, config.rotor, vehicle.cam, 1.0 / config.sensors.rate_hz)
+            FaultDetector(fd, config.vehicle, config.rotor, vehicle.cam, dt, compiled=config.simulation.compiled)
             if fd.enabled and config.loop.disturbance_estimator == "wrench"
             else None
         )
