@@ -53,6 +53,25 @@ def test_compiled_ukf_matches_the_numpy_reference():
     assert np.linalg.norm(a.x[3:]) == pytest.approx(1.0)
 
 
+def test_ukf_predict_update_in_one_call_is_predict_then_update():
+    cfg = preset("octospar")
+    x0 = np.array([0, 24, 0, 1, 0, 0, 0.0])
+    one, two, slow = (UKF(cfg.ukf, cfg.vehicle, 0.01, x0, compiled=c) for c in (True, True, False))
+    rng = np.random.default_rng(7)
+    for _ in range(50):
+        v, w = rng.normal(size=3) * 0.1, rng.normal(size=3) * 0.2
+        F, z = np.array([0, 0.01, 8.25]) + rng.normal(size=3) * 0.1, x0 + rng.normal(size=7) * 0.02
+        z[3:] *= -1 if rng.random() < 0.3 else 1  # the measured quaternion in either hemisphere
+        one.predict_update(v, w, F, z[:3], z[3:])
+        slow.predict_update(v, w, F, z[:3], z[3:])  # uncompiled: the numpy steps one by one
+        two.predict(v, w, F)
+        two.update(z)
+    for got, want in ((one.x, two.x), (one.P, two.P), (one.innovation, two.innovation), (one.S, two.S)):
+        np.testing.assert_array_equal(got, want)  # the same operations: the same bits
+    assert one.nis == two.nis and one.fallbacks == 0
+    np.testing.assert_allclose(one.x, slow.x, atol=1e-8)
+
+
 def test_ukf_survives_a_near_singular_covariance():
     cfg = preset("thesis")
     f = UKF(cfg.ukf, cfg.vehicle, 0.01, np.array([0, 0, 0, 1, 0, 0, 0.0]))

@@ -66,12 +66,12 @@ class UKFEstimator:
             x0 = np.concatenate([m.p, m.q / np.linalg.norm(m.q)])
             self.ukf = UKF(self.settings, self.vehicle, self.dt, x0, compiled=self.compiled)
             self.v, self.w = m.v, m.w
+        elif m.position_valid:
+            self.ukf.predict_update(self.v, self.w, body_force, m.p, m.q)
+            self.v, self.w = m.v, m.w
         else:
             self.ukf.predict(self.v, self.w, body_force)
-            if m.position_valid:
-                self.ukf.update(np.concatenate([m.p, m.q]))
-                self.v, self.w = m.v, m.w
-            elif m.valid:  # no position fix, the IMU still there: dead-reckon v on the measured acceleration
+            if m.valid:  # no position fix, the IMU still there: dead-reckon v on the measured acceleration
                 self.v, self.w = self.v + m.a * self.dt, m.w
         x = self.ukf.x
         return Estimate(m.t, x[:3], self.v, x[3:], self.w, covariance=self.ukf.P)

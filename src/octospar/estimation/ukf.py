@@ -21,7 +21,7 @@ import math
 
 import numpy as np
 
-from octospar.estimation.symbolic import ukf_predict_function, ukf_update_function
+from octospar.estimation.symbolic import ukf_predict_function, ukf_step_function, ukf_update_function
 from octospar.model.codegen import FastFunction
 from octospar.params import UKFSettings, Vehicle
 
@@ -98,13 +98,16 @@ class UKF:
         self.fallbacks = 0  # steps the numpy reference code had to take over
         self._p = np.array([self.c, self.Wm[0], self.Wm[1], self.Wc[0], self.Wc[1], self.m, self.g, self.cd, dt])
         self._qd, self._rd = np.diag(self.Q).copy(), np.diag(self.R).copy()
-        self._fast = None
+        self._fast: tuple[FastFunction, FastFunction] | None = None
+        self._fused: FastFunction | None = None
         if compiled:
             self._fast = (FastFunction(ukf_predict_function(), kind="estimation"),
                           FastFunction(ukf_update_function(), kind="estimation"))  # fmt: skip
             # the constant inputs stay in their buffers: the calls pass None for them
             self._fast[0].inputs[5][...], self._fast[0].inputs[6][...] = self._qd, self._p
             self._fast[1].inputs[3][...] = self._rd
+            self._fused = fused = FastFunction(ukf_step_function(), kind="estimation")
+            fused.inputs[5][...], fused.inputs[6][...], fused.inputs[9][...] = self._qd, self._p, self._rd
 
     def sigma_points(self) -> np.ndarray:
         """The 2L + 1 sigma points about the estimate, shape (15, 7)."""
@@ -147,6 +150,22 @@ class UKF:
                 return
             self.fallbacks += 1
         self._update_numpy(measured)
+
+    def predict_update(self, velocity: np.ndarray, rates: np.ndarray, force_body: np.ndarray, position: np.ndarray,
+                       attitude: np.ndarray) -> None:  # fmt: skip
+        """:meth:`predict`, then :meth:`update` with the measured position [m] and attitude quaternion (one
+        native call where compiled; the two steps one by one where it gives non-finite numbers)."""
+        if self._fused is not None:
+            # None: Q, p and R as set
+            x, P, nu, S, nis = self._fused(
+                self.x, self.P, velocity, rates, force_body, None, None, position, attitude, None
+            )
+            if math.isfinite(x.sum() + P.sum()):
+                self.x, self.P, self.innovation, self.S = x.copy(), P.copy(), nu.copy(), S.copy()
+                self.nis = float(nis[0])
+                return
+        self.predict(velocity, rates, force_body)
+        self.update(np.concatenate([position, attitude]))
 
     def _update_numpy(self, measured: np.ndarray) -> None:
         z = np.array(measured, dtype=float)
