@@ -100,6 +100,37 @@ def test_a_level_attitude_flies_as_no_attitude_bit_for_bit():
     np.testing.assert_array_equal(level.x, none.x)
 
 
+@pytest.mark.parametrize("attitude", [None, turning(1.5)])
+def test_the_compiled_parameters_are_the_numpy_ones(attitude):
+    """The OCP parameters of one native call (:func:`~octospar.control.pose.parameter_function`) against the numpy
+    code's, for estimates in either hemisphere, with and without an attitude reference, and after a lost rotor."""
+    from octospar.model.blocks import Estimate
+
+    cfg = scenario_config(preset("octospar"), "worst-case", disturbance=10.0, geometry="spar")
+    r = cfg.reference
+    reference = Reference(cfg.blade, 0.5, r.start_time_s, "centre_line", "trajectory")
+    trajectory = Positioned(reference) if attitude is None else Pointed(reference, attitude)
+    loop = ClosedLoop(cfg, vehicle_of(cfg), trajectory)
+    c = loop.controller
+    seen: list[np.ndarray] = []
+    c._solve = lambda t, par: seen.append(par.copy()) or c.command  # type: ignore[method-assign]
+    rng = np.random.default_rng(3)
+    for k in range(6):
+        if k == 4:
+            c.disable_rotor(2, 0.4)
+        q = rng.normal(size=4)
+        e = Estimate(3.0 + 0.01 * k, rng.normal(size=3), rng.normal(size=3), q / np.linalg.norm(q), rng.normal(size=3),
+                     rng.normal(size=6))  # fmt: skip
+        c.step(e.t, e, trajectory)
+        native, c._assemble = c._assemble, None
+        c.step(e.t, e, trajectory)
+        c._assemble = native
+        assert native is not None
+        np.testing.assert_allclose(seen[-2], seen[-1], rtol=1e-12, atol=1e-12)
+        np.testing.assert_array_equal(seen[-2][:13], seen[-1][:13])  # the state, its quaternion flipped alike
+    assert not np.allclose(seen[0], seen[2])
+
+
 def test_the_reference_rates_and_signs():
     """w_ref of a turning and nodding attitude satisfies dq/dt = q (x) [0, w] / 2 (Eq. 3.58); the quaternions stay
     continuous through q0 = 0, the first with q0 >= 0."""

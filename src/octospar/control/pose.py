@@ -32,8 +32,9 @@ from octospar.control.riccati import RiccatiRTI
 from octospar.environment.blade import walled_axes
 from octospar.model import force_to_fly, rhs
 from octospar.model.blocks import Estimate, Trajectory
+from octospar.model.codegen import FastFunction
 from octospar.model.layout import VectorLayout
-from octospar.model.quaternion import body_rate_np, rotation_np
+from octospar.model.quaternion import body_rate_np, rotation, rotation_np
 from octospar.model.vehicle import VehicleModel
 from octospar.params import Belief, PoseMPCSettings
 
@@ -46,6 +47,42 @@ def parameter_layout(s: PoseMPCSettings, n: int, delay: int) -> VectorLayout:
     wrench (6), reference [v, p, w, q[1:4]] (N_p x 12), feed-forward forces (N_p x n), sqrt weights."""
     return VectorLayout({"x": 13, "f": n, "pending": max(delay, 1) * n, "u_last": n, "wrench_ext": 6,
                          "ref": 12 * s.Np, "u_ff": n * s.Np, "sqrt_Q": 12, "sqrt_R": 1, "sqrt_R_d": 1})  # fmt: skip
+
+
+#: the inputs of :func:`parameter_function`, in order
+PARAMETER_INPUTS = ("ref", "vel", "acc", "turned", "toward", "v", "pos", "w", "q", "f", "pending", "u_last",
+                    "wrench_ext", "pinv", "base", "vehicle")  # fmt: skip
+#: the quaternion a level reference's hemisphere is that of
+_LEVEL = np.array([1.0, 0.0, 0.0, 0.0])
+
+
+def parameter_function(layout: VectorLayout, Np: int, n: int) -> ca.Function:
+    """The OCP's parameter vector of :class:`PoseController` in one function of :data:`PARAMETER_INPUTS`.
+
+    They are the reference preview (Np, 6), its velocity and acceleration (Np, 3) [m/s, m/s^2], the
+    attitude reference's [w, q[1:4]] (Np, 6) [rad/s, -] (zero: level), the quaternion whose hemisphere the
+    estimate's q is flipped into (q_ref at the first step; level: [1, 0, 0, 0]), the estimate [v, p, w, q],
+    the modelled rotor forces, the dead time's commands and the last command [N], the external wrench
+    [N, N m], the least-norm allocation (n, 6), ``base`` (the weights, in the layout) and [mass, drag,
+    gravity]. The feed-forward is :meth:`PoseController._feedforward`'s, row by row.
+    """
+    ref, vel, acc, turned = (ca.SX.sym(k, Np, m) for k, m in (("ref", 6), ("vel", 3), ("acc", 3), ("turned", 6)))
+    toward, v, pos, w, q_est = (ca.SX.sym(k, m) for k, m in (("toward", 4), ("v", 3), ("p", 3), ("w", 3), ("q", 4)))
+    f, u_last, ext = ca.SX.sym("f", n), ca.SX.sym("u_last", n), ca.SX.sym("ext", 6)
+    pending = ca.SX.sym("pending", layout.sizes["pending"])
+    pinv, base, c = ca.SX.sym("pinv", n, 6), ca.SX.sym("base", layout.size), ca.SX.sym("vehicle", 3)
+    mass, drag, gravity = c[0], c[1], c[2]
+    q = ca.if_else(ca.dot(q_est, toward) < 0, -q_est, q_est)
+    R = rotation(q)
+    u_ff = []
+    for k in range(Np):
+        world = mass * (acc[k, :].T + ca.vertcat(0, 0, gravity)) + drag * vel[k, :].T - ext[:3]
+        u_ff.append(ca.mtimes(pinv, ca.vertcat(ca.mtimes(R.T, world), -ext[3:])))
+    previewed = ca.vertcat(*(ca.vertcat(ref[k, :].T, turned[k, :].T) for k in range(Np)))
+    parts = dict(layout.split(base), x=ca.vertcat(v, pos, w, q), f=f, pending=pending, u_last=u_last, wrench_ext=ext,
+                 ref=previewed, u_ff=ca.vertcat(*u_ff))  # fmt: skip
+    inputs = [ref, vel, acc, turned, toward, v, pos, w, q_est, f, pending, u_last, ext, pinv, base, c]
+    return ca.Function("pose_parameters", inputs, [ca.vertcat(*parts.values())], list(PARAMETER_INPUTS), ["par"])
 
 
 def rigid_step(config: Belief, vehicle: VehicleModel, T: float) -> ca.Function:
@@ -176,6 +213,18 @@ class PoseController:
         )
         self.a = math.exp(-s.sample_time_s / config.rotor.time_constant_s)
         self.incidents: list[tuple[float, str, dict]] = []
+        self._assemble = None  # the parameters of a trajectory without an attitude in one native call
+        if config.simulation.compiled:
+            self._assemble = FastFunction(parameter_function(self.layout, s.Np, n), kind="mpc")
+            v = config.vehicle
+            self._assemble.inputs[15][...] = (v.mass_kg, v.drag_N_s_m, v.gravity_m_s2)
+            self._set_constants()
+        self._turned = False  # whether the parameter function's attitude rows hold an attitude
+
+    def _set_constants(self) -> None:
+        """The allocation and the weights into the parameter function's buffers (they change with a lost rotor)."""
+        if self._assemble is not None:
+            self._assemble.inputs[13][...], self._assemble.inputs[14][...] = self.P, self._p
 
     def _sqrt_Q(
         self, unwalled: bool, Q_v: float, Q_q: float, Q_p: tuple[float, float, float] | None = None
@@ -217,18 +266,20 @@ class PoseController:
                 trajectory.velocity(ts),
                 trajectory.acceleration(ts),
             )
+        attitude = getattr(trajectory, "attitude", None)
+        turned, toward = None, _LEVEL  # [w, q[1:4]] level, and q in the q0 >= 0 hemisphere, unless there is an attitude
+        if attitude is not None:  # at the position preview's times t + k T_s, k = 1..N_p
+            q_ref, w_ref = attitude_reference(attitude, t + s.sample_time_s * np.arange(1, s.Np + 1))
+            turned, toward = np.hstack((w_ref, q_ref[:, 1:])), q_ref[0]  # x - ref small where q is near q_ref
+        if self._assemble is not None:
+            return self._solve(t, self._parameters(ref, vel, acc, turned, toward, estimate))
         par = self._p.copy()  # the weights; everything else is written below, into views of it
         sl = self.layout.slices
-        full = par[sl["ref"]].reshape(s.Np, 12)  # [v, p] previewed, [w, q[1:4]] level unless there is an attitude
+        full = par[sl["ref"]].reshape(s.Np, 12)
         full[:, :6] = ref
-        attitude = getattr(trajectory, "attitude", None)
-        q = estimate.q
-        if attitude is None:
-            q = q if q[0] >= 0 else -q
-        else:  # at the position preview's times t + k T_s, k = 1..N_p
-            q_ref, full[:, 6:9] = attitude_reference(attitude, t + s.sample_time_s * np.arange(1, s.Np + 1))
-            full[:, 9:] = q_ref[:, 1:]
-            q = q if q @ q_ref[0] >= 0 else -q  # the reference's hemisphere: x - ref small where q is near q_ref
+        if turned is not None:
+            full[:, 6:] = turned
+        q = estimate.q if estimate.q @ toward >= 0 else -estimate.q
         x = par[sl["x"]]
         x[:3], x[3:6], x[6:9], x[9:] = estimate.v, estimate.p, estimate.w, q
         par[sl["f"]] = self.f_model
@@ -238,6 +289,24 @@ class PoseController:
         par[sl["u_last"]] = self.command
         par[sl["wrench_ext"]] = estimate.wrench_ext
         par[sl["u_ff"]] = self._feedforward(acc, vel, q, estimate.wrench_ext).ravel()
+        return self._solve(t, par)
+
+    def _parameters(self, ref: np.ndarray, vel: np.ndarray, acc: np.ndarray, turned: np.ndarray | None,
+                    toward: np.ndarray, estimate: Estimate) -> np.ndarray:  # fmt: skip
+        """The OCP's parameters by :func:`parameter_function` (its output buffer, which the next call overwrites)."""
+        fn = self._assemble
+        assert fn is not None
+        pending = fn.inputs[10].reshape(-1, self.vehicle.n_rotors)
+        for row, u_k in zip(pending, self.pending):
+            row[:] = u_k
+        if turned is not None or self._turned:
+            fn.inputs[3][...] = 0.0 if turned is None else turned
+            self._turned = turned is not None
+        return fn(ref, vel, acc, None, toward, estimate.v, estimate.p, estimate.w, estimate.q, self.f_model, None,
+                  self.command, estimate.wrench_ext)[0]  # fmt: skip
+
+    def _solve(self, t: float, par: np.ndarray) -> np.ndarray:
+        """Solve for the parameters ``par``, then advance the modelled rotor forces and the dead time's commands."""
         u, info = self.horizon.solve(par)
         if not info.success:
             self.incidents.append((t, "solver_failure", {"mpc": "pose", "status": info.status}))
@@ -274,6 +343,7 @@ class PoseController:
         sqrt_Q = self._sqrt_Q(False, s.Q_v_after_fault, s.Q_q_after_fault, s.Q_p_after_fault)  # x held, too
         self._p = self.layout.pack(self._p, sqrt_Q=sqrt_Q, sqrt_R=math.sqrt(s.R_after_fault),
                                    sqrt_R_d=math.sqrt(s.R_d_after_fault))  # fmt: skip
+        self._set_constants()
 
     def summary(self) -> dict[str, Any]:
         """Solve statistics and the rotor bounds."""
