@@ -170,3 +170,22 @@ def test_compiled_and_virtual_machine_agree():
     b = run_openloop(vm, vehicle_of(vm), (0.05, 0, 0, 0, 1e-4, 0), duration_s=0.5, seed=2, y0=24.5)
     assert b.info["compiled"] is False
     np.testing.assert_allclose(a.x, b.x, atol=1e-10)
+
+
+def test_a_function_object_is_hashed_once_and_the_lookups_kept_are_bounded(monkeypatch):
+    import casadi as ca
+
+    from octospar.model import codegen
+
+    hashed = []
+    real = codegen.content_named
+    monkeypatch.setattr(codegen, "content_named", lambda fn, prefix=None: hashed.append(fn) or real(fn, prefix))
+    x = ca.SX.sym("x")
+    twice = ca.Function("twice", [x], [2 * x])
+    first = codegen.native(twice, compiled=False, kind="test")
+    assert codegen.native(twice, compiled=False, kind="test") is first and len(hashed) == 1
+    again = ca.Function("twice", [x], [2 * x])  # another object of the same content: hashed, the same entry
+    assert codegen.native(again, compiled=False, kind="test") is first and len(hashed) == 2
+    for k in range(codegen._RECENT_SIZE + 5):
+        codegen.native(ca.Function(f"f{k}", [x], [k * x]), compiled=False, kind="test")
+    assert len(codegen._RECENT) == codegen._RECENT_SIZE

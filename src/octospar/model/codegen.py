@@ -7,6 +7,7 @@ once, so a filter or a plant step can run thousands of times a second from Pytho
 
 from __future__ import annotations
 
+import collections
 import hashlib
 import logging
 import os
@@ -162,15 +163,29 @@ def dense_outputs(fn: ca.Function) -> ca.Function:
 
 
 _NATIVE: dict[tuple[str, str, bool], tuple[ca.Function, bool]] = {}
+#: the latest lookups by the function object (held, so that its id stays its own): a cached builder's function
+#: (the filters' steps) is hashed once per process, not once per flight (8-10 ms each)
+_RECENT: collections.OrderedDict[tuple[int, str, bool], tuple[ca.Function, tuple[ca.Function, bool]]] = (
+    collections.OrderedDict()
+)
+_RECENT_SIZE = 64
 
 
 def native(fn: ca.Function, compiled: bool = True, kind: str = "functions") -> tuple[ca.Function, bool]:
     """``fn`` compiled (once per process and content), or ``fn`` itself; and whether it is compiled."""
+    memo = (id(fn), kind, compiled)
+    hit = _RECENT.get(memo)
+    if hit is not None and hit[0] is fn:
+        _RECENT.move_to_end(memo)
+        return hit[1]
     named = content_named(fn, fn.name())
     key = (named.name(), kind, compiled)
     if key not in _NATIVE:
         lib = _compile(named, kind) if compiled else None
         _NATIVE[key] = (lib, True) if lib is not None else (fn, False)
+    _RECENT[memo] = (fn, _NATIVE[key])
+    if len(_RECENT) > _RECENT_SIZE:
+        _RECENT.popitem(last=False)
     return _NATIVE[key]
 
 
