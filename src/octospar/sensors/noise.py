@@ -18,9 +18,9 @@ from octospar.model.blocks import Measurement
 from octospar.model.layout import MEASUREMENT, STATE
 from octospar.params import Sensors
 
-#: state indices of what MEASUREMENT holds before the acceleration (p, v) and after it (w, q)
-_BEFORE_A = np.r_[STATE.slice("p"), STATE.slice("v")]
-_AFTER_A = np.r_[STATE.slice("w"), STATE.slice("q")]
+#: (where in a measurement, where in the state) of what the state gives a measurement: p, v, w and q
+_ACCEL = MEASUREMENT.slice("a")
+_FROM_STATE = tuple((MEASUREMENT.slice(k), STATE.slice(k)) for k in ("p", "v", "w", "q"))
 
 
 def dropout_windows(settings: Sensors, until_s: float) -> list[tuple[float, float]]:
@@ -51,12 +51,13 @@ class SensorSuite:
         variance: dict[str, Any] = {"p": s.var_position_m2, "v": s.var_velocity_m2_s2, "a": s.var_acceleration_m2_s4,
                                     "w": s.var_rate_rad2_s2, "q": s.var_quaternion}  # fmt: skip
         self._std = np.sqrt(MEASUREMENT.pack(**variance))
-        self._draws, self._next = np.zeros((0, MEASUREMENT.size)), 0
+        self._noise, self._next = np.zeros((0, MEASUREMENT.size)), 0  # the noise of a block of samples
         self._spikes = rng.spawn(1)[0] if s.outlier_probability > 0 else None
         self._bias = np.zeros(MEASUREMENT.size)
         self._bias[MEASUREMENT.slice("p")] = s.position_bias_m
         self._drift = np.zeros(MEASUREMENT.size)
         self._drift[MEASUREMENT.slice("p")] = s.position_drift_m_s
+        self._biased = bool(np.any(self._bias) or np.any(self._drift))
 
     def in_dropout(self, t: float) -> bool:
         """True if no measurement is delivered at time t [s]."""
@@ -68,10 +69,16 @@ class SensorSuite:
 
     def measure(self, t: float, state: np.ndarray, accel: np.ndarray) -> Measurement:
         """Measurement of the 13-entry true ``state`` and acceleration ``accel`` at time t."""
-        truth = np.concatenate((state[_BEFORE_A], accel, state[_AFTER_A]))
-        if self._next == len(self._draws):  # draws come in blocks: the same numbers as one at a time
-            self._draws, self._next = self._rng.standard_normal((256, MEASUREMENT.size)), 0
-        y = truth + self._std * self._draws[self._next] + self._bias + t * self._drift
+        y = np.empty(MEASUREMENT.size)
+        for into, of in _FROM_STATE:
+            y[into] = state[of]
+        y[_ACCEL] = accel
+        if self._next == len(self._noise):  # draws come in blocks: the same numbers as one at a time
+            self._noise, self._next = self._std * self._rng.standard_normal((256, MEASUREMENT.size)), 0
+        y += self._noise[self._next]
+        if self._biased:  # in the order of truth + noise + bias + t drift
+            y += self._bias
+            y += t * self._drift
         self._next += 1
         if self._spikes is not None and self._spikes.random() < self.settings.outlier_probability:
             y = y + self.settings.outlier_sigma * self._std * self._spikes.choice([-1.0, 1.0], MEASUREMENT.size)
