@@ -18,6 +18,7 @@ the horizon (move blocking), with the single-shooting Gauss-Newton SQP of
 
 from __future__ import annotations
 
+import functools
 import logging
 import math
 from collections.abc import Callable
@@ -36,7 +37,7 @@ from octospar.model.codegen import FastFunction
 from octospar.model.layout import VectorLayout
 from octospar.model.quaternion import body_rate_np, rotation, rotation_np
 from octospar.model.vehicle import VehicleModel
-from octospar.params import Belief, PoseMPCSettings
+from octospar.params import Belief, PoseMPCSettings, Vehicle
 
 #: half the central difference of the attitude reference's body rates [s] (that of the loop's Reference)
 RATE_STEP_S = 0.05
@@ -66,6 +67,13 @@ def parameter_function(layout: VectorLayout, Np: int, n: int) -> ca.Function:
     [N, N m], the least-norm allocation (n, 6), ``base`` (the weights, in the layout) and [mass, drag,
     gravity]. The feed-forward is :meth:`PoseController._feedforward`'s, row by row.
     """
+    return _parameter_function(tuple(layout.sizes.items()), Np, n)
+
+
+@functools.lru_cache(maxsize=16)
+def _parameter_function(parts: tuple[tuple[str, int], ...], Np: int, n: int) -> ca.Function:
+    """:func:`parameter_function`, built once per process and layout (``parts``: its names and sizes)."""
+    layout = VectorLayout(dict(parts))
     ref, vel, acc, turned = (ca.SX.sym(k, Np, m) for k, m in (("ref", 6), ("vel", 3), ("acc", 3), ("turned", 6)))
     toward, v, pos, w, q_est = (ca.SX.sym(k, m) for k, m in (("toward", 4), ("v", 3), ("p", 3), ("w", 3), ("q", 4)))
     f, u_last, ext = ca.SX.sym("f", n), ca.SX.sym("u_last", n), ca.SX.sym("ext", 6)
@@ -79,15 +87,20 @@ def parameter_function(layout: VectorLayout, Np: int, n: int) -> ca.Function:
         world = mass * (acc[k, :].T + ca.vertcat(0, 0, gravity)) + drag * vel[k, :].T - ext[:3]
         u_ff.append(ca.mtimes(pinv, ca.vertcat(ca.mtimes(R.T, world), -ext[3:])))
     previewed = ca.vertcat(*(ca.vertcat(ref[k, :].T, turned[k, :].T) for k in range(Np)))
-    parts = dict(layout.split(base), x=ca.vertcat(v, pos, w, q), f=f, pending=pending, u_last=u_last, wrench_ext=ext,
+    named = dict(layout.split(base), x=ca.vertcat(v, pos, w, q), f=f, pending=pending, u_last=u_last, wrench_ext=ext,
                  ref=previewed, u_ff=ca.vertcat(*u_ff))  # fmt: skip
     inputs = [ref, vel, acc, turned, toward, v, pos, w, q_est, f, pending, u_last, ext, pinv, base, c]
-    return ca.Function("pose_parameters", inputs, [ca.vertcat(*parts.values())], list(PARAMETER_INPUTS), ["par"])
+    return ca.Function("pose_parameters", inputs, [ca.vertcat(*named.values())], list(PARAMETER_INPUTS), ["par"])
 
 
 def rigid_step(config: Belief, vehicle: VehicleModel, T: float) -> ca.Function:
     """One RK4 step of the rigid body (x, rotor body wrench w, external wrench) -> x+, w held over the step."""
-    v = config.vehicle
+    return _rigid_step(config.vehicle, T)
+
+
+@functools.lru_cache(maxsize=16)
+def _rigid_step(v: Vehicle, T: float) -> ca.Function:
+    """:func:`rigid_step` of the believed vehicle ``v`` (built once per process, vehicle and T [s])."""
     x, w, ext = ca.SX.sym("x", 13), ca.SX.sym("w", 6), ca.SX.sym("ext", 6)
     kw = dict(mass=v.mass_kg, inertia=v.inertia_kg_m2, drag=v.drag_N_s_m, gravity=v.gravity_m_s2)
 

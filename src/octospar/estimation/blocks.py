@@ -17,6 +17,7 @@ predict``): the one rigid-body model, believed, on the loop's own rotor commands
 from __future__ import annotations
 
 import collections
+import functools
 import math
 
 import casadi as ca
@@ -195,6 +196,13 @@ class RotorResponse:
 def _rigid_body_step(vehicle: Vehicle, cam: np.ndarray, dt: float) -> ca.Function:
     """(x, rotor forces at the start and the end, external wrench) -> x after ``dt`` [s]: RK4 on
     :func:`~octospar.model.rigid_body.rhs`, the forces linear in between."""
+    return _built_rigid_body_step(vehicle, cam.shape, cam.tobytes(), dt)
+
+
+@functools.lru_cache(maxsize=16)
+def _built_rigid_body_step(vehicle: Vehicle, shape: tuple[int, ...], cam_bytes: bytes, dt: float) -> ca.Function:
+    """:func:`_rigid_body_step` for the CAM of that shape and bytes (built once per process and arguments)."""
+    cam = np.frombuffer(cam_bytes).reshape(shape)
     n = cam.shape[1]
     x, f0, f1, ext = ca.SX.sym("x", 13), ca.SX.sym("f0", n), ca.SX.sym("f1", n), ca.SX.sym("ext", 6)
     kw = dict(mass=vehicle.mass_kg, inertia=vehicle.inertia_kg_m2, drag=vehicle.drag_N_s_m,

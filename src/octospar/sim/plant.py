@@ -9,6 +9,7 @@ cached on disk; otherwise CasADi's virtual machine runs it (same numbers, a few 
 
 from __future__ import annotations
 
+import collections
 import dataclasses
 from typing import Any
 
@@ -126,6 +127,26 @@ def build_step(config: Config, vehicle: VehicleModel) -> ca.Function:
     return ca.Function("plant_step", [xa, u, tau_d], [ca.vertcat(x_next, f_out, since_new, t + dt), aux])
 
 
+#: the latest plant steps by what they are built from, each with its chunks by length: the flights of a campaign
+#: or a study with one plant build its symbolic step once (0.1 s a flight) and hash its chunk once
+_STEPS: collections.OrderedDict[tuple, tuple[ca.Function, dict[int, ca.Function]]] = collections.OrderedDict()
+_STEPS_KEPT = 8
+
+
+def _built_step(config: Config, vehicle: VehicleModel) -> tuple[ca.Function, dict[int, ca.Function]]:
+    """:func:`build_step`'s function for this plant (kept among the latest), and its chunks built so far."""
+    # all that build_step and hull_of read
+    arrays = tuple(a.tobytes() for a in (vehicle.directions, vehicle.positions_m, vehicle.cam))
+    key = (config.truth, config.vehicle, config.rotor, config.simulation, config.blade, config.ground_effect,
+           config.sizing, vehicle.n_rotors, arrays, vehicle.K_F_N, vehicle.kappa_m)  # fmt: skip
+    if key not in _STEPS:
+        _STEPS[key] = (build_step(config, vehicle), {})
+        if len(_STEPS) > _STEPS_KEPT:
+            _STEPS.popitem(last=False)
+    _STEPS.move_to_end(key)
+    return _STEPS[key]
+
+
 class PlantStepper:
     """Integrates the plant over chunks of steps.
 
@@ -139,7 +160,7 @@ class PlantStepper:
 
     def __init__(self, config: Config, vehicle: VehicleModel):
         self.layout = AugmentedLayout(vehicle.n_rotors)
-        self.step = build_step(config, vehicle)
+        self.step, self._mapped = _built_step(config, vehicle)
         self._compiled = config.simulation.compiled
         self._chunks: dict[int, FastFunction] = {}
         self.is_compiled = False
@@ -147,8 +168,9 @@ class PlantStepper:
     def chunk_function(self, n: int) -> FastFunction:
         """The step mapped over ``n`` steps (compiled if possible), bound to buffers."""
         if n not in self._chunks:
-            fn = self.step.mapaccum(f"plant_chunk{n}", n, 1)
-            self._chunks[n] = FastFunction(fn, compiled=self._compiled, kind="plant")
+            if n not in self._mapped:
+                self._mapped[n] = self.step.mapaccum(f"plant_chunk{n}", n, 1)
+            self._chunks[n] = FastFunction(self._mapped[n], compiled=self._compiled, kind="plant")
             self.is_compiled = self._chunks[n].is_compiled
         return self._chunks[n]
 
