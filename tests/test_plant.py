@@ -189,3 +189,20 @@ def test_a_function_object_is_hashed_once_and_the_lookups_kept_are_bounded(monke
     for k in range(codegen._RECENT_SIZE + 5):
         codegen.native(ca.Function(f"f{k}", [x], [k * x]), compiled=False, kind="test")
     assert len(codegen._RECENT) == codegen._RECENT_SIZE
+
+
+def test_a_plant_is_built_once_per_settings_and_vehicle():
+    from octospar.sim.plant import PlantStepper
+
+    cfg = preset("octospar")
+    vehicle = vehicle_of(cfg)
+    first = PlantStepper(cfg, vehicle)
+    assert PlantStepper(preset("octospar"), vehicle_of(cfg)).step is first.step  # equal settings and arrays
+    heavier = dataclasses.replace(cfg, truth=dataclasses.replace(cfg.truth, mass_kg=cfg.vehicle.mass_kg * 1.1))
+    moved = dataclasses.replace(vehicle, cam=vehicle.cam * 1.01)
+    assert PlantStepper(heavier, vehicle).step is not first.step and PlantStepper(cfg, moved).step is not first.step
+    x = np.zeros(first.layout.size)
+    x[first.layout.rigid] = InitialState.hover_at().x
+    u, tau = np.full((vehicle.n_rotors, 1), 1.0), np.zeros((3, 10))
+    base, heavy = first.run(x, u, tau)[0], PlantStepper(heavier, vehicle).run(x, u, tau)[0]
+    assert not np.allclose(base, heavy)  # the heavier truth falls otherwise
