@@ -72,25 +72,32 @@ def parameter_function(layout: VectorLayout, Np: int, n: int) -> ca.Function:
 
 @functools.lru_cache(maxsize=16)
 def _parameter_function(parts: tuple[tuple[str, int], ...], Np: int, n: int) -> ca.Function:
-    """:func:`parameter_function`, built once per process and layout (``parts``: its names and sizes)."""
+    """:func:`parameter_function`, built once per process and layout (``parts``: its names and sizes): an MX
+    function whose feed-forward is one row's SX function mapped over the Np rows (a loop in the generated C,
+    which compiles in a fraction of the unrolled rows' time)."""
     layout = VectorLayout(dict(parts))
-    ref, vel, acc, turned = (ca.SX.sym(k, Np, m) for k, m in (("ref", 6), ("vel", 3), ("acc", 3), ("turned", 6)))
-    toward, v, pos, w, q_est = (ca.SX.sym(k, m) for k, m in (("toward", 4), ("v", 3), ("p", 3), ("w", 3), ("q", 4)))
-    f, u_last, ext = ca.SX.sym("f", n), ca.SX.sym("u_last", n), ca.SX.sym("ext", 6)
-    pending = ca.SX.sym("pending", layout.sizes["pending"])
-    pinv, base, c = ca.SX.sym("pinv", n, 6), ca.SX.sym("base", layout.size), ca.SX.sym("vehicle", 3)
-    mass, drag, gravity = c[0], c[1], c[2]
+    ref, vel, acc, turned = (ca.MX.sym(k, Np, m) for k, m in (("ref", 6), ("vel", 3), ("acc", 3), ("turned", 6)))
+    toward, v, pos, w, q_est = (ca.MX.sym(k, m) for k, m in (("toward", 4), ("v", 3), ("p", 3), ("w", 3), ("q", 4)))
+    f, u_last, ext = ca.MX.sym("f", n), ca.MX.sym("u_last", n), ca.MX.sym("ext", 6)
+    pending = ca.MX.sym("pending", layout.sizes["pending"])
+    pinv, base, c = ca.MX.sym("pinv", n, 6), ca.MX.sym("base", layout.size), ca.MX.sym("vehicle", 3)
     q = ca.if_else(ca.dot(q_est, toward) < 0, -q_est, q_est)
-    R = rotation(q)
-    u_ff = []
-    for k in range(Np):
-        world = mass * (acc[k, :].T + ca.vertcat(0, 0, gravity)) + drag * vel[k, :].T - ext[:3]
-        u_ff.append(ca.mtimes(pinv, ca.vertcat(ca.mtimes(R.T, world), -ext[3:])))
-    previewed = ca.vertcat(*(ca.vertcat(ref[k, :].T, turned[k, :].T) for k in range(Np)))
+    u_ff = _feedforward_row(n).map(Np)(acc.T, vel.T, rotation(q), ext, pinv, c)  # (n, Np)
+    rows = ca.vec(ca.horzcat(ref, turned).T)  # the stages' rows one after another
     named = dict(layout.split(base), x=ca.vertcat(v, pos, w, q), f=f, pending=pending, u_last=u_last, wrench_ext=ext,
-                 ref=previewed, u_ff=ca.vertcat(*u_ff))  # fmt: skip
+                 ref=rows, u_ff=ca.vec(u_ff))  # fmt: skip
     inputs = [ref, vel, acc, turned, toward, v, pos, w, q_est, f, pending, u_last, ext, pinv, base, c]
     return ca.Function("pose_parameters", inputs, [ca.vertcat(*named.values())], list(PARAMETER_INPUTS), ["par"])
+
+
+def _feedforward_row(n: int) -> ca.Function:
+    """(acceleration [m/s^2], velocity [m/s], R(q), external wrench, least-norm allocation (n, 6), [mass, drag,
+    gravity]) -> the feed-forward rotor forces (n) [N] of one reference sample (:meth:`PoseController._feedforward`)."""
+    acc, vel, R, ext = ca.SX.sym("a", 3), ca.SX.sym("v", 3), ca.SX.sym("R", 3, 3), ca.SX.sym("ext", 6)
+    pinv, c = ca.SX.sym("pinv", n, 6), ca.SX.sym("vehicle", 3)
+    world = c[0] * (acc + ca.vertcat(0, 0, c[2])) + c[1] * vel - ext[:3]
+    return ca.Function("pose_feedforward", [acc, vel, R, ext, pinv, c],
+                       [ca.mtimes(pinv, ca.vertcat(ca.mtimes(R.T, world), -ext[3:]))])  # fmt: skip
 
 
 def rigid_step(config: Belief, vehicle: VehicleModel, T: float) -> ca.Function:

@@ -76,15 +76,18 @@ def ukf_update_function() -> ca.Function:
 
 @cache
 def ukf_step_function() -> ca.Function:
-    """(x, P, v, w, F, q_diag, p, z_p, z_q, r_diag) -> (x, P, innovation, S, nis): :func:`ukf_predict_function`,
-    then :func:`ukf_update_function` with the measured position z_p and attitude z_q, in one function."""
+    """(x, P, v, w, F, q_diag, p, z_p, z_q, r_diag, update) -> (x, P, innovation, S, nis): :func:`ukf_predict_function`,
+    then, where ``update`` > 0.5, :func:`ukf_update_function` with the measured position z_p and attitude z_q, in
+    one function (else x and P are the prediction's, and the innovation, S and nis mean nothing)."""
     x, P = ca.SX.sym("x", L), ca.SX.sym("P", L, L)
     v, w, F = ca.SX.sym("v", 3), ca.SX.sym("w", 3), ca.SX.sym("F", 3)
     qd, p = ca.SX.sym("q_diag", L), ca.SX.sym("p", len(UKF_PARAMS))
-    zp, zq, rd = ca.SX.sym("z_p", 3), ca.SX.sym("z_q", 4), ca.SX.sym("r_diag", L)
+    zp, zq, rd, upd = ca.SX.sym("z_p", 3), ca.SX.sym("z_q", 4), ca.SX.sym("r_diag", L), ca.SX.sym("update")
     xp, Pp = ukf_predict_function()(x, P, v, w, F, qd, p)
-    outs = ukf_update_function()(xp, Pp, ca.vertcat(zp, zq), rd)
-    return ca.Function("ukf_step", [x, P, v, w, F, qd, p, zp, zq, rd], list(outs))
+    xu, Pu, nu, S, nis = ukf_update_function()(xp, Pp, ca.vertcat(zp, zq), rd)
+    on = upd > 0.5
+    return ca.Function("ukf_step", [x, P, v, w, F, qd, p, zp, zq, rd, upd],
+                       [ca.if_else(on, xu, xp), ca.if_else(on, Pu, Pp), nu, S, nis])  # fmt: skip
 
 
 #: AKF parameter vector: mass, drag, gravity, dt, b0, a1, a2, full (0/1), M (3), N (2).

@@ -21,7 +21,7 @@ import math
 
 import numpy as np
 
-from octospar.estimation.symbolic import ukf_predict_function, ukf_step_function, ukf_update_function
+from octospar.estimation.symbolic import ukf_step_function, ukf_update_function
 from octospar.model.codegen import FastFunction
 from octospar.params import UKFSettings, Vehicle
 
@@ -98,16 +98,14 @@ class UKF:
         self.fallbacks = 0  # steps the numpy reference code had to take over
         self._p = np.array([self.c, self.Wm[0], self.Wm[1], self.Wc[0], self.Wc[1], self.m, self.g, self.cd, dt])
         self._qd, self._rd = np.diag(self.Q).copy(), np.diag(self.R).copy()
-        self._fast: tuple[FastFunction, FastFunction] | None = None
-        self._fused: FastFunction | None = None
+        self._step: FastFunction | None = None  # the prediction, and the update where asked, in one call
+        self._update: FastFunction | None = None
         if compiled:
-            self._fast = (FastFunction(ukf_predict_function(), kind="estimation"),
-                          FastFunction(ukf_update_function(), kind="estimation"))  # fmt: skip
+            self._step = step = FastFunction(ukf_step_function(), kind="estimation")
+            self._update = FastFunction(ukf_update_function(), kind="estimation")
             # the constant inputs stay in their buffers: the calls pass None for them
-            self._fast[0].inputs[5][...], self._fast[0].inputs[6][...] = self._qd, self._p
-            self._fast[1].inputs[3][...] = self._rd
-            self._fused = fused = FastFunction(ukf_step_function(), kind="estimation")
-            fused.inputs[5][...], fused.inputs[6][...], fused.inputs[9][...] = self._qd, self._p, self._rd
+            step.inputs[5][...], step.inputs[6][...], step.inputs[9][...] = self._qd, self._p, self._rd
+            self._update.inputs[3][...] = self._rd
 
     def sigma_points(self) -> np.ndarray:
         """The 2L + 1 sigma points about the estimate, shape (15, 7)."""
@@ -117,8 +115,8 @@ class UKF:
     def predict(self, velocity: np.ndarray, rates: np.ndarray, force_body: np.ndarray) -> None:
         """Propagate one sample with measured velocity [m/s] and body rates [rad/s] and the
         commanded body force [N]."""
-        if self._fast is not None:
-            x, P = self._fast[0](self.x, self.P, velocity, rates, force_body, None, None)  # None: Q and p as set
+        if self._step is not None:  # None: Q, p and R as set, the measurement unused
+            x, P = self._step(self.x, self.P, velocity, rates, force_body, None, None, None, None, None, 0.0)[:2]
             if math.isfinite(x.sum() + P.sum()):
                 self.x, self.P = x.copy(), P.copy()
                 return
@@ -142,8 +140,8 @@ class UKF:
 
     def update(self, measured: np.ndarray) -> None:
         """Correct with a measurement of [x y z q0 q1 q2 q3]."""
-        if self._fast is not None:
-            x, P, nu, S, nis = self._fast[1](self.x, self.P, measured, None)  # None: R as set
+        if self._update is not None:
+            x, P, nu, S, nis = self._update(self.x, self.P, measured, None)  # None: R as set
             if math.isfinite(x.sum() + P.sum()):
                 self.x, self.P, self.innovation, self.S = x.copy(), P.copy(), nu.copy(), S.copy()
                 self.nis = float(nis[0])
@@ -155,11 +153,9 @@ class UKF:
                        attitude: np.ndarray) -> None:  # fmt: skip
         """:meth:`predict`, then :meth:`update` with the measured position [m] and attitude quaternion (one
         native call where compiled; the two steps one by one where it gives non-finite numbers)."""
-        if self._fused is not None:
-            # None: Q, p and R as set
-            x, P, nu, S, nis = self._fused(
-                self.x, self.P, velocity, rates, force_body, None, None, position, attitude, None
-            )
+        if self._step is not None:  # None: Q, p and R as set
+            x, P, nu, S, nis = self._step(self.x, self.P, velocity, rates, force_body, None, None, position, attitude,
+                                          None, 1.0)  # fmt: skip
             if math.isfinite(x.sum() + P.sum()):
                 self.x, self.P, self.innovation, self.S = x.copy(), P.copy(), nu.copy(), S.copy()
                 self.nis = float(nis[0])
