@@ -257,3 +257,16 @@ def test_detection_needs_the_wrench_observer():
     cfg = with_fault(preset("matched"), rotor=2, time_s=1.0)
     f = fly(cfg, "stabilization", disturbance=10, duration_s=2.0)
     assert f.loop.detector is None and not [e for e in f.metrics["events"] if e["type"] == "fault_detected"]
+
+
+def test_the_rotor_model_delays_pushed_commands_by_the_dead_time_and_refuses_before_its_start():
+    from octospar.estimation.blocks import RotorResponse
+
+    rotor = preset("octospar").rotor
+    model = RotorResponse(rotor, 0.01)
+    with pytest.raises(RuntimeError, match="before the first step"):
+        model.push(np.ones(8))
+    model.step(np.zeros(8))  # starts at zero, the queue full of it
+    delay = round(rotor.dead_time_s / 0.01)
+    acting = [model.push(np.full(8, k + 1.0))[0] for k in range(delay + 2)]
+    assert acting == [0.0] * delay + [1.0, 2.0]

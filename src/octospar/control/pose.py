@@ -53,6 +53,7 @@ def parameter_layout(s: PoseMPCSettings, n: int, delay: int) -> VectorLayout:
 #: the inputs of :func:`parameter_function`, in order
 PARAMETER_INPUTS = ("ref", "vel", "acc", "turned", "toward", "v", "pos", "w", "q", "f", "pending", "u_last",
                     "wrench_ext", "pinv", "base", "vehicle")  # fmt: skip
+_INPUT = {name: i for i, name in enumerate(PARAMETER_INPUTS)}
 #: the quaternion a level reference's hemisphere is that of
 _LEVEL = np.array([1.0, 0.0, 0.0, 0.0])
 
@@ -60,12 +61,28 @@ _LEVEL = np.array([1.0, 0.0, 0.0, 0.0])
 def parameter_function(layout: VectorLayout, Np: int, n: int) -> ca.Function:
     """The OCP's parameter vector of :class:`PoseController` in one function of :data:`PARAMETER_INPUTS`.
 
-    They are the reference preview (Np, 6), its velocity and acceleration (Np, 3) [m/s, m/s^2], the
-    attitude reference's [w, q[1:4]] (Np, 6) [rad/s, -] (zero: level), the quaternion whose hemisphere the
-    estimate's q is flipped into (q_ref at the first step; level: [1, 0, 0, 0]), the estimate [v, p, w, q],
-    the modelled rotor forces, the dead time's commands and the last command [N], the external wrench
-    [N, N m], the least-norm allocation (n, 6), ``base`` (the weights, in the layout) and [mass, drag,
-    gravity]. The feed-forward is :meth:`PoseController._feedforward`'s, row by row.
+    Its inputs are the reference preview (Np, 6) [m/s, m], its velocity and acceleration (Np, 3) [m/s,
+    m/s^2], the attitude reference's [w, q[1:4]] (Np, 6) [rad/s, -] (zero: level), the quaternion whose
+    hemisphere the estimate's q is flipped into (q_ref at the first step; level: [1, 0, 0, 0]), the
+    estimate [v, p, w, q] [m/s, m, rad/s, -], the modelled rotor forces, the dead time's commands and the
+    last command [N], the external wrench [N, N m], the least-norm allocation (n, 6), ``base`` (the weights,
+    in the layout) and [mass [kg], drag [N s/m], gravity [m/s^2]]. The feed-forward is
+    :meth:`PoseController._feedforward`'s, row by row.
+
+    Parameters
+    ----------
+    layout
+        The parameter vector's layout (:func:`parameter_layout`).
+    Np
+        Prediction steps.
+    n
+        Rotors.
+
+    Returns
+    -------
+    casadi.Function
+        The inputs of :data:`PARAMETER_INPUTS` -> the parameter vector (``layout.size``), built once per
+        process and layout.
     """
     return _parameter_function(tuple(layout.sizes.items()), Np, n)
 
@@ -233,18 +250,19 @@ class PoseController:
         )
         self.a = math.exp(-s.sample_time_s / config.rotor.time_constant_s)
         self.incidents: list[tuple[float, str, dict]] = []
-        self._assemble = None  # the parameters of a trajectory without an attitude in one native call
+        self._assemble = None  # the OCP's parameters in one native call (parameter_function)
         if config.simulation.compiled:
             self._assemble = FastFunction(parameter_function(self.layout, s.Np, n), kind="mpc")
             v = config.vehicle
-            self._assemble.inputs[15][...] = (v.mass_kg, v.drag_N_s_m, v.gravity_m_s2)
+            self._assemble.inputs[_INPUT["vehicle"]][...] = (v.mass_kg, v.drag_N_s_m, v.gravity_m_s2)
             self._set_constants()
         self._turned = False  # whether the parameter function's attitude rows hold an attitude
 
     def _set_constants(self) -> None:
         """The allocation and the weights into the parameter function's buffers (they change with a lost rotor)."""
         if self._assemble is not None:
-            self._assemble.inputs[13][...], self._assemble.inputs[14][...] = self.P, self._p
+            inputs = self._assemble.inputs
+            inputs[_INPUT["pinv"]][...], inputs[_INPUT["base"]][...] = self.P, self._p
 
     def _sqrt_Q(
         self, unwalled: bool, Q_v: float, Q_q: float, Q_p: tuple[float, float, float] | None = None
@@ -316,11 +334,11 @@ class PoseController:
         """The OCP's parameters by :func:`parameter_function` (its output buffer, which the next call overwrites)."""
         fn = self._assemble
         assert fn is not None
-        pending = fn.inputs[10].reshape(-1, self.vehicle.n_rotors)
+        pending = fn.inputs[_INPUT["pending"]].reshape(-1, self.vehicle.n_rotors)
         for row, u_k in zip(pending, self.pending):
             row[:] = u_k
         if turned is not None or self._turned:
-            fn.inputs[3][...] = 0.0 if turned is None else turned
+            fn.inputs[_INPUT["turned"]][...] = 0.0 if turned is None else turned
             self._turned = turned is not None
         return fn(ref, vel, acc, None, toward, estimate.v, estimate.p, estimate.w, estimate.q, self.f_model, None,
                   self.command, estimate.wrench_ext)[0]  # fmt: skip

@@ -187,8 +187,25 @@ class RotorResponse:
         return before, self.forces
 
     def push(self, commands: np.ndarray) -> np.ndarray:
-        """Queue ``commands`` [N] (after the first :meth:`step`) and return the command acting now, the one
-        queued the dead time ago [N]; :attr:`forces` is the caller's to advance then."""
+        """Queue the commands and return the one acting now, for a caller that advances :attr:`forces` itself.
+
+        Parameters
+        ----------
+        commands
+            Rotor force commands of this sample [N].
+
+        Returns
+        -------
+        numpy.ndarray
+            The commands queued the dead time ago, acting from this sample on [N].
+
+        Raises
+        ------
+        RuntimeError
+            Before the first :meth:`step`, which fills the queue.
+        """
+        if self.forces is None:
+            raise RuntimeError("RotorResponse.push before the first step: the dead time's queue is empty")
         self._queue.append(np.array(commands, dtype=float))
         return self._queue.popleft()
 
@@ -196,13 +213,13 @@ class RotorResponse:
 def _rigid_body_step(vehicle: Vehicle, cam: np.ndarray, dt: float) -> ca.Function:
     """(x, rotor forces at the start and the end, external wrench) -> x after ``dt`` [s]: RK4 on
     :func:`~octospar.model.rigid_body.rhs`, the forces linear in between."""
-    return _built_rigid_body_step(vehicle, cam.shape, cam.tobytes(), dt)
+    return _built_rigid_body_step(vehicle, tuple(map(tuple, cam.tolist())), dt)
 
 
 @functools.lru_cache(maxsize=16)
-def _built_rigid_body_step(vehicle: Vehicle, shape: tuple[int, ...], cam_bytes: bytes, dt: float) -> ca.Function:
-    """:func:`_rigid_body_step` for the CAM of that shape and bytes (built once per process and arguments)."""
-    cam = np.frombuffer(cam_bytes).reshape(shape)
+def _built_rigid_body_step(vehicle: Vehicle, rows: tuple[tuple[float, ...], ...], dt: float) -> ca.Function:
+    """:func:`_rigid_body_step` for the CAM of these rows (built once per process and arguments)."""
+    cam = np.array(rows, dtype=float)
     n = cam.shape[1]
     x, f0, f1, ext = ca.SX.sym("x", 13), ca.SX.sym("f0", n), ca.SX.sym("f1", n), ca.SX.sym("ext", 6)
     kw = dict(mass=vehicle.mass_kg, inertia=vehicle.inertia_kg_m2, drag=vehicle.drag_N_s_m,

@@ -175,12 +175,16 @@ RESIDUAL_PARAMS = 8
 
 @cache
 def residual_function(n_rotors: int) -> ca.Function:
-    """(a, v, q, w, w_prev, before, acting, V, p) -> (forces, r): the rotor forces after one sample of lag from
-    ``before`` towards the command ``acting``, and the residual wrench of :class:`~octospar.estimation.fault.WrenchResidual`
-    (the IMU's body wrench less the CAM V times those forces, the torque's at the sample's mean)."""
+    """(a, v, q, w, w_prev, before, acting, V, p) -> (forces, r): the rotor forces [N] after one sample of lag
+    from ``before`` towards the command ``acting`` [N], and the residual wrench [N, N m] of
+    :class:`~octospar.estimation.fault.WrenchResidual` (the IMU's body wrench less the CAM V times those forces,
+    the torque's at the sample's mean), from the measured acceleration [m/s^2] and body rates now and before
+    [rad/s], the estimate's velocity [m/s] and attitude, and p (:data:`RESIDUAL_PARAMS`: mass [kg], drag
+    [N s/m], gravity [m/s^2], the sample time [s], the lag over it [-], J [kg m^2])."""
     n = n_rotors
     acc, vel, q, w, wp = (ca.SX.sym(k, s) for k, s in (("a", 3), ("v", 3), ("q", 4), ("w", 3), ("wp", 3)))
-    before, acting, V, p = ca.SX.sym("before", n), ca.SX.sym("acting", n), ca.SX.sym("V", 6, n), ca.SX.sym("p", 8)
+    before, acting, V = ca.SX.sym("before", n), ca.SX.sym("acting", n), ca.SX.sym("V", 6, n)
+    p = ca.SX.sym("p", RESIDUAL_PARAMS)
     mass, drag, gravity, dt, lag = (p[i] for i in range(5))
     J = p[5:8]
     forces = lag * before + (1 - lag) * acting

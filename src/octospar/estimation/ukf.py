@@ -99,13 +99,12 @@ class UKF:
         self._p = np.array([self.c, self.Wm[0], self.Wm[1], self.Wc[0], self.Wc[1], self.m, self.g, self.cd, dt])
         self._qd, self._rd = np.diag(self.Q).copy(), np.diag(self.R).copy()
         self._step: FastFunction | None = None  # the prediction, and the update where asked, in one call
-        self._update: FastFunction | None = None
+        self._update: FastFunction | None = None  # the update alone, built at its first use
+        self._compiled = compiled
         if compiled:
             self._step = step = FastFunction(ukf_step_function(), kind="estimation")
-            self._update = FastFunction(ukf_update_function(), kind="estimation")
             # the constant inputs stay in their buffers: the calls pass None for them
             step.inputs[5][...], step.inputs[6][...], step.inputs[9][...] = self._qd, self._p, self._rd
-            self._update.inputs[3][...] = self._rd
 
     def sigma_points(self) -> np.ndarray:
         """The 2L + 1 sigma points about the estimate, shape (15, 7)."""
@@ -115,7 +114,7 @@ class UKF:
     def predict(self, velocity: np.ndarray, rates: np.ndarray, force_body: np.ndarray) -> None:
         """Propagate one sample with measured velocity [m/s] and body rates [rad/s] and the
         commanded body force [N]."""
-        if self._step is not None:  # None: Q, p and R as set, the measurement unused
+        if self._step is not None:  # None: Q, p and R as set; the update runs on the last measurement, unused
             x, P = self._step(self.x, self.P, velocity, rates, force_body, None, None, None, None, None, 0.0)[:2]
             if math.isfinite(x.sum() + P.sum()):
                 self.x, self.P = x.copy(), P.copy()
@@ -140,6 +139,9 @@ class UKF:
 
     def update(self, measured: np.ndarray) -> None:
         """Correct with a measurement of [x y z q0 q1 q2 q3]."""
+        if self._compiled and self._update is None:
+            self._update = FastFunction(ukf_update_function(), kind="estimation")
+            self._update.inputs[3][...] = self._rd  # constant: the calls pass None for it
         if self._update is not None:
             x, P, nu, S, nis = self._update(self.x, self.P, measured, None)  # None: R as set
             if math.isfinite(x.sum() + P.sum()):

@@ -121,7 +121,8 @@ class MissionTrajectory(Differentiated):
 
     def lookahead(self, t: float, n: int, step_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """:meth:`preview`, and the velocity [m/s] and acceleration [m/s²] at t + k step_s, k = 0..n-1,
-        from one evaluation of the position."""
+        from one evaluation of the position (on the lookahead's grid the last two are read-only views: copy what
+        you change)."""
         return self._lookahead(t, n, step_s, True)
 
     def preview(self, t: float, n: int, step_s: float) -> np.ndarray:

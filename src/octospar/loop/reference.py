@@ -206,7 +206,8 @@ class Reference(Differentiated):
 
     def lookahead(self, t: float, n: int, step_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """What a preview controller needs, from one evaluation of the position: :meth:`preview`, and the
-        velocity [m/s] and acceleration [m/s²] at t + k step_s, k = 0..n-1, each shape (n, 3)."""
+        velocity [m/s] and acceleration [m/s²] at t + k step_s, k = 0..n-1, each shape (n, 3) (where t and step_s
+        are on the lookahead's grid, read-only views of arrays kept for the next calls: copy what you change)."""
         return self._lookahead(t, n, step_s, self.velocity_mode == "trajectory")
 
     def preview(self, t: float, n: int, step_s: float) -> np.ndarray:

@@ -8,6 +8,7 @@ once, so a filter or a plant step can run thousands of times a second from Pytho
 from __future__ import annotations
 
 import collections
+import contextlib
 import hashlib
 import logging
 import os
@@ -68,8 +69,9 @@ LEAN_FLAGS = ("-fno-tree-ch", "-fno-tree-vrp", "-fno-thread-jumps", "-fno-gcse",
 LARGE_C_BYTES = 1_000_000
 #: gcc flags of every generated function. CasADi's helpers (casadi_sq, casadi_fmax, ...) are global functions,
 #: which -fPIC may not inline without -fno-semantic-interposition: with it the spar plant's ten steps took
-#: 39 us instead of 51 us, the numbers the same bit for bit
-CFLAGS = ("-O3", "-fno-semantic-interposition")
+#: 39 us instead of 51 us, the numbers the same bit for bit. No fused multiply-adds, which gcc makes by default
+#: where the target has them (aarch64): every build computes the numbers of an x86-64 one
+CFLAGS = ("-O3", "-fno-semantic-interposition", "-ffp-contract=off")
 #: in the cached libraries' names, so a change of flags compiles again
 _FLAGS_TAG = hashlib.sha1(" ".join((*CFLAGS, *LEAN_FLAGS, str(LARGE_C_BYTES))).encode()).hexdigest()[:6]
 
@@ -172,11 +174,16 @@ _RECENT_SIZE = 64
 
 
 def native(fn: ca.Function, compiled: bool = True, kind: str = "functions") -> tuple[ca.Function, bool]:
-    """``fn`` compiled (once per process and content), or ``fn`` itself; and whether it is compiled."""
+    """``fn`` compiled (once per process and content), or ``fn`` itself; and whether it is compiled.
+
+    The latest lookups are kept by the function object itself (:data:`_RECENT_SIZE` of them), so a function
+    from a cached builder is hashed once per process, not once per call.
+    """
     memo = (id(fn), kind, compiled)
     hit = _RECENT.get(memo)
     if hit is not None and hit[0] is fn:
-        _RECENT.move_to_end(memo)
+        with contextlib.suppress(KeyError):  # another thread may just have dropped it
+            _RECENT.move_to_end(memo)
         return hit[1]
     named = content_named(fn, fn.name())
     key = (named.name(), kind, compiled)

@@ -10,6 +10,7 @@ cached on disk; otherwise CasADi's virtual machine runs it (same numbers, a few 
 from __future__ import annotations
 
 import collections
+import contextlib
 import dataclasses
 from typing import Any
 
@@ -139,12 +140,14 @@ def _built_step(config: Config, vehicle: VehicleModel) -> tuple[ca.Function, dic
     arrays = tuple(a.tobytes() for a in (vehicle.directions, vehicle.positions_m, vehicle.cam))
     key = (config.truth, config.vehicle, config.rotor, config.simulation, config.blade, config.ground_effect,
            config.sizing, vehicle.n_rotors, arrays, vehicle.K_F_N, vehicle.kappa_m)  # fmt: skip
-    if key not in _STEPS:
-        _STEPS[key] = (build_step(config, vehicle), {})
+    built = _STEPS.get(key)
+    if built is None:
+        built = _STEPS[key] = (build_step(config, vehicle), {})
         if len(_STEPS) > _STEPS_KEPT:
             _STEPS.popitem(last=False)
-    _STEPS.move_to_end(key)
-    return _STEPS[key]
+    with contextlib.suppress(KeyError):  # another thread may just have dropped it
+        _STEPS.move_to_end(key)
+    return built
 
 
 class PlantStepper:

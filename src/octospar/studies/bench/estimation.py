@@ -30,8 +30,7 @@ def filters_case(n: int, config: str = "thesis") -> dict[str, Any]:
         tu, ta = [], []
         for _ in range(n):
             t0 = time.perf_counter()
-            ukf.predict(v, w, F)
-            ukf.update(z)
+            ukf.predict_update(v, w, F, z[:3], z[3:])  # what a flight's sample with a position fix does
             tu.append(time.perf_counter() - t0)
             t0 = time.perf_counter()
             akf.step(q, f, 0.0, 0.0)
