@@ -100,6 +100,28 @@ def test_a_level_attitude_flies_as_no_attitude_bit_for_bit():
     np.testing.assert_array_equal(level.x, none.x)
 
 
+def _numpy_parameters(c, ref, vel, acc, turned, toward, e):
+    """The pose OCP's parameters written out in numpy: the reference for the parameter function."""
+    from octospar.model import force_to_fly
+    from octospar.model.quaternion import rotation_np
+
+    par, sl, v = c._p.copy(), c.layout.slices, c.config.vehicle
+    full = par[sl["ref"]].reshape(c.settings.Np, 12)
+    full[:, :6] = ref
+    if turned is not None:
+        full[:, 6:] = turned
+    q = e.q if e.q @ toward >= 0 else -e.q
+    par[sl["x"]] = np.r_[e.v, e.p, e.w, q]
+    par[sl["f"]], par[sl["pending"]], par[sl["u_last"]] = c.f_model, np.ravel(c.pending), c.command
+    par[sl["wrench_ext"]] = e.wrench_ext
+    wrench = np.empty((len(acc), 6))
+    wrench[:, :3] = force_to_fly(acc, vel, e.wrench_ext[:3], mass=v.mass_kg, drag=v.drag_N_s_m,
+                                 gravity=v.gravity_m_s2) @ rotation_np(q)  # fmt: skip
+    wrench[:, 3:] = -e.wrench_ext[3:]
+    par[sl["u_ff"]] = (wrench @ c.P.T).ravel()
+    return par
+
+
 @pytest.mark.parametrize("attitude", [None, turning(1.5)])
 def test_the_compiled_parameters_are_the_numpy_ones(attitude):
     """The OCP parameters of one native call (:func:`~octospar.control.pose.parameter_function`) against the numpy
@@ -112,8 +134,16 @@ def test_the_compiled_parameters_are_the_numpy_ones(attitude):
     trajectory = Positioned(reference) if attitude is None else Pointed(reference, attitude)
     loop = ClosedLoop(cfg, vehicle_of(cfg), trajectory)
     c = loop.controller
-    seen: list[np.ndarray] = []
-    c._solve = lambda t, par: seen.append(par.copy()) or c.command  # type: ignore[method-assign]
+    seen: list[tuple[np.ndarray, np.ndarray]] = []
+    native = c._parameters
+
+    def both(*args):
+        want = _numpy_parameters(c, *args)
+        got = native(*args)
+        seen.append((got.copy(), want))
+        return got
+
+    c._parameters = both  # type: ignore[method-assign]
     rng = np.random.default_rng(3)
     for k in range(6):
         if k == 4:
@@ -122,13 +152,10 @@ def test_the_compiled_parameters_are_the_numpy_ones(attitude):
         e = Estimate(3.0 + 0.01 * k, rng.normal(size=3), rng.normal(size=3), q / np.linalg.norm(q), rng.normal(size=3),
                      rng.normal(size=6))  # fmt: skip
         c.step(e.t, e, trajectory)
-        native, c._assemble = c._assemble, None
-        c.step(e.t, e, trajectory)
-        c._assemble = native
-        assert native is not None
-        np.testing.assert_allclose(seen[-2], seen[-1], rtol=1e-12, atol=1e-12)
-        np.testing.assert_array_equal(seen[-2][:13], seen[-1][:13])  # the state, its quaternion flipped alike
-    assert not np.allclose(seen[0], seen[2])
+        got, want = seen[-1]
+        np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12)
+        np.testing.assert_array_equal(got[:13], want[:13])  # the state, its quaternion flipped alike
+    assert not np.allclose(seen[0][0], seen[2][0])
 
 
 def test_the_reference_rates_and_signs():

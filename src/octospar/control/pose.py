@@ -31,11 +31,11 @@ from octospar.control.constrained import rotor_bounds
 from octospar.control.mpc import RecedingHorizon, held_inputs
 from octospar.control.riccati import RiccatiRTI
 from octospar.environment.blade import walled_axes
-from octospar.model import force_to_fly, rhs
+from octospar.model import rhs
 from octospar.model.blocks import Estimate, Trajectory
 from octospar.model.codegen import FastFunction
 from octospar.model.layout import VectorLayout
-from octospar.model.quaternion import body_rate_np, rotation, rotation_np
+from octospar.model.quaternion import body_rate_np, rotation
 from octospar.model.vehicle import VehicleModel
 from octospar.params import Belief, PoseMPCSettings, Vehicle
 
@@ -66,8 +66,8 @@ def parameter_function(layout: VectorLayout, Np: int, n: int) -> ca.Function:
     hemisphere the estimate's q is flipped into (q_ref at the first step; level: [1, 0, 0, 0]), the
     estimate [v, p, w, q] [m/s, m, rad/s, -], the modelled rotor forces, the dead time's commands and the
     last command [N], the external wrench [N, N m], the least-norm allocation (n, 6), ``base`` (the weights,
-    in the layout) and [mass [kg], drag [N s/m], gravity [m/s^2]]. The feed-forward is
-    :meth:`PoseController._feedforward`'s, row by row.
+    in the layout) and [mass [kg], drag [N s/m], gravity [m/s^2]]. The feed-forward is, row by row, the
+    least-norm allocation of the wrench that flies the reference's acceleration (:func:`_feedforward_row`).
 
     Parameters
     ----------
@@ -109,7 +109,7 @@ def _parameter_function(parts: tuple[tuple[str, int], ...], Np: int, n: int) -> 
 
 def _feedforward_row(n: int) -> ca.Function:
     """(acceleration [m/s^2], velocity [m/s], R(q), external wrench, least-norm allocation (n, 6), [mass, drag,
-    gravity]) -> the feed-forward rotor forces (n) [N] of one reference sample (:meth:`PoseController._feedforward`)."""
+    gravity]) -> the feed-forward rotor forces (n) [N] of one reference sample (Eq. 3.55 solved for the force, then allocated)."""
     acc, vel, R, ext = ca.SX.sym("a", 3), ca.SX.sym("v", 3), ca.SX.sym("R", 3, 3), ca.SX.sym("ext", 6)
     pinv, c = ca.SX.sym("pinv", n, 6), ca.SX.sym("vehicle", 3)
     world = c[0] * (acc + ca.vertcat(0, 0, c[2])) + c[1] * vel - ext[:3]
@@ -250,19 +250,18 @@ class PoseController:
         )
         self.a = math.exp(-s.sample_time_s / config.rotor.time_constant_s)
         self.incidents: list[tuple[float, str, dict]] = []
-        self._assemble = None  # the OCP's parameters in one native call (parameter_function)
-        if config.simulation.compiled:
-            self._assemble = FastFunction(parameter_function(self.layout, s.Np, n), kind="mpc")
-            v = config.vehicle
-            self._assemble.inputs[_INPUT["vehicle"]][...] = (v.mass_kg, v.drag_N_s_m, v.gravity_m_s2)
-            self._set_constants()
+        # the OCP's parameters in one call (compiled where the config compiles, else CasADi's virtual machine)
+        self._assemble = FastFunction(parameter_function(self.layout, s.Np, n), compiled=config.simulation.compiled,
+                                      kind="mpc")  # fmt: skip
+        v = config.vehicle
+        self._assemble.inputs[_INPUT["vehicle"]][...] = (v.mass_kg, v.drag_N_s_m, v.gravity_m_s2)
+        self._set_constants()
         self._turned = False  # whether the parameter function's attitude rows hold an attitude
 
     def _set_constants(self) -> None:
         """The allocation and the weights into the parameter function's buffers (they change with a lost rotor)."""
-        if self._assemble is not None:
-            inputs = self._assemble.inputs
-            inputs[_INPUT["pinv"]][...], inputs[_INPUT["base"]][...] = self.P, self._p
+        inputs = self._assemble.inputs
+        inputs[_INPUT["pinv"]][...], inputs[_INPUT["base"]][...] = self.P, self._p
 
     def _sqrt_Q(
         self, unwalled: bool, Q_v: float, Q_q: float, Q_p: tuple[float, float, float] | None = None
@@ -278,16 +277,6 @@ class PoseController:
     def due(self, tick: int) -> bool:
         """Whether the MPC solves at loop tick ``tick``."""
         return tick % self.every == 0
-
-    def _feedforward(self, acc: np.ndarray, vel: np.ndarray, q: np.ndarray, ext: np.ndarray) -> np.ndarray:
-        """Least-norm rotor forces (len(acc), N) of the wrench that flies the reference's accelerations and
-        velocities (len(acc), 3) [N]."""
-        v = self.config.vehicle
-        world = force_to_fly(acc, vel, ext[:3], mass=v.mass_kg, drag=v.drag_N_s_m, gravity=v.gravity_m_s2)
-        wrench = np.empty((len(acc), 6))
-        wrench[:, :3] = world @ rotation_np(q)  # the body force
-        wrench[:, 3:] = -ext[3:]
-        return wrench @ self.P.T  # least-norm rotor forces per row
 
     def step(self, t: float, estimate: Estimate, trajectory: Trajectory) -> np.ndarray:
         """Rotor force commands for this tick (the same array between solves)."""
@@ -309,42 +298,7 @@ class PoseController:
         if attitude is not None:  # at the position preview's times t + k T_s, k = 1..N_p
             q_ref, w_ref = attitude_reference(attitude, t + s.sample_time_s * np.arange(1, s.Np + 1))
             turned, toward = np.hstack((w_ref, q_ref[:, 1:])), q_ref[0]  # x - ref small where q is near q_ref
-        if self._assemble is not None:
-            return self._solve(t, self._parameters(ref, vel, acc, turned, toward, estimate))
-        par = self._p.copy()  # the weights; everything else is written below, into views of it
-        sl = self.layout.slices
-        full = par[sl["ref"]].reshape(s.Np, 12)
-        full[:, :6] = ref
-        if turned is not None:
-            full[:, 6:] = turned
-        q = estimate.q if estimate.q @ toward >= 0 else -estimate.q
-        x = par[sl["x"]]
-        x[:3], x[3:6], x[6:9], x[9:] = estimate.v, estimate.p, estimate.w, q
-        par[sl["f"]] = self.f_model
-        pending = par[sl["pending"]].reshape(-1, self.vehicle.n_rotors)
-        for row, u_k in zip(pending, self.pending):
-            row[:] = u_k
-        par[sl["u_last"]] = self.command
-        par[sl["wrench_ext"]] = estimate.wrench_ext
-        par[sl["u_ff"]] = self._feedforward(acc, vel, q, estimate.wrench_ext).ravel()
-        return self._solve(t, par)
-
-    def _parameters(self, ref: np.ndarray, vel: np.ndarray, acc: np.ndarray, turned: np.ndarray | None,
-                    toward: np.ndarray, estimate: Estimate) -> np.ndarray:  # fmt: skip
-        """The OCP's parameters by :func:`parameter_function` (its output buffer, which the next call overwrites)."""
-        fn = self._assemble
-        assert fn is not None
-        pending = fn.inputs[_INPUT["pending"]].reshape(-1, self.vehicle.n_rotors)
-        for row, u_k in zip(pending, self.pending):
-            row[:] = u_k
-        if turned is not None or self._turned:
-            fn.inputs[_INPUT["turned"]][...] = 0.0 if turned is None else turned
-            self._turned = turned is not None
-        return fn(ref, vel, acc, None, toward, estimate.v, estimate.p, estimate.w, estimate.q, self.f_model, None,
-                  self.command, estimate.wrench_ext)[0]  # fmt: skip
-
-    def _solve(self, t: float, par: np.ndarray) -> np.ndarray:
-        """Solve for the parameters ``par``, then advance the modelled rotor forces and the dead time's commands."""
+        par = self._parameters(ref, vel, acc, turned, toward, estimate)
         u, info = self.horizon.solve(par)
         if not info.success:
             self.incidents.append((t, "solver_failure", {"mpc": "pose", "status": info.status}))
@@ -354,6 +308,19 @@ class PoseController:
             self.pending = self.pending[1:] + [u]
         self.command = u
         return u
+
+    def _parameters(self, ref: np.ndarray, vel: np.ndarray, acc: np.ndarray, turned: np.ndarray | None,
+                    toward: np.ndarray, estimate: Estimate) -> np.ndarray:  # fmt: skip
+        """The OCP's parameters by :func:`parameter_function` (its output buffer, which the next call overwrites)."""
+        fn = self._assemble
+        pending = fn.inputs[_INPUT["pending"]].reshape(-1, self.vehicle.n_rotors)
+        for row, u_k in zip(pending, self.pending):
+            row[:] = u_k
+        if turned is not None or self._turned:
+            fn.inputs[_INPUT["turned"]][...] = 0.0 if turned is None else turned
+            self._turned = turned is not None
+        return fn(ref, vel, acc, None, toward, estimate.v, estimate.p, estimate.w, estimate.q, self.f_model, None,
+                  self.command, estimate.wrench_ext)[0]  # fmt: skip
 
     def disable_rotor(self, index: int, remaining_N: float = 0.0) -> None:
         """Plan without rotor ``index`` (0-based) from now on.

@@ -15,6 +15,7 @@ import os
 import shutil
 import subprocess
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -173,27 +174,51 @@ _RECENT: collections.OrderedDict[tuple[int, str, bool], tuple[ca.Function, tuple
 _RECENT_SIZE = 64
 
 
+def latest(cache: collections.OrderedDict, key: Any, build: Callable[[], Any], size: int) -> Any:
+    """``cache[key]``, built by ``build()`` where it is missing; the cache keeps its ``size`` latest keys.
+
+    Parameters
+    ----------
+    cache
+        The cache, oldest key first.
+    key
+        Hashable key.
+    build
+        Makes the value where the key is missing.
+    size
+        Keys kept at most.
+
+    Returns
+    -------
+    Any
+        The value (a thread that drops the key meanwhile only costs a later rebuild).
+    """
+    value = cache.get(key)
+    if value is None:
+        value = cache[key] = build()
+        if len(cache) > size:
+            cache.popitem(last=False)
+    with contextlib.suppress(KeyError):
+        cache.move_to_end(key)
+    return value
+
+
 def native(fn: ca.Function, compiled: bool = True, kind: str = "functions") -> tuple[ca.Function, bool]:
     """``fn`` compiled (once per process and content), or ``fn`` itself; and whether it is compiled.
 
     The latest lookups are kept by the function object itself (:data:`_RECENT_SIZE` of them), so a function
     from a cached builder is hashed once per process, not once per call.
     """
-    memo = (id(fn), kind, compiled)
-    hit = _RECENT.get(memo)
-    if hit is not None and hit[0] is fn:
-        with contextlib.suppress(KeyError):  # another thread may just have dropped it
-            _RECENT.move_to_end(memo)
-        return hit[1]
-    named = content_named(fn, fn.name())
-    key = (named.name(), kind, compiled)
-    if key not in _NATIVE:
-        lib = _compile(named, kind) if compiled else None
-        _NATIVE[key] = (lib, True) if lib is not None else (fn, False)
-    _RECENT[memo] = (fn, _NATIVE[key])
-    if len(_RECENT) > _RECENT_SIZE:
-        _RECENT.popitem(last=False)
-    return _NATIVE[key]
+
+    def look_up() -> tuple[ca.Function, tuple[ca.Function, bool]]:
+        named = content_named(fn, fn.name())
+        key = (named.name(), kind, compiled)
+        if key not in _NATIVE:
+            lib = _compile(named, kind) if compiled else None
+            _NATIVE[key] = (lib, True) if lib is not None else (fn, False)
+        return fn, _NATIVE[key]  # fn held: its id stays its own while the entry lives
+
+    return latest(_RECENT, (id(fn), kind, compiled), look_up, _RECENT_SIZE)[1]
 
 
 class FastFunction:

@@ -18,8 +18,8 @@ from octospar.model.blocks import Measurement
 from octospar.model.layout import MEASUREMENT, STATE
 from octospar.params import Sensors
 
-#: (where in a measurement, where in the state) of what the state gives a measurement: p, v, w and q
 _ACCEL = MEASUREMENT.slice("a")
+#: (where in a measurement, where in the state) of what the state gives a measurement: p, v, w and q
 _FROM_STATE = tuple((MEASUREMENT.slice(k), STATE.slice(k)) for k in ("p", "v", "w", "q"))
 
 

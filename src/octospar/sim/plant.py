@@ -10,7 +10,6 @@ cached on disk; otherwise CasADi's virtual machine runs it (same numbers, a few 
 from __future__ import annotations
 
 import collections
-import contextlib
 import dataclasses
 from typing import Any
 
@@ -22,7 +21,7 @@ from octospar.environment.geometries import geometry_of
 from octospar.environment.ground_effect import extra_force_z, rotor_wall_wrench
 from octospar.environment.hull import hull_of
 from octospar.model import N_STATES, rhs
-from octospar.model.codegen import FastFunction
+from octospar.model.codegen import FastFunction, latest
 from octospar.model.layout import STATE
 from octospar.model.quaternion import rotation
 from octospar.model.rotors import fopdt_step
@@ -140,14 +139,7 @@ def _built_step(config: Config, vehicle: VehicleModel) -> tuple[ca.Function, dic
     arrays = tuple(a.tobytes() for a in (vehicle.directions, vehicle.positions_m, vehicle.cam))
     key = (config.truth, config.vehicle, config.rotor, config.simulation, config.blade, config.ground_effect,
            config.sizing, vehicle.n_rotors, arrays, vehicle.K_F_N, vehicle.kappa_m)  # fmt: skip
-    built = _STEPS.get(key)
-    if built is None:
-        built = _STEPS[key] = (build_step(config, vehicle), {})
-        if len(_STEPS) > _STEPS_KEPT:
-            _STEPS.popitem(last=False)
-    with contextlib.suppress(KeyError):  # another thread may just have dropped it
-        _STEPS.move_to_end(key)
-    return built
+    return latest(_STEPS, key, lambda: (build_step(config, vehicle), {}), _STEPS_KEPT)
 
 
 class PlantStepper:
