@@ -1,16 +1,20 @@
 """The pose OCP's Riccati RTI (C) against the dense Gauss-Newton QP of the same linearisation."""
 
+import ctypes
 import dataclasses
 import itertools
 import math
+import shutil
 
 import casadi as ca
 import numpy as np
 import pytest
 
 from octospar.api import load_config
-from octospar.control.pose import pose_residual
+from octospar.control.pose import pose_residual, rigid_step
+from octospar.control.riccati import lanes_source
 from octospar.errors import InputError
+from octospar.model.codegen import build_library
 from octospar.params import preset
 from octospar.studies.bench.pose import record
 
@@ -134,3 +138,62 @@ def test_any_number_of_rotors():
     exact, rv = dense_step(residual_jacobian(ctl.settings, ctl.config, six, ctl.delay), u0, p, solver.lb, solver.ub)
     assert status == 0 and cost == pytest.approx(rv @ rv, rel=1e-10)
     assert np.max(np.abs(plan - exact)) < 1e-7 * max(1.0, np.max(np.abs(exact - u0)))
+
+
+def test_the_vector_form_of_a_function_is_its_scalar_form_lane_by_lane(tmp_path):
+    """lanes_source on every operation a step uses: each lane of the vectors is CasADi's own number, bit for bit."""
+    cc = shutil.which("gcc") or shutil.which("cc")
+    if cc is None:
+        pytest.skip("no C compiler")
+    x, y = ca.SX.sym("x", 3), ca.SX.sym("y", 2)
+    out = ca.vertcat(2 * x[0] * y[1] + 3.5, x[1] ** 2 / y[0], -x[2] - x[0], (x[0] - y[1]) * x[1] / 7.0)
+    fn = ca.Function("f", [x, y], [out, x[2] * y])
+    c = tmp_path / "lanes.c"
+    c.write_text("typedef double vd __attribute__((vector_size(16)));\n"  # two lanes, as without AVX
+                 "static inline vd bc(double c) { vd r = {c, c}; return r; }\n" + lanes_source(fn) +
+                 "void run(const double* a, double* r) {\n  vd x[3], y[2], o0[4], o1[2];\n"
+                 "  for (int l = 0; l < 2; l++) {\n    for (int i = 0; i < 3; i++) x[i][l] = a[5 * l + i];\n"
+                 "    for (int i = 0; i < 2; i++) y[i][l] = a[5 * l + 3 + i];\n  }\n  lin_lanes(x, y, o0, o1);\n"
+                 "  for (int l = 0; l < 2; l++) {\n    for (int i = 0; i < 4; i++) r[6 * l + i] = o0[i][l];\n"
+                 "    for (int i = 0; i < 2; i++) r[6 * l + 4 + i] = o1[i][l];\n  }\n}\n")  # fmt: skip
+    assert build_library(cc, c, tmp_path / "tmp.so", tmp_path / "lanes.so", ("-O2", "-ffp-contract=off")) is None
+    run = ctypes.CDLL(str(tmp_path / "lanes.so")).run
+    a = np.random.default_rng(3).standard_normal(10)
+    r = np.zeros(12)
+    run(a.ctypes.data_as(ctypes.c_void_p), r.ctypes.data_as(ctypes.c_void_p))
+    for lane in range(2):
+        want = np.concatenate(
+            [np.array(v).ravel() for v in fn(a[5 * lane : 5 * lane + 3], a[5 * lane + 3 : 5 * lane + 5])]
+        )
+        assert np.array_equal(r[6 * lane : 6 * lane + 6], want)
+    with pytest.raises(ValueError, match="no vector form"):
+        lanes_source(ca.Function("g", [x], [ca.sin(x)]))
+
+
+def test_multiple_shooting_along_the_rollout_is_the_single_shooting_step(recorded):
+    """The states of the guess's own rollout as the nodes (the stages linearised a vector of them at a time): the
+    same QP as single shooting but for the nodes' quaternions normalised, so the same plan to rounding."""
+    ctl, problems, _ = recorded
+    solver = ctl.horizon.solver
+    step = rigid_step(ctl.config, ctl.vehicle, ctl.settings.sample_time_s)
+    a, cam = solver.lag, solver.cam
+    for p, u0 in problems[7::40]:
+        u0 = np.clip(u0, solver.lb, solver.ub)
+        v = ctl.layout.split(p)
+        x, f, ext = v["x"], v["f"], v["wrench_ext"]
+
+        def advance(x, f, u, ext=ext):
+            f = a * f + (1 - a) * u  # the rotors' exact lag, then one step of the rigid body
+            return np.array(step(x, cam @ f, ext)).ravel(), f
+
+        for u in v["pending"].reshape(-1, 8):  # the dead time's commands
+            x, f = advance(x, f, u)
+        nodes = [x]  # the first row is not read
+        for u in u0.reshape(-1, 8):
+            x, f = advance(x, f, u)
+            nodes.append(x)
+        states = np.vstack(nodes)
+        single, *_, status = solver.iterate(u0, p)
+        multiple, *_, status_ms = solver.iterate(u0, p, states=states)
+        assert status == status_ms == 0
+        assert np.max(np.abs(multiple - single)) < 1e-9 * max(1.0, np.max(np.abs(single - u0)))

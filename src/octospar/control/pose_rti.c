@@ -2,7 +2,8 @@
  *
  * Prepended by octospar.control.riccati: #defines N (moves = prediction steps), NP (steps with a state
  * cost), D (dead time [samples]), NR (rotors), LIN (the CasADi-generated step and Jacobians (x, w, ext) -> (x+, dx+/dx,
- * dx+/dw)), LIN_SZ_IW and LIN_SZ_W (its work sizes), and that function's code.
+ * dx+/dw)), LIN_SZ_IW and LIN_SZ_W (its work sizes), and that function's code; followed by lin_lanes, the same
+ * function on vectors of stages (octospar.control.riccati.lanes_source).
  *
  * The dead time's known commands are applied before the OCP, so move j acts at prediction step j + D. One step:
  * f~ = a f + b u (the exact lag of the NR rotor forces), x+ = RK4(x, CAM f~), u_prev+ = u. The rigid body sees the
@@ -101,6 +102,39 @@ static int step(const double* x, const double* w, const double* ext, double* xn,
   return LIN(arg, res, lin_iw, lin_w, 0);
 }
 
+/* the step and its Jacobians on vectors of stages, lane l one stage (generated after this file from the same
+ * operations as LIN, so each lane is LIN's result bit for bit) */
+static void lin_lanes(const vd* x, const vd* w, const vd* ext, vd* xn, vd* jx, vd* jw);
+static inline vd bc(double c) {
+  vd r;
+  for (int l = 0; l < VL; l++) r[l] = c;
+  return r;
+}
+/* multiple shooting: XN[k] = the step from Xs[k] under WS[k], and TT[k], VL stages a time (the last lanes of a
+ * short group repeat its last stage) */
+static double XN[N][NX], WS[N][NW];
+static void linearise_lanes(const double* ext) {
+  vd e[NW];
+  for (int c = 0; c < NW; c++) e[c] = bc(ext[c]);
+  for (int k0 = 0; k0 < N; k0 += VL) {
+    vd x[NX], w[NW], xn[NX], jx[NX * NX], jw[NX * NW];
+    for (int l = 0; l < VL; l++) {
+      const int k = k0 + l < N ? k0 + l : N - 1;
+      for (int i = 0; i < NX; i++) x[i][l] = Xs[k][i];
+      for (int c = 0; c < NW; c++) w[c][l] = WS[k][c];
+    }
+    lin_lanes(x, w, e, xn, jx, jw);
+    for (int l = 0; l < VL && k0 + l < N; l++) {
+      const int k = k0 + l;
+      for (int i = 0; i < NX; i++) {
+        XN[k][i] = xn[i][l];
+        for (int j = 0; j < NX; j++) TT[k][i][j] = jx[j * NX + i][l];
+        for (int c = 0; c < NW; c++) TT[k][i][NX + c] = jw[c * NX + i][l];
+      }
+    }
+  }
+}
+
 /* the state entries that carry a cost, each against its stage's reference: v, p, w, q[1:4] */
 static const int SEL[12] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 10, 11, 12};
 
@@ -116,32 +150,41 @@ static void state_cost(int k, const double* ref, const double* W, double P[NS][S
   }
 }
 
-/* Cholesky of the rows/cols `idx` (m of them) of the NR x NR matrix H into L (lower, m x m); 0 if not PD. */
-static int cholesky(const double H[NR][NR], const int* idx, int m, double L[NR][NR]) {
-  for (int i = 0; i < m; i++) {
-    for (int j = 0; j <= i; j++) {
-      double s = H[idx[i]][idx[j]];
-      for (int k = 0; k < j; k++) s -= L[i][k] * L[j][k];
-      if (i == j) {
-        if (!(s > 0)) return 0;
-        L[i][i] = sqrt(s);
-      } else {
-        L[i][j] = s / L[j][j];
-      }
+/* Cholesky of the rows/cols `idx` (m of them) of the NR x NR matrix H, stored transposed: Lt[j][i] = L(i, j), i >= j,
+ * rows of whole vectors (NRP). Right-looking, each step's update of the trailing rows along whole vectors; every
+ * entry is H's lower entry less the same products in the same order as the plain left-looking loop's, so L is that
+ * loop's bit for bit. 0 if not positive definite. */
+#define NRP ((NR + VL - 1) / VL * VL)
+static int cholesky(const double H[NR][NR], const int* idx, int m, double Lt[NR][NRP]) {
+  double A[NR][NRP];
+  for (int j = 0; j < m; j++) {
+    for (int i = 0; i < m; i++) A[j][i] = H[idx[i > j ? i : j]][idx[i > j ? j : i]]; /* the lower entry (i, j) */
+    for (int i = m; i < NRP; i++) A[j][i] = 0.0;
+  }
+  for (int j = 0; j < m; j++) {
+    const double s = A[j][j];
+    if (!(s > 0)) return 0;
+    const double d = sqrt(s);
+    const vd dv = (vd){0} + d;
+    for (int v = 0; v < NRP / VL; v++) st(Lt[j] + VL * v, ld(A[j] + VL * v) / dv);
+    Lt[j][j] = d;
+    for (int l = j + 1; l < m; l++) { /* entries left of the diagonal come out as garbage, never read */
+      const double t = Lt[j][l];
+      for (int v = 0; v < NRP / VL; v++) st(A[l] + VL * v, ld(A[l] + VL * v) - t * ld(Lt[j] + VL * v));
     }
   }
   return 1;
 }
 
-/* y = L^-T L^-1 y in place (m entries) */
-static void chol_solve(const double L[NR][NR], int m, double* y) {
+/* y = L^-T L^-1 y in place (m entries), L stored transposed */
+static void chol_solve(const double Lt[NR][NRP], int m, double* y) {
   for (int i = 0; i < m; i++) {
-    for (int k = 0; k < i; k++) y[i] -= L[i][k] * y[k];
-    y[i] /= L[i][i];
+    for (int k = 0; k < i; k++) y[i] -= Lt[k][i] * y[k];
+    y[i] /= Lt[i][i];
   }
   for (int i = m - 1; i >= 0; i--) {
-    for (int k = i + 1; k < m; k++) y[i] -= L[k][i] * y[k];
-    y[i] /= L[i][i];
+    for (int k = i + 1; k < m; k++) y[i] -= Lt[i][k] * y[k];
+    y[i] /= Lt[i][i];
   }
 }
 
@@ -235,7 +278,7 @@ static int backward(const double* U, const double* u_last, const double* uff, co
     /* the inputs on their bounds are fixed there; the free ones: k_F = -Quu_FF^-1 (qu_F + Quu_FC k_C) and
      * K_F = -Quu_FF^-1 Qus_F = -L^-T Y with Y = L^-1 Qus_F; and V(s) = Qss - Y'Y */
     const int* ak = act + k * NR;
-    double L[NR][NR], kf[NR], inv[NR];
+    double L[NR][NRP], kf[NR], inv[NR]; /* L transposed: L[j][i] = L(i, j) */
     int idx[NR], m = 0;
     for (int r = 0; r < NR; r++) {
       kf[r] = ak[r] < 0 ? LO[k][r] : ak[r] > 0 ? HI[k][r] : 0.0;
@@ -256,7 +299,7 @@ static int backward(const double* U, const double* u_last, const double* uff, co
       vd row[SP / VL];
       for (int v = 0; v < SP / VL; v++) row[v] = ld(Qus[idx[i]] + VL * v);
       for (int l = 0; l < i; l++) {
-        const double t = L[i][l];
+        const double t = L[l][i];
         for (int v = 0; v < SP / VL; v++) row[v] -= t * ld(Y[l] + VL * v);
       }
       const double s = inv[i];
@@ -266,7 +309,7 @@ static int backward(const double* U, const double* u_last, const double* uff, co
       vd row[SP / VL];
       for (int v = 0; v < SP / VL; v++) row[v] = ld(Y[i] + VL * v);
       for (int l = i + 1; l < m; l++) {
-        const double t = L[l][i];
+        const double t = L[i][l];
         for (int v = 0; v < SP / VL; v++) row[v] -= t * ld(Z[l] + VL * v);
       }
       const double s = inv[i];
@@ -307,9 +350,9 @@ static int backward(const double* U, const double* u_last, const double* uff, co
   return 0;
 }
 
-/* Forward pass on the linearised dynamics: the steps DU and the cost's gradient in each input, GRAD (the
- * bound's multiplier where an input is fixed on it). */
-static void forward(double a, const double* cam) {
+/* Forward pass on the linearised dynamics: the steps DU and, for the inputs fixed on a bound (act), the cost's
+ * gradient in them, GRAD (the bound's multiplier). */
+static void forward(double a, const double* cam, const int* act) {
   const double b = 1.0 - a;
   double ds[NS];
   for (int i = 0; i < NS; i++) ds[i] = 0;
@@ -321,6 +364,7 @@ static void forward(double a, const double* cam) {
       DU[k][r] = s;
     }
     for (int r = 0; r < NR; r++) {
+      if (!act[k * NR + r]) continue; /* a free input's gradient is zero up to rounding, and never read */
       double g = QU[k][r];
       for (int c = 0; c < NR; c++) g += QUU[k][r][c] * DU[k][c];
       for (int c = 0; c < NS; c++) g += QUS[k][r][c] * ds[c];
@@ -385,33 +429,44 @@ int pose_rti(const double* x0, const double* f0, const double* pending, const do
   const int shoot = isfinite(X[NX]);
   for (int i = 0; i < NX; i++) Xs[0][i] = x[i];
   for (int r = 0; r < NR; r++) Fs[0][r] = f[r];
+  if (shoot) { /* the nodes are the guess (each quaternion normalised): every stage's step is known at once */
+    for (int k = 0; k < N; k++) {
+      for (int r = 0; r < NR; r++) Fs[k + 1][r] = a * Fs[k][r] + b * U[k * NR + r];
+      for (int c = 0; c < 6; c++) {
+        WS[k][c] = 0;
+        for (int r = 0; r < NR; r++) WS[k][c] += cam[c * NR + r] * Fs[k + 1][r];
+      }
+      double qn = 0;
+      for (int i = 0; i < NX; i++) Xs[k + 1][i] = X[(k + 1) * NX + i];
+      for (int i = 9; i < 13; i++) qn += Xs[k + 1][i] * Xs[k + 1][i];
+      for (int i = 9; i < 13; i++) Xs[k + 1][i] /= sqrt(qn);
+    }
+    linearise_lanes(ext);
+  }
   for (int k = 0; k < N; k++) {
     const double* u = U + k * NR;
     const double* up = k ? U + (k - 1) * NR : u_last;
     for (int r = 0; r < NR; r++) {
       LO[k][r] = lb[r] - u[r];
       HI[k][r] = ub[r] - u[r];
-      Fs[k + 1][r] = a * Fs[k][r] + b * u[r];
       cost += R * pow(u[r] - uff[k * NR + r], 2) + RD * pow(u[r] - up[r], 2);
     }
-    for (int c = 0; c < 6; c++) {
-      w[c] = 0;
-      for (int r = 0; r < NR; r++) w[c] += cam[c * NR + r] * Fs[k + 1][r];
-    }
-    double jx[NX * NX], jw[NX * 6], xn[NX];
-    if (step(Xs[k], w, ext, xn, jx, jw)) return -1;
-    if (shoot) { /* the next node is the guess (its quaternion normalised); the gap is the step's miss */
-      double qn = 0;
-      for (int i = 0; i < NX; i++) Xs[k + 1][i] = X[(k + 1) * NX + i];
-      for (int i = 9; i < 13; i++) qn += Xs[k + 1][i] * Xs[k + 1][i];
-      for (int i = 9; i < 13; i++) Xs[k + 1][i] /= sqrt(qn);
+    if (shoot) { /* the gap is the step's miss of the next node */
+      for (int i = 0; i < NX; i++) GAP[k][i] = XN[k][i] - Xs[k + 1][i];
     } else {
-      for (int i = 0; i < NX; i++) Xs[k + 1][i] = xn[i];
-    }
-    for (int i = 0; i < NX; i++) GAP[k][i] = xn[i] - Xs[k + 1][i];
-    for (int i = 0; i < NX; i++) {
-      for (int j = 0; j < NX; j++) TT[k][i][j] = jx[j * NX + i];
-      for (int c = 0; c < NW; c++) TT[k][i][NX + c] = jw[c * NX + i];
+      for (int r = 0; r < NR; r++) Fs[k + 1][r] = a * Fs[k][r] + b * u[r];
+      for (int c = 0; c < 6; c++) {
+        w[c] = 0;
+        for (int r = 0; r < NR; r++) w[c] += cam[c * NR + r] * Fs[k + 1][r];
+      }
+      double jx[NX * NX], jw[NX * 6], xn[NX];
+      if (step(Xs[k], w, ext, xn, jx, jw)) return -1;
+      for (int i = 0; i < NX; i++) {
+        Xs[k + 1][i] = xn[i];
+        GAP[k][i] = xn[i] - Xs[k + 1][i];
+        for (int j = 0; j < NX; j++) TT[k][i][j] = jx[j * NX + i];
+        for (int c = 0; c < NW; c++) TT[k][i][NX + c] = jw[c * NX + i];
+      }
     }
     if (k + D < NP)
       for (int j = 0; j < 12; j++) cost += W[j] * pow(state_error(Xs[k + 1], ref + 12 * (k + D), j), 2);
@@ -431,7 +486,7 @@ int pose_rti(const double* x0, const double* f0, const double* pending, const do
       info[2] = 2;
       return 0;
     }
-    forward(a, cam);
+    forward(a, cam, act);
     changed = 0;
     int last = -1;
     for (int k = 0; k < N; k++)

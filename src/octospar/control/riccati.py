@@ -54,8 +54,42 @@ def step_jacobians(step: ca.Function) -> ca.Function:
     return ca.Function("lin", [x, w, ext], [xn, ca.densify(ca.jacobian(xn, x)), ca.densify(ca.jacobian(xn, w))])
 
 
+#: C of each SX operation that a step's Jacobians use, on vectors of stages (GCC's vector extension)
+_LANE_OPS = {ca.OP_ADD: "{0} + {1}", ca.OP_SUB: "{0} - {1}", ca.OP_MUL: "{0} * {1}", ca.OP_DIV: "{0} / {1}",
+             ca.OP_NEG: "-{0}", ca.OP_SQ: "{0} * {0}", ca.OP_TWICE: "bc(2.) * {0}"}  # fmt: skip
+
+
+def lanes_source(fn: ca.Function) -> str:
+    """``fn`` (an SX function of dense inputs and outputs) as the C function ``lin_lanes(in..., out...)`` on
+    vectors (``vd``, defined by ``pose_rti.c``): lane l of every argument is one evaluation, so a vector of
+    stages is linearised in one pass. The operations are CasADi's own, one for one in its order, so each lane
+    is the scalar function's result bit for bit.
+
+    Raises
+    ------
+    ValueError
+        An operation it does not translate (the step uses only arithmetic).
+    """
+    args = [f"const vd* i{k}" for k in range(fn.n_in())] + [f"vd* o{k}" for k in range(fn.n_out())]
+    lines = [f"static void lin_lanes({', '.join(args)}) {{", f"  vd w[{max(fn.sz_w(), 1)}];"]
+    for k in range(fn.n_instructions()):
+        op, o, i = fn.instruction_id(k), fn.instruction_output(k), fn.instruction_input(k)
+        if op == ca.OP_INPUT:
+            lines.append(f"  w[{o[0]}] = i{i[0]}[{i[1]}];")
+        elif op == ca.OP_OUTPUT:
+            lines.append(f"  o{o[0]}[{o[1]}] = w[{i[0]}];")
+        elif op == ca.OP_CONST:
+            lines.append(f"  w[{o[0]}] = bc({fn.instruction_constant(k)!r});")
+        elif op in _LANE_OPS:
+            lines.append(f"  w[{o[0]}] = " + _LANE_OPS[op].format(*(f"w[{j}]" for j in i)) + ";")
+        else:
+            raise ValueError(f"{fn.name()}: operation {op} has no vector form")
+    return "\n".join([*lines, "}", ""])
+
+
 def c_source(lin: ca.Function, N: int, NP: int, delay: int, n_rotors: int) -> str:
-    """The whole RTI step as one C translation unit: the generated Jacobians, then ``pose_rti.c``."""
+    """The whole RTI step as one C translation unit: the generated Jacobians, ``pose_rti.c``, and the Jacobians
+    again on vectors of stages (:func:`lanes_source`)."""
     named = content_named(lin, "octo_lin")
     name = named.name()
     with tempfile.TemporaryDirectory() as tmp:
@@ -65,7 +99,8 @@ def c_source(lin: ca.Function, N: int, NP: int, delay: int, n_rotors: int) -> st
         generated = Path(tmp, f"{name}.c").read_text()
     head = (f"#include <math.h>\n#define N {N}\n#define NP {NP}\n#define D {delay}\n#define NR {n_rotors}\n#define LIN {name}\n"
             f"#define LIN_SZ_IW {named.sz_iw()}\n#define LIN_SZ_W {named.sz_w()}\n")  # fmt: skip
-    return generated + "\n" + head + resources.files("octospar.control").joinpath("pose_rti.c").read_text()
+    solver = resources.files("octospar.control").joinpath("pose_rti.c").read_text()
+    return generated + "\n" + head + solver + "\n" + lanes_source(lin)
 
 
 def compile_source(source: str) -> ctypes.CDLL | None:
