@@ -45,11 +45,12 @@ static inline vd ld(const double* p) {
   return r;
 }
 static inline void st(double* p, vd v) { memcpy(p, &v, sizeof v); }
-/* rows of nv vectors (nv <= SP / VL); zero: C starts from zero; sub: the sum is subtracted. Always inlined with
- * constant nv, zero and sub, so each call compiles to its own loops. */
+/* rows of nv vectors (nv <= SP / VL); zero: C starts from zero; sub: the sum is subtracted; mask (or NULL): bit l of
+ * mask[i] clear where A(i, l) is an exact zero, a term left out (it would add a zero). Always inlined with constant
+ * nv, zero, sub and mask, so each call compiles to its own loops. */
 static inline __attribute__((always_inline)) void row_product(int n, int nl, const double* A, int ai, int al,
                                                               const double* B, int ldb, double* C, int ldc, int nv,
-                                                              int zero, int sub) {
+                                                              int zero, int sub, const unsigned* mask) {
   int i = 0;
   for (; i + 1 < n; i += 2) {
     vd c0[SP / VL], c1[SP / VL];
@@ -57,7 +58,9 @@ static inline __attribute__((always_inline)) void row_product(int n, int nl, con
       c0[v] = zero ? (vd){0} : ld(C + i * ldc + VL * v);
       c1[v] = zero ? (vd){0} : ld(C + (i + 1) * ldc + VL * v);
     }
+    const unsigned both = mask ? mask[i] | mask[i + 1] : ~0u;
     for (int l = 0; l < nl; l++) {
+      if (!(both >> l & 1)) continue;
       const double a0 = A[i * ai + l * al], a1 = A[(i + 1) * ai + l * al];
       for (int v = 0; v < nv; v++) {
         const vd b = ld(B + l * ldb + VL * v);
@@ -73,16 +76,20 @@ static inline __attribute__((always_inline)) void row_product(int n, int nl, con
   for (; i < n; i++) {
     vd c0[SP / VL];
     for (int v = 0; v < nv; v++) c0[v] = zero ? (vd){0} : ld(C + i * ldc + VL * v);
-    for (int l = 0; l < nl; l++)
+    for (int l = 0; l < nl; l++) {
+      if (mask && !(mask[i] >> l & 1)) continue;
       for (int v = 0; v < nv; v++) {
         const vd t = A[i * ai + l * al] * ld(B + l * ldb + VL * v);
         c0[v] = sub ? c0[v] - t : c0[v] + t;
       }
+    }
     for (int v = 0; v < nv; v++) st(C + i * ldc + VL * v, c0[v]);
   }
 }
 
-/* TT[k] = [dx+/dx | dx+/dw] of step k (NX x ZP, its padding zero) */
+/* TT[k] = [dx+/dx | dx+/dw] of step k (NX x ZP, its padding zero); bit l of TCOLS[i] set where T[l][i] is not an
+ * exact zero of the step (TCOL, from octospar.control.riccati) */
+static const unsigned TCOLS[NZ] = TCOL;
 static double Xs[N + 1][NX], Fs[N + 1][NR], TT[N][NX][ZP], GAP[N][NX];
 static double KK[N][NR][SP], KF[N][NR], LO[N][NR], HI[N][NR];
 static double QUU[N][NR][NR], QUS[N][NR][SP], QU[N][NR], DU[N][NR], GRAD[N][NR], DX[N + 1][NX];
@@ -200,25 +207,21 @@ static int backward(const double* U, const double* u_last, const double* uff, co
     state_cost(N, ref, W, PK[N], PVK[N]);
   } /* else the stages after kstart are those of the last pass: start from its value function there */
   for (int k = kstart; k >= 0; k--) {
-    double(*P)[SP] = PK[k + 1], *p = PVK[k + 1], (*Pn)[SP] = PK[k], *pn = PVK[k], pc[NS];
+    double(*P)[SP] = PK[k + 1], *p = PVK[k + 1], (*Pn)[SP] = PK[k], *pn = PVK[k], pc[SP];
     /* T = [dx+/dx | dx+/dw] maps z = (x, w~) to x+; V+ as a quadratic in (z, u): H, Hzu, P's u block, hz, p's u part */
-    /* the gap shifts V+'s gradient: p + P c (c in x only) */
-    for (int i = 0; i < NS; i++) {
-      double s = 0;
-      for (int l = 0; l < NX; l++) s += P[i][l] * GAP[k][l];
-      pc[i] = p[i] + s;
-    }
+    /* the gap shifts V+'s gradient: p + P c (c in x only; P's rows for its columns, P being symmetric bit for bit) */
+    double Pc[SP];
+    row_product(1, NX, GAP[k], 0, 1, &P[0][0], SP, Pc, SP, SP / VL, 1, 0, 0);
+    for (int v = 0; v < SP / VL; v++) st(pc + VL * v, ld(p + VL * v) + ld(Pc + VL * v));
     const double(*T)[ZP] = TT[k];
-    double M[NZ][SP], H[NZ][ZP], Hzu[NZ][NR], hz[NZ];
-    /* M = T' P[x rows] = T' [Pxx Pxw Pxu] (NZ x NS) */
-    for (int i = 0; i < NZ; i++) {
-      double s = i >= NX ? pc[i] : 0.0;
-      for (int l = 0; l < NX; l++) s += T[l][i] * pc[l];
-      hz[i] = s;
-    }
-    row_product(NZ, NX, &T[0][0], 1, ZP, &P[0][0], SP, &M[0][0], SP, SP / VL, 1, 0);
+    double M[NZ][SP], H[NZ][ZP], Hzu[NZ][NR], hz[ZP];
+    /* hz = T' pc[x] + pc[w] */
+    for (int i = 0; i < ZP; i++) hz[i] = i >= NX && i < NZ ? pc[i] : 0.0;
+    row_product(1, NX, pc, 0, 1, &T[0][0], ZP, hz, ZP, ZP / VL, 0, 0, 0);
+    /* M = T' P[x rows] = T' [Pxx Pxw Pxu] (NZ x NS), the step's exact zeros left out */
+    row_product(NZ, NX, &T[0][0], 1, ZP, &P[0][0], SP, &M[0][0], SP, SP / VL, 1, 0, TCOLS);
     /* H = T' Pxx T + T' Pxw E + E' Pwx T + E' Pww E: whole rows, then the lower triangle mirrored */
-    row_product(NZ, NX, &M[0][0], SP, 1, &T[0][0], ZP, &H[0][0], ZP, ZP / VL, 1, 0);
+    row_product(NZ, NX, &M[0][0], SP, 1, &T[0][0], ZP, &H[0][0], ZP, ZP / VL, 1, 0, 0);
     for (int i = 0; i < NZ; i++)
       for (int j = 0; j < i; j++) H[j][i] = H[i][j];
     for (int i = 0; i < NZ; i++) {
@@ -344,7 +347,7 @@ static int backward(const double* U, const double* u_last, const double* uff, co
     }
     for (int i = NZ; i < NS; i++)
       for (int j = 0; j < SP; j++) Pn[i][j] = i == j ? RD : 0.0;
-    row_product(NS, m, &Y[0][0], 1, SP, &Y[0][0], SP, &Pn[0][0], SP, SP / VL, 0, 1);
+    row_product(NS, m, &Y[0][0], 1, SP, &Y[0][0], SP, &Pn[0][0], SP, SP / VL, 0, 1, 0);
     if (k) state_cost(k, ref, W, Pn, pn);
   }
   return 0;

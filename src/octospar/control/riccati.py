@@ -87,6 +87,14 @@ def lanes_source(fn: ca.Function) -> str:
     return "\n".join([*lines, "}", ""])
 
 
+def exact_zeros(lin: ca.Function) -> list[int]:
+    """For each column i of T = [dx+/dx | dx+/dw] (19), the bits l set where T[l][i] is not the constant zero in
+    :func:`step_jacobians`'s expressions (the C leaves the others' terms out: they would add exact zeros)."""
+    _, jx, jw = lin(*(ca.SX.sym(f"a{i}", lin.sparsity_in(i)) for i in range(lin.n_in())))
+    T = ca.horzcat(jx, jw)
+    return [sum(1 << row for row in range(T.size1()) if not T[row, col].is_zero()) for col in range(T.size2())]
+
+
 def c_source(lin: ca.Function, N: int, NP: int, delay: int, n_rotors: int) -> str:
     """The whole RTI step as one C translation unit: the generated Jacobians, ``pose_rti.c``, and the Jacobians
     again on vectors of stages (:func:`lanes_source`)."""
@@ -98,7 +106,8 @@ def c_source(lin: ca.Function, N: int, NP: int, delay: int, n_rotors: int) -> st
         gen.generate(tmp + os.sep)
         generated = Path(tmp, f"{name}.c").read_text()
     head = (f"#include <math.h>\n#define N {N}\n#define NP {NP}\n#define D {delay}\n#define NR {n_rotors}\n#define LIN {name}\n"
-            f"#define LIN_SZ_IW {named.sz_iw()}\n#define LIN_SZ_W {named.sz_w()}\n")  # fmt: skip
+            f"#define LIN_SZ_IW {named.sz_iw()}\n#define LIN_SZ_W {named.sz_w()}\n"
+            f"#define TCOL {{{', '.join(map(str, exact_zeros(lin)))}}}\n")  # fmt: skip
     solver = resources.files("octospar.control").joinpath("pose_rti.c").read_text()
     return generated + "\n" + head + solver + "\n" + lanes_source(lin)
 
