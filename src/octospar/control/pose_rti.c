@@ -163,10 +163,10 @@ static void state_cost(int k, const double* ref, const double* W, double P[NS][S
  * loop's bit for bit. 0 if not positive definite. */
 #define NRP ((NR + VL - 1) / VL * VL)
 static int cholesky(const double H[NR][NR], const int* idx, int m, double Lt[NR][NRP]) {
-  double A[NR][NRP];
+  double A[NR][NRP] = {{0}};
   for (int j = 0; j < m; j++) {
-    for (int i = 0; i < m; i++) A[j][i] = H[idx[i > j ? i : j]][idx[i > j ? j : i]]; /* the lower entry (i, j) */
-    for (int i = m; i < NRP; i++) A[j][i] = 0.0;
+    const int c = idx[j];
+    for (int i = j; i < m; i++) A[j][i] = H[idx[i]][c]; /* the lower entry (i, j) */
   }
   for (int j = 0; j < m; j++) {
     const double s = A[j][j];
