@@ -39,6 +39,15 @@
 #define VL 2
 #endif
 typedef double vd __attribute__((vector_size(VL * sizeof(double))));
+/* lanes of a and b picked by index (b's lanes from VL on): GCC's or clang's builtin */
+#ifdef __clang__
+#define SHUF2(a, b, i, j) __builtin_shufflevector(a, b, i, j)
+#define SHUF4(a, b, i, j, k, l) __builtin_shufflevector(a, b, i, j, k, l)
+#else
+typedef long long vl __attribute__((vector_size(VL * sizeof(long long))));
+#define SHUF2(a, b, i, j) __builtin_shuffle(a, b, (vl){i, j})
+#define SHUF4(a, b, i, j, k, l) __builtin_shuffle(a, b, (vl){i, j, k, l})
+#endif
 static inline vd ld(const double* p) {
   vd r;
   memcpy(&r, p, sizeof r);
@@ -157,6 +166,30 @@ static void state_cost(int k, const double* ref, const double* W, double P[NS][S
   }
 }
 
+/* The upper triangle of H (ZP x ZP) set to its lower one's mirror image, a VL x VL block at a time (transposed in
+ * registers), the blocks on the diagonal entry by entry: exact copies. */
+static void mirror(double H[ZP][ZP]) {
+  for (int I = 1; I < ZP / VL; I++)
+    for (int J = 0; J < I; J++) {
+      vd r[VL];
+      for (int a = 0; a < VL; a++) r[a] = ld(&H[VL * I + a][VL * J]);
+#if VL == 4
+      const vd t0 = SHUF4(r[0], r[1], 0, 4, 2, 6), t1 = SHUF4(r[0], r[1], 1, 5, 3, 7);
+      const vd t2 = SHUF4(r[2], r[3], 0, 4, 2, 6), t3 = SHUF4(r[2], r[3], 1, 5, 3, 7);
+      st(&H[VL * J][VL * I], SHUF4(t0, t2, 0, 1, 4, 5));
+      st(&H[VL * J + 1][VL * I], SHUF4(t1, t3, 0, 1, 4, 5));
+      st(&H[VL * J + 2][VL * I], SHUF4(t0, t2, 2, 3, 6, 7));
+      st(&H[VL * J + 3][VL * I], SHUF4(t1, t3, 2, 3, 6, 7));
+#else
+      st(&H[VL * J][VL * I], SHUF2(r[0], r[1], 0, 2));
+      st(&H[VL * J + 1][VL * I], SHUF2(r[0], r[1], 1, 3));
+#endif
+    }
+  for (int I = 0; I < ZP / VL; I++)
+    for (int a = 1; a < VL; a++)
+      for (int b = 0; b < a; b++) H[VL * I + b][VL * I + a] = H[VL * I + a][VL * I + b];
+}
+
 /* Cholesky of the rows/cols `idx` (m of them) of the NR x NR matrix H, stored transposed: Lt[j][i] = L(i, j), i >= j,
  * rows of whole vectors (NRP). Right-looking, each step's update of the trailing rows along whole vectors; every
  * entry is H's lower entry less the same products in the same order as the plain left-looking loop's, so L is that
@@ -214,7 +247,8 @@ static int backward(const double* U, const double* u_last, const double* uff, co
     row_product(1, NX, GAP[k], 0, 1, &P[0][0], SP, Pc, SP, SP / VL, 1, 0, 0);
     for (int v = 0; v < SP / VL; v++) st(pc + VL * v, ld(p + VL * v) + ld(Pc + VL * v));
     const double(*T)[ZP] = TT[k];
-    double M[NZ][SP], H[NZ][ZP], Hzu[NZ][NR], hz[ZP];
+    double M[NZ][SP], H[ZP][ZP], Hzu[NZ][NR], hz[ZP];
+    for (int j = 0; j < ZP; j++) H[ZP - 1][j] = 0.0; /* the padding row (NZ < ZP), read by mirror() */
     /* hz = T' pc[x] + pc[w] */
     for (int i = 0; i < ZP; i++) hz[i] = i >= NX && i < NZ ? pc[i] : 0.0;
     row_product(1, NX, pc, 0, 1, &T[0][0], ZP, hz, ZP, ZP / VL, 0, 0, 0);
@@ -222,8 +256,7 @@ static int backward(const double* U, const double* u_last, const double* uff, co
     row_product(NZ, NX, &T[0][0], 1, ZP, &P[0][0], SP, &M[0][0], SP, SP / VL, 1, 0, TCOLS);
     /* H = T' Pxx T + T' Pxw E + E' Pwx T + E' Pww E: whole rows, then the lower triangle mirrored */
     row_product(NZ, NX, &M[0][0], SP, 1, &T[0][0], ZP, &H[0][0], ZP, ZP / VL, 1, 0, 0);
-    for (int i = 0; i < NZ; i++)
-      for (int j = 0; j < i; j++) H[j][i] = H[i][j];
+    mirror(H);
     for (int i = 0; i < NZ; i++) {
       for (int c = 0; c < NW; c++) {
         H[i][NX + c] += M[i][NX + c];
