@@ -205,8 +205,7 @@ static int cholesky(const double H[NR][NR], const int* idx, int m, double Lt[NR]
     const double s = A[j][j];
     if (!(s > 0)) return 0;
     const double d = sqrt(s);
-    const vd dv = (vd){0} + d;
-    for (int v = 0; v < NRP / VL; v++) st(Lt[j] + VL * v, ld(A[j] + VL * v) / dv);
+    for (int v = 0; v < NRP / VL; v++) st(Lt[j] + VL * v, ld(A[j] + VL * v) / bc(d));
     Lt[j][j] = d;
     for (int l = j + 1; l < m; l++) { /* entries left of the diagonal come out as garbage, never read */
       const double t = Lt[j][l];

@@ -61,7 +61,7 @@ _LANE_OPS = {ca.OP_ADD: "{0} + {1}", ca.OP_SUB: "{0} - {1}", ca.OP_MUL: "{0} * {
 
 def lanes_source(fn: ca.Function) -> str:
     """``fn`` (an SX function of dense inputs and outputs) as the C function ``lin_lanes(in..., out...)`` on
-    vectors (``vd``, defined by ``pose_rti.c``): lane l of every argument is one evaluation, so a vector of
+    vectors (``vd`` and the broadcast ``bc``, defined by ``pose_rti.c``): lane l of every argument is one evaluation, so a vector of
     stages is linearised in one pass. The operations are CasADi's own, one for one in its order, so each lane
     is the scalar function's result bit for bit.
 
