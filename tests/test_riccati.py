@@ -12,7 +12,7 @@ import pytest
 
 from octospar.api import load_config
 from octospar.control.pose import pose_residual, rigid_step
-from octospar.control.riccati import lanes_source
+from octospar.control.riccati import c_source, compile_source, lanes_source, step_jacobians
 from octospar.errors import InputError
 from octospar.model.codegen import build_library
 from octospar.params import preset
@@ -172,11 +172,14 @@ def test_the_vector_form_of_a_function_is_its_scalar_form_lane_by_lane(tmp_path)
 
 def test_multiple_shooting_along_the_rollout_is_the_single_shooting_step(recorded):
     """The states of the guess's own rollout as the nodes (the stages linearised a vector of them at a time): the
-    same QP as single shooting but for the nodes' quaternions normalised, so the same plan to rounding."""
+    same QP as single shooting but for the nodes' quaternions normalised, so the same plan to rounding. Nodes
+    moved off the rollout by 1e-6 leave gaps that the QP closes: its predicted states stay those of single
+    shooting to well under the move (without the gaps they would be off by about 25 times it)."""
     ctl, problems, _ = recorded
     solver = ctl.horizon.solver
     step = rigid_step(ctl.config, ctl.vehicle, ctl.settings.sample_time_s)
     a, cam = solver.lag, solver.cam
+    rng = np.random.default_rng(1)
     for p, u0 in problems[7::40]:
         u0 = np.clip(u0, solver.lb, solver.ub)
         v = ctl.layout.split(p)
@@ -194,6 +197,21 @@ def test_multiple_shooting_along_the_rollout_is_the_single_shooting_step(recorde
             nodes.append(x)
         states = np.vstack(nodes)
         single, *_, status = solver.iterate(u0, p)
+        predicted = solver._X.copy()
         multiple, *_, status_ms = solver.iterate(u0, p, states=states)
         assert status == status_ms == 0
         assert np.max(np.abs(multiple - single)) < 1e-9 * max(1.0, np.max(np.abs(single - u0)))
+        moved = states + 1e-6 * rng.standard_normal(states.shape)
+        assert solver.iterate(u0, p, states=moved)[3] == 0
+        assert np.max(np.abs(solver._X[1:] - predicted[1:])) < 3e-6
+
+
+def test_a_step_without_a_vector_form_is_linearised_lane_by_lane():
+    """A step with a square root: its C falls back to the scalar function for each lane, and compiles."""
+    if shutil.which("gcc") is None and shutil.which("cc") is None:
+        pytest.skip("no C compiler")
+    x, w, ext = ca.SX.sym("x", 13), ca.SX.sym("w", 6), ca.SX.sym("ext", 6)
+    step = ca.Function("odd_step", [x, w, ext], [x + 0.01 * ca.sqrt(1 + x**2) * ca.sum1(w + ext)])
+    source = c_source(step_jacobians(step), 6, 6, 1, 8)
+    assert "#define LIN_LANES_SCALAR" in source and "lin_lanes(const vd* i0" not in source
+    assert compile_source(source) is not None

@@ -2,8 +2,9 @@
  *
  * Prepended by octospar.control.riccati: #defines N (moves = prediction steps), NP (steps with a state
  * cost), D (dead time [samples]), NR (rotors), LIN (the CasADi-generated step and Jacobians (x, w, ext) -> (x+, dx+/dx,
- * dx+/dw)), LIN_SZ_IW and LIN_SZ_W (its work sizes), and that function's code; followed by lin_lanes, the same
- * function on vectors of stages (octospar.control.riccati.lanes_source).
+ * dx+/dw)), LIN_SZ_IW and LIN_SZ_W (its work sizes), TCOL (the step's exact zeros, riccati.exact_zeros), and that
+ * function's code; followed by lin_lanes, the same function on vectors of stages (riccati.lanes_source), or
+ * LIN_LANES_SCALAR where that cannot translate it.
  *
  * The dead time's known commands are applied before the OCP, so move j acts at prediction step j + D. One step:
  * f~ = a f + b u (the exact lag of the NR rotor forces), x+ = RK4(x, CAM f~), u_prev+ = u. The rigid body sees the
@@ -126,6 +127,19 @@ static inline vd bc(double c) {
   for (int l = 0; l < VL; l++) r[l] = c;
   return r;
 }
+#ifdef LIN_LANES_SCALAR /* the step has operations with no vector form: each lane by the scalar function */
+static void lin_lanes(const vd* x, const vd* w, const vd* ext, vd* xn, vd* jx, vd* jw) {
+  for (int l = 0; l < VL; l++) {
+    double xs[NX], ws[NW], es[NW], xo[NX], jxo[NX * NX], jwo[NX * NW];
+    for (int i = 0; i < NX; i++) xs[i] = x[i][l];
+    for (int c = 0; c < NW; c++) ws[c] = w[c][l], es[c] = ext[c][l];
+    step(xs, ws, es, xo, jxo, jwo);
+    for (int i = 0; i < NX; i++) xn[i][l] = xo[i];
+    for (int i = 0; i < NX * NX; i++) jx[i][l] = jxo[i];
+    for (int i = 0; i < NX * NW; i++) jw[i][l] = jwo[i];
+  }
+}
+#endif
 /* multiple shooting: XN[k] = the step from Xs[k] under WS[k], and TT[k], VL stages a time (the last lanes of a
  * short group repeat its last stage) */
 static double XN[N][NX], WS[N][NW];
@@ -247,7 +261,8 @@ static int backward(const double* U, const double* u_last, const double* uff, co
     for (int v = 0; v < SP / VL; v++) st(pc + VL * v, ld(p + VL * v) + ld(Pc + VL * v));
     const double(*T)[ZP] = TT[k];
     double M[NZ][SP], H[ZP][ZP], Hzu[NZ][NR], hz[ZP];
-    for (int j = 0; j < ZP; j++) H[ZP - 1][j] = 0.0; /* the padding row (NZ < ZP), read by mirror() */
+    for (int i = NZ; i < ZP; i++) /* the padding rows, read by mirror() */
+      for (int j = 0; j < ZP; j++) H[i][j] = 0.0;
     /* hz = T' pc[x] + pc[w] */
     for (int i = 0; i < ZP; i++) hz[i] = i >= NX && i < NZ ? pc[i] : 0.0;
     row_product(1, NX, pc, 0, 1, &T[0][0], ZP, hz, ZP, ZP / VL, 0, 0, 0);

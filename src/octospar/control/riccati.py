@@ -68,8 +68,15 @@ def lanes_source(fn: ca.Function) -> str:
     Raises
     ------
     ValueError
-        An operation it does not translate (the step uses only arithmetic).
+        A sparse argument, or an operation (or a non-finite constant) it does not translate; the step
+        uses only arithmetic, and :func:`c_source` falls back to the scalar function lane by lane.
     """
+    for k, sp in [
+        *((k, fn.sparsity_in(k)) for k in range(fn.n_in())),
+        *((k, fn.sparsity_out(k)) for k in range(fn.n_out())),
+    ]:
+        if not sp.is_dense():
+            raise ValueError(f"{fn.name()}: argument {k} is sparse; the vector form wants dense ones")
     args = [f"const vd* i{k}" for k in range(fn.n_in())] + [f"vd* o{k}" for k in range(fn.n_out())]
     lines = [f"static void lin_lanes({', '.join(args)}) {{", f"  vd w[{max(fn.sz_w(), 1)}];"]
     for k in range(fn.n_instructions()):
@@ -78,12 +85,12 @@ def lanes_source(fn: ca.Function) -> str:
             lines.append(f"  w[{o[0]}] = i{i[0]}[{i[1]}];")
         elif op == ca.OP_OUTPUT:
             lines.append(f"  o{o[0]}[{o[1]}] = w[{i[0]}];")
-        elif op == ca.OP_CONST:
+        elif op == ca.OP_CONST and math.isfinite(fn.instruction_constant(k)):
             lines.append(f"  w[{o[0]}] = bc({fn.instruction_constant(k)!r});")
         elif op in _LANE_OPS:
             lines.append(f"  w[{o[0]}] = " + _LANE_OPS[op].format(*(f"w[{j}]" for j in i)) + ";")
         else:
-            raise ValueError(f"{fn.name()}: operation {op} has no vector form")
+            raise ValueError(f"{fn.name()}: operation {op} (or its constant) has no vector form")
     return "\n".join([*lines, "}", ""])
 
 
@@ -97,7 +104,8 @@ def exact_zeros(lin: ca.Function) -> list[int]:
 
 def c_source(lin: ca.Function, N: int, NP: int, delay: int, n_rotors: int) -> str:
     """The whole RTI step as one C translation unit: the generated Jacobians, ``pose_rti.c``, and the Jacobians
-    again on vectors of stages (:func:`lanes_source`)."""
+    again on vectors of stages (:func:`lanes_source`; where it cannot translate them, ``pose_rti.c``'s loop
+    over the lanes with the scalar function)."""
     named = content_named(lin, "octo_lin")
     name = named.name()
     with tempfile.TemporaryDirectory() as tmp:
@@ -107,9 +115,13 @@ def c_source(lin: ca.Function, N: int, NP: int, delay: int, n_rotors: int) -> st
         generated = Path(tmp, f"{name}.c").read_text()
     head = (f"#include <math.h>\n#define N {N}\n#define NP {NP}\n#define D {delay}\n#define NR {n_rotors}\n#define LIN {name}\n"
             f"#define LIN_SZ_IW {named.sz_iw()}\n#define LIN_SZ_W {named.sz_w()}\n"
-            f"#define TCOL {{{', '.join(map(str, exact_zeros(lin)))}}}\n")  # fmt: skip
+            f"#define TCOL {{{', '.join(map(str, exact_zeros(named)))}}}\n")  # fmt: skip
+    try:
+        lanes = lanes_source(named)
+    except ValueError:
+        head, lanes = head + "#define LIN_LANES_SCALAR\n", ""
     solver = resources.files("octospar.control").joinpath("pose_rti.c").read_text()
-    return generated + "\n" + head + solver + "\n" + lanes_source(lin)
+    return generated + "\n" + head + solver + "\n" + lanes
 
 
 def compile_source(source: str) -> ctypes.CDLL | None:
