@@ -140,8 +140,8 @@ static void lin_lanes(const vd* x, const vd* w, const vd* ext, vd* xn, vd* jx, v
   }
 }
 #endif
-/* multiple shooting: XN[k] = the step from Xs[k] under WS[k], and TT[k], VL stages a time (the last lanes of a
- * short group repeat its last stage) */
+/* multiple shooting: XN[k] = the step from Xs[k] under WS[k] (the wrench of the guess's forces), and TT[k], VL
+ * stages a time (the last lanes of a short group repeat its last stage) */
 static double XN[N][NX], WS[N][NW];
 static void linearise_lanes(const double* ext) {
   vd e[NW];
@@ -162,6 +162,14 @@ static void linearise_lanes(const double* ext) {
         for (int c = 0; c < NW; c++) TT[k][i][NX + c] = jw[c * NX + i][l];
       }
     }
+  }
+}
+
+/* w = CAM f, the rotor forces' body wrench */
+static void wrench(const double* cam, const double* f, double* w) {
+  for (int c = 0; c < NW; c++) {
+    w[c] = 0;
+    for (int r = 0; r < NR; r++) w[c] += cam[c * NR + r] * f[r];
   }
 }
 
@@ -252,6 +260,9 @@ static int backward(const double* U, const double* u_last, const double* uff, co
     memset(PVK[N], 0, sizeof PVK[N]);
     state_cost(N, ref, W, PK[N], PVK[N]);
   } /* else the stages after kstart are those of the last pass: start from its value function there */
+  double H[ZP][ZP];
+  for (int i = NZ; i < ZP; i++) /* the padding rows, read by mirror() and never written */
+    for (int j = 0; j < ZP; j++) H[i][j] = 0.0;
   for (int k = kstart; k >= 0; k--) {
     double(*P)[SP] = PK[k + 1], *p = PVK[k + 1], (*Pn)[SP] = PK[k], *pn = PVK[k], pc[SP];
     /* T = [dx+/dx | dx+/dw] maps z = (x, w~) to x+; V+ as a quadratic in (z, u): H, Hzu, P's u block, hz, p's u part */
@@ -260,9 +271,7 @@ static int backward(const double* U, const double* u_last, const double* uff, co
     row_product(1, NX, GAP[k], 0, 1, &P[0][0], SP, Pc, SP, SP / VL, 1, 0, 0);
     for (int v = 0; v < SP / VL; v++) st(pc + VL * v, ld(p + VL * v) + ld(Pc + VL * v));
     const double(*T)[ZP] = TT[k];
-    double M[NZ][SP], H[ZP][ZP], Hzu[NZ][NR], hz[ZP];
-    for (int i = NZ; i < ZP; i++) /* the padding rows, read by mirror() */
-      for (int j = 0; j < ZP; j++) H[i][j] = 0.0;
+    double M[NZ][SP], Hzu[NZ][NR], hz[ZP];
     /* hz = T' pc[x] + pc[w] */
     for (int i = 0; i < ZP; i++) hz[i] = i >= NX && i < NZ ? pc[i] : 0.0;
     row_product(1, NX, pc, 0, 1, &T[0][0], ZP, hz, ZP, ZP / VL, 0, 0, 0);
@@ -465,10 +474,7 @@ int pose_rti(const double* x0, const double* f0, const double* pending, const do
   /* the dead time: commands already issued */
   for (int k = 0; k < D; k++) {
     for (int r = 0; r < NR; r++) f[r] = a * f[r] + b * pending[k * NR + r];
-    for (int c = 0; c < 6; c++) {
-      w[c] = 0;
-      for (int r = 0; r < NR; r++) w[c] += cam[c * NR + r] * f[r];
-    }
+    wrench(cam, f, w);
     double xn[NX];
     if (step(x, w, ext, xn, 0, 0)) return -1;
     for (int i = 0; i < NX; i++) x[i] = xn[i];
@@ -479,13 +485,12 @@ int pose_rti(const double* x0, const double* f0, const double* pending, const do
   const int shoot = isfinite(X[NX]);
   for (int i = 0; i < NX; i++) Xs[0][i] = x[i];
   for (int r = 0; r < NR; r++) Fs[0][r] = f[r];
+  for (int k = 0; k < N; k++) { /* the rotor forces along the guess, and their wrench over each step */
+    for (int r = 0; r < NR; r++) Fs[k + 1][r] = a * Fs[k][r] + b * U[k * NR + r];
+    wrench(cam, Fs[k + 1], WS[k]);
+  }
   if (shoot) { /* the nodes are the guess (each quaternion normalised): every stage's step is known at once */
     for (int k = 0; k < N; k++) {
-      for (int r = 0; r < NR; r++) Fs[k + 1][r] = a * Fs[k][r] + b * U[k * NR + r];
-      for (int c = 0; c < 6; c++) {
-        WS[k][c] = 0;
-        for (int r = 0; r < NR; r++) WS[k][c] += cam[c * NR + r] * Fs[k + 1][r];
-      }
       double qn = 0;
       for (int i = 0; i < NX; i++) Xs[k + 1][i] = X[(k + 1) * NX + i];
       for (int i = 9; i < 13; i++) qn += Xs[k + 1][i] * Xs[k + 1][i];
@@ -504,13 +509,8 @@ int pose_rti(const double* x0, const double* f0, const double* pending, const do
     if (shoot) { /* the gap is the step's miss of the next node */
       for (int i = 0; i < NX; i++) GAP[k][i] = XN[k][i] - Xs[k + 1][i];
     } else {
-      for (int r = 0; r < NR; r++) Fs[k + 1][r] = a * Fs[k][r] + b * u[r];
-      for (int c = 0; c < 6; c++) {
-        w[c] = 0;
-        for (int r = 0; r < NR; r++) w[c] += cam[c * NR + r] * Fs[k + 1][r];
-      }
       double jx[NX * NX], jw[NX * 6], xn[NX];
-      if (step(Xs[k], w, ext, xn, jx, jw)) return -1;
+      if (step(Xs[k], WS[k], ext, xn, jx, jw)) return -1;
       for (int i = 0; i < NX; i++) {
         Xs[k + 1][i] = xn[i];
         GAP[k][i] = xn[i] - Xs[k + 1][i];
