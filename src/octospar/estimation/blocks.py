@@ -186,6 +186,10 @@ class RotorResponse:
         self.forces = self.a * before + (1 - self.a) * self.push(commands)
         return before, self.forces
 
+    def acting(self, commands: np.ndarray) -> np.ndarray:
+        """The commands that :meth:`push` of ``commands`` would return [N], without queueing them."""
+        return self._queue[0] if self._queue else commands
+
     def push(self, commands: np.ndarray) -> np.ndarray:
         """Queue the commands and return the one acting now, for a caller that advances :attr:`forces` itself.
 

@@ -27,8 +27,6 @@ empties the window and the candidate: what the detector saw before it counts for
 
 from __future__ import annotations
 
-import collections
-import itertools
 import math
 
 import numpy as np
@@ -57,11 +55,11 @@ def _body_torque(J: tuple[float, float, float], w: np.ndarray, w_prev: np.ndarra
                      J2 * (a2 - b2) / dt + (m0 * h1 - m1 * h0)])  # fmt: skip
 
 
-def _window_mean(rows: collections.deque) -> np.ndarray:
+def _window_mean(rows: np.ndarray) -> np.ndarray:
     """The mean of the rows, summed in order as np.mean(rows, axis=0) sums them (the same bits, without
-    stacking the rows into a new array)."""
+    numpy's pairwise summation)."""
     total = rows[0]
-    for row in itertools.islice(rows, 1, None):
+    for row in rows[1:]:
         total = total + row
     return total / len(rows)
 
@@ -163,8 +161,15 @@ class FaultDetector:
         self._mean: np.ndarray | None = None
         self._var = np.zeros(6)
         self._count = 0
-        self._recent: collections.deque = collections.deque(maxlen=max(1, round(settings.window_s / dt)))
+        self._window = np.zeros((max(1, round(settings.window_s / dt)), 6))  # the newest row last
+        self._filled = 0  # the rows of the window in use (the last ones)
         self._start = 0.0  # the start, or the end of the last drop-out of the IMU [s]
+
+    def statistics_inputs(self) -> tuple[float, float]:
+        """The baseline's weight alpha and the robust flag (1 or 0) that the next residual's statistics take: a
+        plain mean at first, and the deviation bounded by 3 sigma once there is a spread to bound it by."""
+        count = self._count + 1
+        return max(1.0 / count, self.residual.dt / self.settings.baseline_s), 1.0 if count > 10 else 0.0
 
     def step(self, m: Measurement, estimate: Estimate, commands: np.ndarray) -> int | None:
         """The faulty rotor (0-based) at the sample it is detected, else None.
@@ -181,18 +186,17 @@ class FaultDetector:
         r = self.residual.step(m, estimate, commands)
         if not m.valid:  # re-arm: nothing from before the drop-out may complete a detection after it
             self._start = m.t
-            self._recent.clear()
+            self._filled = 0
             self._candidate = None
         since = m.t - self._start
         if r is None or self.rotor is not None or not all_finite(r) or since < self.settings.arm_after_s / 2:
             return None
         if self._mean is None:
             self._mean = r.copy()
+        alpha, robust = self.statistics_inputs()
         self._count += 1
-        alpha = max(1.0 / self._count, self.residual.dt / self.settings.baseline_s)  # a plain mean at first
-        robust = self._count > 10  # the deviation bounded by 3 sigma once there is a spread to bound it by
         if self._stats is not None:  # the same operations in one native call
-            d, sigma, mean, var, z = self._stats(r, self._mean, self._var, alpha, 1.0 if robust else 0.0)
+            d, sigma, mean, var, z = self._stats(r, self._mean, self._var, alpha, robust)
             d, sigma, z_now, self._mean[:], self._var[:] = d.copy(), sigma.copy(), z.copy(), mean, var
         else:
             d = r - self._mean
@@ -203,17 +207,36 @@ class FaultDetector:
             z_now = None
         if since < self.settings.arm_after_s or any(s <= 0 for s in sigma.tolist()):
             return None
-        self._recent.append(d / sigma if z_now is None else z_now)
-        z = _window_mean(self._recent) * math.sqrt(len(self._recent))
+        window = self._window
+        window[:-1] = window[1:]
+        window[-1] = d / sigma if z_now is None else z_now
+        self._filled = k = min(self._filled + 1, len(window))
+        z = _window_mean(window[len(window) - k :]) * math.sqrt(k)
         forces = self.residual.forces
         assert forces is not None  # set by the first sample, which gives no residual
-        best = self._best(z, sigma, forces)
+        return self.judge(m.t, z, d, sigma, forces)
+
+    def judge(self, t: float, z: np.ndarray, d: np.ndarray, sigma: np.ndarray, forces: np.ndarray) -> int | None:
+        """The faulty rotor (0-based) if the window's whitened residual z names one for long enough, else None.
+
+        Parameters
+        ----------
+        t
+            Time of the sample [s].
+        z
+            The window's whitened mean times the square root of its length [-].
+        d, sigma
+            The sample's residual less the baseline, and the spread [N, N m].
+        forces
+            The rotor forces the commands give now [N].
+        """
+        best = self._best(z, sigma, forces) if float(z @ z) > self.settings.threshold**2 else None
         if best != self._candidate:
-            self._candidate, self._since = best, m.t
+            self._candidate, self._since = best, t
         if best is None:
             return None
-        if m.t - self._since >= self.settings.persistence_s - 1e-9:
-            self.rotor, self.time_s = best, m.t
+        if t - self._since >= self.settings.persistence_s - 1e-9:
+            self.rotor, self.time_s = best, t
             sig = -self.cam[:, best] / sigma
             missing = float(sig @ (d / sigma)) / float(sig @ sig)  # least squares on the latest sample
             f = forces[best]  # it gives between nothing and its modelled force (which may be negative)
@@ -224,8 +247,6 @@ class FaultDetector:
     def _best(self, z: np.ndarray, sigma: np.ndarray, forces: np.ndarray) -> int | None:
         """The rotor whose whitened signature explains the whitened residual z, if one does enough."""
         norm2 = float(z @ z)
-        if norm2 <= self.settings.threshold**2:
-            return None
         sig = -(self.cam * forces) / sigma[:, None]
         dots, sizes = sig.T @ z, np.einsum("ij,ij->j", sig, sig)
         fit = np.where((sizes > 0) & (dots > 0), dots**2 / np.maximum(sizes, 1e-300), 0.0)  # explained, sigma^2

@@ -12,8 +12,10 @@ returns non-finite numbers (a covariance that lost definiteness).
 from __future__ import annotations
 
 from functools import cache
+from typing import Any
 
 import casadi as ca
+import numpy as np
 
 from octospar.model.quaternion import rotation
 
@@ -209,3 +211,104 @@ def residual_statistics_function() -> ca.Function:
     mean_n = mean + alpha * ca.fmin(ca.fmax(d, -bound), bound)
     var_n = var + alpha * (ca.fmin(d**2, bound**2) - var)
     return ca.Function("fault_statistics", [r, mean, var, alpha, robust], [d, sigma, mean_n, var_n, d / sigma])
+
+
+def chain_layout(n_rotors: int, window: int) -> dict[str, tuple[int, tuple[int, ...]]]:
+    """Where each state of :func:`estimation_chain_function` lies in its state vector: name -> (offset, shape).
+
+    The UKF's x and P and the velocity and rates it predicts with; the detector's last rates, rotor forces,
+    baseline, spread and window (``window`` rows, the newest last); the wrench observer's filters and rotor
+    model, last (so that what comes before them can be taken without them).
+    """
+    n = n_rotors
+    shapes = {"x": (7,), "P": (7, 7), "v": (3,), "w": (3,), "w_prev": (3,), "forces": (n,), "mean": (6,),
+              "var": (6,), "window": (window, 6), "xf": (6,), "Pf": (6, 6), "xt": (6,), "Pt": (6, 6), "f1": (n,),
+              "f2": (n,)}  # fmt: skip
+    layout, at = {}, 0
+    for k, shape in shapes.items():
+        layout[k] = (at, shape)
+        at += int(np.prod(shape))
+    return layout
+
+
+#: the inputs of :func:`estimation_chain_function`, in order
+CHAIN_INPUTS = ("state", "y", "F", "acting", "commands", "flags", "alpha", "robust", "q_diag", "p_ukf", "r_diag",
+                "V_residual", "p_residual", "V_observer", "p_observer")  # fmt: skip
+#: its outputs, in order
+CHAIN_OUTPUTS = ("state", "innovation", "S", "nis", "wrench", "info", "z", "d", "sigma")
+
+
+def _finite(e: Any) -> Any:
+    """1 where every entry of ``e`` is finite, else 0 (NaN and infinities make the sum's difference NaN)."""
+    total = ca.sum1(ca.vec(e))
+    return (total - total) == 0
+
+
+def _window_mean_function(window: int) -> ca.Function:
+    """(rows (window x 6), k) -> the mean of the last k rows (the oldest first, summed in order) times sqrt(k)."""
+    rows, k = ca.SX.sym("rows", window, 6), ca.SX.sym("k")
+    total = rows[0, :]
+    for i in range(1, window):  # from the first of the last k rows on, the running sum; before it, the row alone
+        total = ca.if_else(i > window - k, total + rows[i, :], rows[i, :])
+    return ca.Function("window_mean", [rows, k], [(total / k * ca.sqrt(k)).T])
+
+
+@cache
+def estimation_chain_function(n_rotors: int, window: int) -> ca.Function:
+    """One sample with a position fix through the UKF, the fault detector's residual, statistics and window and
+    the wrench observer, states in and out as one vector (:func:`chain_layout`).
+
+    It calls :func:`ukf_step_function` (with the update), :func:`residual_function`,
+    :func:`residual_statistics_function` and :func:`wrench_step_function` as they are, so each number has the
+    bits of the calls one by one. y is the measurement [p, v, a, w, q]; F the UKF's body force [N]; ``acting``
+    the rotor commands of the dead time ago, ``commands`` this sample's [N]; flags: [the detector watches
+    (no rotor found, armed for its statistics), armed for its window, no baseline yet (take the residual),
+    the window's rows in use]; alpha and robust the statistics'
+    (:meth:`~octospar.estimation.fault.FaultDetector.statistics_inputs`). info: [every number finite (the UKF's
+    estimate, the measured v and w), the statistics taken, the window taken (its rows in use then one more, at
+    most ``window``), the wrench finite]; z the window's whitened mean times the square root of its length.
+    """
+    lay = chain_layout(n_rotors, window)
+    size = sum(int(np.prod(shape)) for _, shape in lay.values())
+    ukf, res, stats, obs = (ukf_step_function(), residual_function(n_rotors), residual_statistics_function(),
+                            wrench_step_function(n_rotors))  # fmt: skip
+    z_in = ca.MX.sym("state", size)
+
+    def part(k):
+        at, shape = lay[k]
+        m = z_in[at : at + int(np.prod(shape))]
+        return ca.reshape(m, shape[0], shape[1]) if len(shape) == 2 else m
+
+    st = {k: part(k) for k in lay}
+    y, F = ca.MX.sym("y", 16), ca.MX.sym("F", 3)
+    acting, commands, flags = ca.MX.sym("acting", n_rotors), ca.MX.sym("commands", n_rotors), ca.MX.sym("flags", 4)
+    alpha, robust = ca.MX.sym("alpha"), ca.MX.sym("robust")
+    const = [ukf.sparsity_in(5), ukf.sparsity_in(6), ukf.sparsity_in(9), res.sparsity_in(7), res.sparsity_in(8),
+             obs.sparsity_in(8), obs.sparsity_in(12)]  # fmt: skip
+    qd, pu, rd, Vr, pr, Vo, po = (ca.MX.sym(k, sp) for k, sp in zip(CHAIN_INPUTS[8:], const))
+    mp, mv, ma, mw, mq = y[0:3], y[3:6], y[6:9], y[9:12], y[12:16]
+    x, P, nu, S, nis = ukf(st["x"], st["P"], st["v"], st["w"], F, qd, pu, mp, mq, rd, 1.0)
+    q = x[3:]
+    forces, r = res(ma, mv, q, mw, st["w_prev"], st["forces"], acting, Vr, pr)
+    fresh = flags[2] > 0.5
+    mean_in = ca.if_else(fresh, r, st["mean"])
+    d, sigma, mean, var, z_now = stats(r, mean_in, st["var"], alpha, robust)
+    gated = ca.logic_and(flags[0] > 0.5, _finite(r))
+    appended = ca.logic_and(ca.logic_and(gated, flags[1] > 0.5), ca.mmin(sigma) > 0)
+    W = st["window"]
+    W_new = ca.if_else(appended, ca.vertcat(W[1:, :], z_now.T), W)
+    k_new = ca.fmin(flags[3] + 1, window)
+    zw = _window_mean_function(window)(W_new, k_new)
+    xf, Pf, xt, Pt, f_p = obs(st["xf"], st["Pf"], st["xt"], st["Pt"], q, commands, st["f1"], st["f2"], Vo, mv, mw,
+                              1.0, po)  # fmt: skip
+    new = {"x": x, "P": P, "v": mv, "w": mw, "w_prev": mw, "forces": forces,
+           "mean": ca.if_else(gated, mean, st["mean"]), "var": ca.if_else(gated, var, st["var"]), "window": W_new,
+           "xf": xf, "Pf": Pf, "xt": xt, "Pt": Pt, "f1": f_p, "f2": st["f1"]}  # fmt: skip
+    z_out = ca.vertcat(*(ca.vec(ca.densify(new[k])) for k in lay))
+    ok = ca.logic_and(_finite(ca.vertcat(ca.vec(x), ca.vec(P))), _finite(ca.vertcat(mv, mw)))
+    wrench = ca.vertcat(xf[3:], xt[3:])
+    info = ca.vertcat(ok, gated, appended, _finite(wrench))
+    outs = [z_out, nu, S, nis, wrench, info, zw, d, sigma]
+    return ca.Function("estimation_chain", [z_in, y, F, acting, commands, flags, alpha, robust, qd, pu, rd, Vr, pr,
+                                            Vo, po], [ca.densify(o) for o in outs], list(CHAIN_INPUTS),
+                       [f"{k}_out" for k in CHAIN_OUTPUTS])  # fmt: skip

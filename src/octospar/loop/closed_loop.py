@@ -28,6 +28,7 @@ import numpy as np
 
 from octospar.errors import InputError
 from octospar.estimation.blocks import ModelPrediction
+from octospar.estimation.chain import EstimationChain
 from octospar.estimation.fault import FaultDetector
 from octospar.loop.blocks import ALLOCATORS, blocks_for, build
 from octospar.loop.recorder import Recorder
@@ -97,6 +98,8 @@ class ClosedLoop:
         if self.predictor is not None and isinstance(trajectory, Reference):
             self.trajectory = dataclasses.replace(trajectory, stop_s=config.loop.dropout_stop_s)
         self._measured = False  # an estimate from measurements exists to predict from
+        #: the built-in estimator, detector and observer in one native call per sample, where they are all there
+        self.chain = EstimationChain.of(self.estimator, self.detector, self.observer)
 
     def _unattainable(self) -> int:
         return int(getattr(self.allocator, "unattainable", 0))
@@ -111,15 +114,22 @@ class ClosedLoop:
     def _estimate(self, m: Measurement) -> None:
         body_force = self.command[:3] if self.controller.output == "wrench" else self.cam[:3] @ self.rotors
         predicted = self._predict(m)
+        chained = None if self.chain is None or predicted is not None else self.chain.step(m, body_force, self.rotors)
+        if chained is not None:  # the estimate (checked finite) and the detector's finding in one call
+            est, rotor = chained
+            self._measured = True
+            if rotor is not None:
+                self._detected(m, rotor)
+                est = est.with_wrench(self._observed(est, m))
+            self.estimate = est
+            return
         est = self.estimator.step(m, body_force) if predicted is None else predicted
         finite = est is not None and est.finite
         self._measured = self._measured or (predicted is None and finite)
         if self.detector is not None:
             rotor = self.detector.step(m, est if finite else self.estimate, self.rotors)
             if rotor is not None:
-                self.events.append(Event(EventKind.FAULT_DETECTED, m.t, {"rotor": rotor + 1}))
-                if self.config.fault_detection.reconfigure:
-                    self._reconfigure(rotor, self.detector.remaining_N)
+                self._detected(m, rotor)
         if est is None:
             return
         if not finite:
@@ -130,10 +140,19 @@ class ClosedLoop:
         if predicted is not None:
             self.estimate = predicted
             return
+        self.estimate = est.with_wrench(self._observed(est, m))
+
+    def _observed(self, est: Estimate, m: Measurement) -> np.ndarray:
+        """The observer's external wrench after this sample [N, N m] (zero where it is not finite)."""
         wrench = self.observer.step(est, m, self.rotors)
-        if not math.isfinite(sum(wrench.tolist())):
-            wrench = np.zeros(6)
-        self.estimate = est.with_wrench(wrench)
+        return wrench if math.isfinite(sum(wrench.tolist())) else np.zeros(6)
+
+    def _detected(self, m: Measurement, rotor: int) -> None:
+        """The detector named ``rotor`` (0-based) at this sample: the event, and the loop flies on without it."""
+        assert self.detector is not None
+        self.events.append(Event(EventKind.FAULT_DETECTED, m.t, {"rotor": rotor + 1}))
+        if self.config.fault_detection.reconfigure:
+            self._reconfigure(rotor, self.detector.remaining_N)
 
     def _predict(self, m: Measurement) -> Estimate | None:
         """The model's prediction while nothing is measured (None otherwise): the ramp waits meanwhile,
