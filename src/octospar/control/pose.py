@@ -255,6 +255,7 @@ class PoseController:
                                       kind="mpc")  # fmt: skip
         v = config.vehicle
         self._assemble.inputs[_INPUT["vehicle"]][...] = (v.mass_kg, v.drag_N_s_m, v.gravity_m_s2)
+        self._pending_rows = np.reshape(self._assemble.inputs[_INPUT["pending"]], (-1, n))  # views of its rows
         self._set_constants()
         self._turned = False  # whether the parameter function's attitude rows hold an attitude
 
@@ -313,8 +314,7 @@ class PoseController:
                     toward: np.ndarray, estimate: Estimate) -> np.ndarray:  # fmt: skip
         """The OCP's parameters by :func:`parameter_function` (its output buffer, which the next call overwrites)."""
         fn = self._assemble
-        pending = fn.inputs[_INPUT["pending"]].reshape(-1, self.vehicle.n_rotors)
-        for row, u_k in zip(pending, self.pending):
+        for row, u_k in zip(self._pending_rows, self.pending):
             row[:] = u_k
         if turned is not None or self._turned:
             fn.inputs[_INPUT["turned"]][...] = 0.0 if turned is None else turned

@@ -75,6 +75,7 @@ class ClosedLoop:
         self.estimator, self.observer, self.controller, self.allocator = blocks_for(config, vehicle, self.tick_s,
                                                                                     self.own)  # fmt: skip
         self.vehicle, self.cam = vehicle, vehicle.cam
+        self._cam_force = np.ascontiguousarray(self.cam[:3])  # the body force rows (the same layout: the same bits)
         fd, dt = config.fault_detection, 1.0 / config.sensors.rate_hz
         self.detector = (
             FaultDetector(fd, config.vehicle, config.rotor, vehicle.cam, dt, compiled=config.simulation.compiled)
@@ -112,7 +113,7 @@ class ClosedLoop:
         return self.allocator(command) if self.controller.output == "wrench" else np.asarray(command, dtype=float)
 
     def _estimate(self, m: Measurement) -> None:
-        body_force = self.command[:3] if self.controller.output == "wrench" else self.cam[:3] @ self.rotors
+        body_force = self.command[:3] if self.controller.output == "wrench" else self._cam_force @ self.rotors
         predicted = self._predict(m)
         chained = None if self.chain is None or predicted is not None else self.chain.step(m, body_force, self.rotors)
         if chained is not None:  # the estimate (checked finite) and the detector's finding in one call

@@ -102,13 +102,15 @@ class Differentiated:
         return (self.position(t + _H) - 2 * self.position(t) + self.position(t - _H)) / _H**2
 
     @functools.cached_property
-    def _grids(self) -> dict[int, tuple[int, np.ndarray, np.ndarray, np.ndarray]]:
-        """By grid step g [µs]: the index i0 of the first kept position, and the positions, velocities and
-        accelerations at (i0 + i) g (read-only; the derivatives NaN within H of the block's ends)."""
+    def _grids(self) -> dict[int, tuple[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
+        """By grid step g [µs]: the index i0 of the first kept position, and the positions, velocities,
+        accelerations and previews ([0, p] and [v, p]) at (i0 + i) g (read-only; the derivatives NaN within H
+        of the block's ends)."""
         return {}
 
-    def _on_grid(self, t: float, n: int, step_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
-        """The positions [m], velocities [m/s] and accelerations [m/s²] (each (n + 1, 3), read-only views) at
+    def _on_grid(self, t: float, n: int, step_s: float) -> tuple[np.ndarray, ...] | None:
+        """The positions [m], velocities [m/s] and accelerations [m/s²] (each (n + 1, 3)), and the previews
+        [0, p] and [v, p] ((n + 1, 2, 6)), read-only views, at
         t + k step_s, k = 0..n, read from those kept at the whole multiples of g, the greatest common divisor of
         step_s and H (None where t, step_s or H is off that grid, or g is under ``_GRID_MIN_US``). Each is
         computed once for ``_GRID_BLOCK`` samples ahead, the derivatives from the kept positions by the central
@@ -130,24 +132,26 @@ class Differentiated:
             v, acc = np.full_like(p, np.nan), np.full_like(p, np.nan)
             v[c:-c] = (p[2 * c :] - p[: -2 * c]) / (2 * _H)
             acc[c:-c] = (p[2 * c :] - 2 * p[c:-c] + p[: -2 * c]) / _H**2
-            for arr in (p, v, acc):
+            previews = np.zeros((len(p), 2, 6))  # [0, p] and [v, p]: the lookahead's previews at each sample
+            previews[:, :, 3:] = p[:, None]
+            previews[:, 1, :3] = v
+            for arr in (p, v, acc, previews):
                 arr.flags.writeable = False
-            kept = self._grids[g_us] = (lo, p, v, acc)
+            kept = self._grids[g_us] = (lo, p, v, acc, previews)
         at = i0 - kept[0]
-        p, v, acc = (arr[at : at + a * n + 1 : a] for arr in kept[1:])
-        return p, v, acc
+        return tuple(arr[at : at + a * n + 1 : a] for arr in kept[1:])
 
     def _lookahead(self, t: float, n: int, step_s: float, with_velocity: bool):
         """[v_ref (zero unless ``with_velocity``), p_ref] at t + k step_s, k = 1..n, and the velocity [m/s]
         and acceleration [m/s²] at k = 0..n-1, each (n, .), from the positions on a grid (:meth:`_on_grid`;
-        the velocity and acceleration read-only) or, off it, from one evaluation of the position."""
+        read-only views) or, off it, from one evaluation of the position."""
         found = self._on_grid(t, n, step_s)
-        if found is None:
-            ts = t + _steps(n + 1, step_s)
-            p_minus, p, p_plus = self.position(np.concatenate([ts - _H, ts, ts + _H])).reshape(3, n + 1, 3)
-            v, acc = (p_plus - p_minus) / (2 * _H), (p_plus - 2 * p + p_minus) / _H**2
-        else:
-            p, v, acc = found
+        if found is not None:
+            p, v, acc, previews = found
+            return previews[1:, 1 if with_velocity else 0], v[:-1], acc[:-1]
+        ts = t + _steps(n + 1, step_s)
+        p_minus, p, p_plus = self.position(np.concatenate([ts - _H, ts, ts + _H])).reshape(3, n + 1, 3)
+        v, acc = (p_plus - p_minus) / (2 * _H), (p_plus - 2 * p + p_minus) / _H**2
         out = np.zeros((n, 6))
         out[:, 3:] = p[1:]
         if with_velocity:
@@ -207,7 +211,8 @@ class Reference(Differentiated):
     def lookahead(self, t: float, n: int, step_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """What a preview controller needs, from one evaluation of the position: :meth:`preview`, and the
         velocity [m/s] and acceleration [m/s²] at t + k step_s, k = 0..n-1, each shape (n, 3) (where t and step_s
-        are on the lookahead's grid, read-only views of arrays kept for the next calls: copy what you change)."""
+        are on the lookahead's grid, all three read-only views of arrays kept for the next calls: copy what you
+        change)."""
         return self._lookahead(t, n, step_s, self.velocity_mode == "trajectory")
 
     def preview(self, t: float, n: int, step_s: float) -> np.ndarray:

@@ -19,8 +19,9 @@ from octospar.model.layout import MEASUREMENT, STATE
 from octospar.params import Sensors
 
 _ACCEL = MEASUREMENT.slice("a")
-#: (where in a measurement, where in the state) of what the state gives a measurement: p, v, w and q
-_FROM_STATE = tuple((MEASUREMENT.slice(k), STATE.slice(k)) for k in ("p", "v", "w", "q"))
+#: where in a measurement, and where in the state, what the state gives a measurement is: p, v, w and q
+_INTO, _OF = (np.concatenate([np.arange(lay.size)[lay.slice(k)] for k in ("p", "v", "w", "q")])
+              for lay in (MEASUREMENT, STATE))  # fmt: skip
 
 
 def dropout_windows(settings: Sensors, until_s: float) -> list[tuple[float, float]]:
@@ -70,8 +71,7 @@ class SensorSuite:
     def measure(self, t: float, state: np.ndarray, accel: np.ndarray) -> Measurement:
         """Measurement of the 13-entry true ``state`` and acceleration ``accel`` at time t."""
         y = np.empty(MEASUREMENT.size)
-        for into, of in _FROM_STATE:
-            y[into] = state[of]
+        y[_INTO] = state[_OF]
         y[_ACCEL] = accel
         if self._next == len(self._noise):  # draws come in blocks: the same numbers as one at a time
             self._noise, self._next = self._std * self._rng.standard_normal((256, MEASUREMENT.size)), 0

@@ -167,7 +167,7 @@ class Simulator:
                     if u is not last_u:  # the same array again: the same command, nothing new to hold
                         last_u = u
                         u = np.asarray(u, dtype=float)
-                        if not math.isfinite(u.sum()):
+                        if not math.isfinite(sum(u.tolist())):
                             events.append(Event(EventKind.NONFINITE_COMMAND, start * dt))
                             u = history_cmds[-1]
                         history_steps.append(start)
@@ -252,7 +252,8 @@ class Simulator:
     def _check(self, xs, aux, start: int, dt: float, events: list[Event]) -> tuple[int, EndReason | None]:
         """Truncate a chunk at the first collision or numerical fault; returns (samples kept, why it stops)."""
         n = xs.shape[1]
-        if aux[-1].max() <= 0:  # the plant's alarm: nothing to look at (NaN fails the test too)
+        alarm = aux[-1].tolist()
+        if max(alarm) <= 0 and math.isfinite(sum(alarm)):  # the plant's alarm: nothing to look at (nor a NaN)
             return n, None
         bad = ~np.all(np.isfinite(xs), axis=0)
         if bad.any():
