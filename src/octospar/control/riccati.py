@@ -207,6 +207,7 @@ class RiccatiRTI:
         self._iterated = (ptr(self._X), ints(self._act))  # iterate()'s states and active set
         self._warm = (ptr(self._states), ints(self._active))  # solve()'s: shifted in place by the C
         self._r, self._rr = s["sqrt_R"].start, s["sqrt_R_d"].start
+        self._loaded: tuple[tuple, tuple] = ((), ())  # _load's arguments, and what they were built from
 
     @property
     def active(self) -> np.ndarray:
@@ -231,9 +232,12 @@ class RiccatiRTI:
         self._p[:] = p
         self._U[:] = U
         self._lb[:], self._ub[:] = self.lb[: self.n], self.ub[: self.n]
-        Up, info = self._out
-        return (*self._args, ctypes.c_double(p[self._r]), ctypes.c_double(p[self._rr]), *self._ptrs,
-                ctypes.c_double(self.lag), ctypes.c_int(self.max_pass), Up, X, act, info)  # fmt: skip
+        key = (float(p[self._r]), float(p[self._rr]), self.lag, self.max_pass, X, act)
+        if key != self._loaded[0]:  # the weights change with a lost rotor only: the same arguments, kept
+            r, rr, lag = (ctypes.c_double(v) for v in key[:3])
+            max_pass, (Up, info) = ctypes.c_int(self.max_pass), self._out
+            self._loaded = key, (*self._args, r, rr, *self._ptrs, lag, max_pass, Up, X, act, info)
+        return self._loaded[1]
 
     def iterate(self, U: np.ndarray, p: np.ndarray, active: np.ndarray | None = None,
                 states: np.ndarray | None = None) -> tuple[np.ndarray, float, int, int]:  # fmt: skip

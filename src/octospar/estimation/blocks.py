@@ -164,6 +164,7 @@ class RotorResponse:
 
     def __init__(self, rotor: Rotor, dt: float):
         self.a = math.exp(-dt / rotor.time_constant_s)
+        self._b = 1 - self.a  # the step's weight of the command acting
         self.delay = round(rotor.dead_time_s / dt)
         self.forces: np.ndarray | None = None  #: the rotor forces now [N]
         self._queue: collections.deque = collections.deque()
@@ -183,7 +184,7 @@ class RotorResponse:
             self._queue.extend([commands.copy()] * self.delay)
             return None
         before = self.forces
-        self.forces = self.a * before + (1 - self.a) * self.push(commands)
+        self.forces = self.a * before + self._b * self.push(commands)
         return before, self.forces
 
     def acting(self, commands: np.ndarray) -> np.ndarray:

@@ -137,7 +137,7 @@ class EstimationChain:
         alpha, robust = det.statistics_inputs()
         new, innovation, S, nis, wrench, info, z, d, sigma = fn(None, m.vector, body_force, rotors.acting(commands),
                                                                 commands, flags, alpha, robust)  # fmt: skip
-        ok, gated, appended, finite_wrench = info.tolist()
+        ok, gated, appended, finite_wrench, norm2 = info.tolist()
         if not ok:
             return None  # the blocks one by one: the UKF's fallbacks, the loop's handling of non-finite numbers
         rotors.push(commands)
@@ -151,7 +151,10 @@ class EstimationChain:
             det._mean = self._views["mean"]
         if appended:
             det._filled = min(det._filled + 1, len(det._window))
-            rotor = det.judge(m.t, z, d, sigma, self._views["forces"])
+            # |z|^2 summed in another order than numpy's differs by rounding only: far under the threshold,
+            # the detector need not look
+            below = norm2 < 0.99 * det.settings.threshold**2
+            rotor = det.judge(m.t, z, d, sigma, self._views["forces"], below=below)
         if rotor is not None:
             return Estimate(m.t, x[:3], m.v, x[3:], m.w, covariance=ukf.P.copy()), rotor
         state[at:] = new[at:]

@@ -216,11 +216,14 @@ class FaultDetector:
         assert forces is not None  # set by the first sample, which gives no residual
         return self.judge(m.t, z, d, sigma, forces)
 
-    def judge(self, t: float, z: np.ndarray, d: np.ndarray, sigma: np.ndarray, forces: np.ndarray) -> int | None:
+    def judge(self, t: float, z: np.ndarray, d: np.ndarray, sigma: np.ndarray, forces: np.ndarray, *,
+              below: bool = False) -> int | None:  # fmt: skip
         """The faulty rotor (0-based) if the window's whitened residual z names one for long enough, else None.
 
         Parameters
         ----------
+        below
+            z is known to be well within the threshold (no rotor to look for).
         t
             Time of the sample [s].
         z
@@ -230,7 +233,7 @@ class FaultDetector:
         forces
             The rotor forces the commands give now [N].
         """
-        best = self._best(z, sigma, forces) if float(z @ z) > self.settings.threshold**2 else None
+        best = None if below or float(z @ z) <= self.settings.threshold**2 else self._best(z, sigma, forces)
         if best != self._candidate:
             self._candidate, self._since = best, t
         if best is None:

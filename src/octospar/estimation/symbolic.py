@@ -266,7 +266,7 @@ def estimation_chain_function(n_rotors: int, window: int) -> ca.Function:
     the window's rows in use]; alpha and robust the statistics'
     (:meth:`~octospar.estimation.fault.FaultDetector.statistics_inputs`). info: [every number finite (the UKF's
     estimate, the measured v and w), the statistics taken, the window taken (its rows in use then one more, at
-    most ``window``), the wrench finite]; z the window's whitened mean times the square root of its length.
+    most ``window``), the wrench finite, |z|^2 summed in order]; z the window's whitened mean times the square root of its length.
     """
     lay = chain_layout(n_rotors, window)
     size = sum(int(np.prod(shape)) for _, shape in lay.values())
@@ -307,7 +307,7 @@ def estimation_chain_function(n_rotors: int, window: int) -> ca.Function:
     z_out = ca.vertcat(*(ca.vec(ca.densify(new[k])) for k in lay))
     ok = ca.logic_and(_finite(ca.vertcat(ca.vec(x), ca.vec(P))), _finite(ca.vertcat(mv, mw)))
     wrench = ca.vertcat(xf[3:], xt[3:])
-    info = ca.vertcat(ok, gated, appended, _finite(wrench))
+    info = ca.vertcat(ok, gated, appended, _finite(wrench), ca.dot(zw, zw))
     outs = [z_out, nu, S, nis, wrench, info, zw, d, sigma]
     return ca.Function("estimation_chain", [z_in, y, F, acting, commands, flags, alpha, robust, qd, pu, rd, Vr, pr,
                                             Vo, po], [ca.densify(o) for o in outs], list(CHAIN_INPUTS),

@@ -16,6 +16,9 @@ import numpy as np
 
 from octospar.model.layout import MEASUREMENT
 
+#: where p, v, a, w and q are in a measurement vector
+_MEASURED = tuple(MEASUREMENT.slices[k] for k in ("p", "v", "a", "w", "q"))
+
 
 @dataclass(slots=True)
 class Measurement:
@@ -33,17 +36,22 @@ class Measurement:
     q: np.ndarray
     valid: bool = True
     position_valid: bool = True
+    _y: np.ndarray | None = field(default=None, init=False, repr=False, compare=False)  # what p ... q are views of
 
     @property
     def vector(self) -> np.ndarray:
-        """[p, v, a, w, q] in the order of :data:`~octospar.model.layout.MEASUREMENT`."""
+        """[p, v, a, w, q] in the order of :data:`~octospar.model.layout.MEASUREMENT` (a new array)."""
+        if self._y is not None:
+            return self._y.copy()
         return np.concatenate([self.p, self.v, self.a, self.w, self.q])
 
     @classmethod
     def from_vector(cls, t: float, y: np.ndarray, valid: bool = True, position_valid: bool = True) -> Measurement:
-        """The inverse of :attr:`vector` (no position fix where nothing is valid)."""
-        s = MEASUREMENT.slices
-        return cls(t, y[s["p"]], y[s["v"]], y[s["a"]], y[s["w"]], y[s["q"]], valid, valid and position_valid)
+        """The inverse of :attr:`vector` (no position fix where nothing is valid); p ... q are views of ``y``."""
+        p, v, a, w, q = _MEASURED
+        m = cls(t, y[p], y[v], y[a], y[w], y[q], valid, valid and position_valid)
+        m._y = y
+        return m
 
 
 @dataclass(slots=True)

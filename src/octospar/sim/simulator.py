@@ -119,6 +119,7 @@ class Simulator:
         torque_rng, sensor_rng = (np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(2))
         # all torques of the flight at once: the same draws, in the same order, as chunk by chunk
         tau_all = TorqueProcess(cfg.disturbance, dt, torque_rng).sample(0, n_ticks * K)
+        tau_all = np.asfortranarray(tau_all)  # a chunk's torques one contiguous block, as the plant's buffer holds them
         sensors = SensorSuite(cfg.sensors, sensor_rng)
         kf = self.vehicle.K_F_N
         lay = self.plant.layout
