@@ -27,7 +27,7 @@ import casadi as ca
 import numpy as np
 
 from octospar.control.solver import SolveInfo
-from octospar.model.codegen import build_library, cache_dir, content_key, content_named
+from octospar.model.codegen import TARGET_FLAGS, build_library, cache_dir, content_key, content_named
 from octospar.model.layout import VectorLayout
 
 _log = logging.getLogger(__name__)
@@ -35,16 +35,10 @@ _log = logging.getLogger(__name__)
 _LIBS: dict[tuple[str, int, int, int], ctypes.CDLL | None] = {}
 
 
-def _has_avx2() -> bool:
-    try:
-        return " avx2" in Path("/proc/cpuinfo").read_text()
-    except OSError:
-        return False
-
-
-#: gcc flags of the solver: AVX2 where the CPU has it (13 % faster on this machine's EPYC), never fused
-#: multiply-adds, so every build computes the same numbers bit for bit (checked over 300 solves)
-CFLAGS: tuple[str, ...] = ("-O3", "-ffp-contract=off", *(("-mavx2",) if _has_avx2() else ()))
+#: gcc flags of the solver: AVX2 where the CPU has it (13 % faster on this machine's EPYC; its vectors of stages
+#: four wide instead of two), never fused multiply-adds, so every build computes the same numbers bit for bit
+#: (checked over 300 solves)
+CFLAGS: tuple[str, ...] = ("-O3", "-ffp-contract=off", *TARGET_FLAGS)
 
 
 def step_jacobians(step: ca.Function) -> ca.Function:
