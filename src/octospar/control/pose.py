@@ -249,6 +249,7 @@ class PoseController:
             sqrt_Q=self._sqrt_Q(unwalled, s.Q_v, s.Q_q), sqrt_R=math.sqrt(s.R), sqrt_R_d=math.sqrt(s.R_d)
         )
         self.a = math.exp(-s.sample_time_s / config.rotor.time_constant_s)
+        self._b = 1 - self.a  # the lag's weight of the command acting
         self.incidents: list[tuple[float, str, dict]] = []
         # the OCP's parameters in one call (compiled where the config compiles, else CasADi's virtual machine)
         self._assemble = FastFunction(parameter_function(self.layout, s.Np, n), compiled=config.simulation.compiled,
@@ -304,7 +305,7 @@ class PoseController:
         if not info.success:
             self.incidents.append((t, "solver_failure", {"mpc": "pose", "status": info.status}))
         acting = self.pending[0] if self.delay else u
-        self.f_model = self.a * self.f_model + (1 - self.a) * acting
+        self.f_model = self.a * self.f_model + self._b * acting
         if self.delay:
             self.pending = self.pending[1:] + [u]
         self.command = u

@@ -137,6 +137,8 @@ def compile_source(source: str) -> ctypes.CDLL | None:
 
 
 _D = ctypes.POINTER(ctypes.c_double)
+#: pose_rti_solve's last argument: start from the last solve (the first iteration) or from the iterate
+_WARM, _COLD = ctypes.c_int(1), ctypes.c_int(0)
 
 
 class RiccatiRTI:
@@ -259,9 +261,10 @@ class RiccatiRTI:
         args = self._load(p, u0, *self._warm)
         status, cost, it = "max_iter" if self.max_iter > 1 else "ok", math.nan, 0
         for it in range(1, self.max_iter + 1):  # noqa: B007
-            rc = self._solve(*args, ctypes.c_int(it == 1))
-            code, cost = 1 if rc else int(self._info[2]), float(self._info[0])
-            self.passes.append(int(self._info[1]))
+            rc = self._solve(*args, _WARM if it == 1 else _COLD)
+            cost, passes, code = self._info.tolist()
+            code = 1 if rc else int(code)
+            self.passes.append(int(passes))
             if code in (1, 2):  # the plan, the states (NaN) and the active set as the C left them
                 status = "nonfinite" if code == 1 else "qp_failed"
                 break

@@ -72,6 +72,7 @@ def _steps(n: int, step_s: float) -> np.ndarray:
 
 
 @functools.cache
+@functools.lru_cache(maxsize=64)
 def _grid_of(step_s: float) -> tuple[int, int, int] | None:
     """The lookahead's grid for a sample time step_s [s]: g = gcd(step_s, H) [µs] and step_s and H in steps
     of g; None where step_s is not a positive whole number of µs or g is under ``_GRID_MIN_US``."""
@@ -138,8 +139,8 @@ class Differentiated:
             for arr in (p, v, acc, previews):
                 arr.flags.writeable = False
             kept = self._grids[g_us] = (lo, p, v, acc, previews)
-        at = i0 - kept[0]
-        return tuple(arr[at : at + a * n + 1 : a] for arr in kept[1:])
+        at = slice(i0 - kept[0], i0 - kept[0] + a * n + 1, a)
+        return kept[1][at], kept[2][at], kept[3][at], kept[4][at]
 
     def _lookahead(self, t: float, n: int, step_s: float, with_velocity: bool):
         """[v_ref (zero unless ``with_velocity``), p_ref] at t + k step_s, k = 1..n, and the velocity [m/s]
