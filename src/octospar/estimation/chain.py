@@ -16,7 +16,7 @@ import operator
 
 import numpy as np
 
-from octospar.estimation.blocks import UKFEstimator
+from octospar.estimation.blocks import RotorResponse, UKFEstimator
 from octospar.estimation.fault import FaultDetector
 from octospar.estimation.symbolic import CHAIN_INPUTS, chain_layout, estimation_chain_function
 from octospar.estimation.ukf import UKF
@@ -28,7 +28,8 @@ _IN = {k: i for i, k in enumerate(CHAIN_INPUTS)}
 #: the blocks' state arrays in the chain's state vector: (block, attribute, name in :func:`chain_layout`)
 _LINKS = (("ukf", "x", "x"), ("ukf", "P", "P"), ("estimator", "v", "v"), ("estimator", "w", "w"),
           ("residual", "_w", "w_prev"), ("rotors", "forces", "forces"), ("detector", "_mean", "mean"),
-          ("detector", "_var", "var"), ("detector", "_window", "window"), ("force", "x", "xf"), ("force", "P", "Pf"),
+          ("detector", "_var", "var"), ("detector", "_window", "window"), ("predictor", "forces", "predicted"),
+          ("force", "x", "xf"), ("force", "P", "Pf"),
           ("torque", "x", "xt"), ("torque", "P", "Pt"), ("observer", "f1", "f1"), ("observer", "f2", "f2"))  # fmt: skip
 
 
@@ -40,10 +41,13 @@ class EstimationChain:
     ----------
     estimator, detector, observer
         The loop's blocks, compiled (:meth:`of` checks that they are).
+    predictor
+        The drop-out predictor's rotor model, stepped in the same call (None: there is none).
     """
 
-    def __init__(self, estimator: UKFEstimator, detector: FaultDetector, observer: WrenchObserver):
-        self.estimator, self.detector, self.observer = estimator, detector, observer
+    def __init__(self, estimator: UKFEstimator, detector: FaultDetector, observer: WrenchObserver,
+                 predictor: RotorResponse | None = None):  # fmt: skip
+        self.estimator, self.detector, self.observer, self.predictor = estimator, detector, observer, predictor
         n, window = observer.V.shape[1], len(detector._window)
         self._fn = fn = FastFunction(estimation_chain_function(n, window), kind="estimation")
         residual = detector.residual._fast
@@ -51,6 +55,8 @@ class EstimationChain:
         for k, src in (("V_residual", residual.inputs[7]), ("p_residual", residual.inputs[8]),
                        ("V_observer", observer._fast.inputs[8]), ("p_observer", observer._fast.inputs[12])):  # fmt: skip
             fn.inputs[_IN[k]][...] = src
+        if predictor is not None:
+            fn.inputs[_IN["lag_predicted"]][...] = (predictor.a, predictor._b)
         self.state = fn.inputs[0]  #: the state vector (every block's state arrays are views of it)
         self._out = fn.outputs[0]
         layout = chain_layout(n, window)
@@ -62,12 +68,12 @@ class EstimationChain:
         self._detected = False
 
     @classmethod
-    def of(cls, estimator, detector, observer) -> EstimationChain | None:
+    def of(cls, estimator, detector, observer, predictor: RotorResponse | None = None) -> EstimationChain | None:
         """The chain of these blocks, or None unless they are the three built-in ones, compiled."""
         if (type(estimator) is UKFEstimator and type(detector) is FaultDetector and type(observer) is WrenchObserver
                 and estimator.compiled and detector._stats is not None and detector.residual._fast is not None
                 and observer._fast is not None):  # fmt: skip
-            return cls(estimator, detector, observer)
+            return cls(estimator, detector, observer, predictor)
         return None
 
     def _arrays(self) -> tuple | None:
@@ -76,8 +82,9 @@ class EstimationChain:
         ukf, fk, tk, res = est.ukf, obs.force, obs.torque, det.residual
         if ukf is None or fk is None or tk is None:
             return None
-        return (ukf.x, ukf.P, est.v, est.w, res._w, res.rotors.forces, det._mean, det._var, det._window, fk.x, fk.P,
-                tk.x, tk.P, obs.f1, obs.f2)  # fmt: skip
+        predicted = self._views["predicted"] if self.predictor is None else self.predictor.forces
+        return (ukf.x, ukf.P, est.v, est.w, res._w, res.rotors.forces, det._mean, det._var, det._window, predicted,
+                fk.x, fk.P, tk.x, tk.P, obs.f1, obs.f2)  # fmt: skip
 
     def _link(self) -> bool:
         """Every block's state array a view of the state vector (the arrays a block replaced copied in first,
@@ -90,7 +97,8 @@ class EstimationChain:
             return True
         est, det, obs = self.estimator, self.detector, self.observer
         blocks = {"ukf": est.ukf, "estimator": est, "residual": det.residual, "rotors": det.residual.rotors,
-                  "detector": det, "force": obs.force, "torque": obs.torque, "observer": obs}  # fmt: skip
+                  "detector": det, "predictor": self.predictor, "force": obs.force, "torque": obs.torque,
+                  "observer": obs}  # fmt: skip
         moved = []
         for (block, attribute, name), value in zip(_LINKS, arrays):
             if value is None and name != "mean":  # the detector's baseline starts at its first residual (a flag)
@@ -135,12 +143,16 @@ class EstimationChain:
         flags = (1.0 if watching else 0.0, 1.0 if since >= s.arm_after_s else 0.0, 1.0 if det._mean is None else 0.0,
                  det._filled)  # fmt: skip
         alpha, robust = det.statistics_inputs()
+        pr = self.predictor
         new, innovation, S, nis, wrench, info, z, d, sigma = fn(None, m.vector, body_force, rotors.acting(commands),
-                                                                commands, flags, alpha, robust)  # fmt: skip
+                                                                None if pr is None else pr.acting(commands), commands,
+                                                                flags, alpha, robust)  # fmt: skip
         ok, gated, appended, finite_wrench, norm2 = info.tolist()
         if not ok:
             return None  # the blocks one by one: the UKF's fallbacks, the loop's handling of non-finite numbers
         rotors.push(commands)
+        if pr is not None:
+            pr.push(commands)
         state, at = self.state, self._observer_at
         state[:at] = new[:at]
         ukf.innovation, ukf.S, ukf.nis = innovation.copy(), S.copy(), float(nis[0])

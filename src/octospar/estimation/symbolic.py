@@ -217,12 +217,12 @@ def chain_layout(n_rotors: int, window: int) -> dict[str, tuple[int, tuple[int, 
     """Where each state of :func:`estimation_chain_function` lies in its state vector: name -> (offset, shape).
 
     The UKF's x and P and the velocity and rates it predicts with; the detector's last rates, rotor forces,
-    baseline, spread and window (``window`` rows, the newest last); the wrench observer's filters and rotor
-    model, last (so that what comes before them can be taken without them).
+    baseline, spread and window (``window`` rows, the newest last); the drop-out predictor's rotor forces; the
+    wrench observer's filters and rotor model, last (so that what comes before them can be taken without them).
     """
     n = n_rotors
     shapes = {"x": (7,), "P": (7, 7), "v": (3,), "w": (3,), "w_prev": (3,), "forces": (n,), "mean": (6,),
-              "var": (6,), "window": (window, 6), "xf": (6,), "Pf": (6, 6), "xt": (6,), "Pt": (6, 6), "f1": (n,),
+              "var": (6,), "window": (window, 6), "predicted": (n,), "xf": (6,), "Pf": (6, 6), "xt": (6,), "Pt": (6, 6), "f1": (n,),
               "f2": (n,)}  # fmt: skip
     layout, at = {}, 0
     for k, shape in shapes.items():
@@ -232,8 +232,8 @@ def chain_layout(n_rotors: int, window: int) -> dict[str, tuple[int, tuple[int, 
 
 
 #: the inputs of :func:`estimation_chain_function`, in order
-CHAIN_INPUTS = ("state", "y", "F", "acting", "commands", "flags", "alpha", "robust", "q_diag", "p_ukf", "r_diag",
-                "V_residual", "p_residual", "V_observer", "p_observer")  # fmt: skip
+CHAIN_INPUTS = ("state", "y", "F", "acting", "acting_predicted", "commands", "flags", "alpha", "robust", "q_diag",
+                "p_ukf", "r_diag", "V_residual", "p_residual", "V_observer", "p_observer", "lag_predicted")  # fmt: skip
 #: its outputs, in order
 CHAIN_OUTPUTS = ("state", "innovation", "S", "nis", "wrench", "info", "z", "d", "sigma")
 
@@ -261,7 +261,9 @@ def estimation_chain_function(n_rotors: int, window: int) -> ca.Function:
     It calls :func:`ukf_step_function` (with the update), :func:`residual_function`,
     :func:`residual_statistics_function` and :func:`wrench_step_function` as they are, so each number has the
     bits of the calls one by one. y is the measurement [p, v, a, w, q]; F the UKF's body force [N]; ``acting``
-    the rotor commands of the dead time ago, ``commands`` this sample's [N]; flags: [the detector watches
+    and ``acting_predicted`` the rotor commands of the dead time ago in the detector's and in the drop-out
+    predictor's rotor model, ``commands`` this sample's [N]; ``lag_predicted`` the latter's lag and its
+    complement over the sample [-] (:class:`~octospar.estimation.blocks.RotorResponse`'s); flags: [the detector watches
     (no rotor found, armed for its statistics), armed for its window, no baseline yet (take the residual),
     the window's rows in use]; alpha and robust the statistics'
     (:meth:`~octospar.estimation.fault.FaultDetector.statistics_inputs`). info: [every number finite (the UKF's
@@ -281,7 +283,8 @@ def estimation_chain_function(n_rotors: int, window: int) -> ca.Function:
 
     st = {k: part(k) for k in lay}
     y, F = ca.MX.sym("y", 16), ca.MX.sym("F", 3)
-    acting, commands, flags = ca.MX.sym("acting", n_rotors), ca.MX.sym("commands", n_rotors), ca.MX.sym("flags", 4)
+    acting, acting_p, commands = (ca.MX.sym(k, n_rotors) for k in ("acting", "acting_predicted", "commands"))
+    flags, lag_p = ca.MX.sym("flags", 4), ca.MX.sym("lag_predicted", 2)
     alpha, robust = ca.MX.sym("alpha"), ca.MX.sym("robust")
     const = [ukf.sparsity_in(5), ukf.sparsity_in(6), ukf.sparsity_in(9), res.sparsity_in(7), res.sparsity_in(8),
              obs.sparsity_in(8), obs.sparsity_in(12)]  # fmt: skip
@@ -303,12 +306,13 @@ def estimation_chain_function(n_rotors: int, window: int) -> ca.Function:
                               1.0, po)  # fmt: skip
     new = {"x": x, "P": P, "v": mv, "w": mw, "w_prev": mw, "forces": forces,
            "mean": ca.if_else(gated, mean, st["mean"]), "var": ca.if_else(gated, var, st["var"]), "window": W_new,
-           "xf": xf, "Pf": Pf, "xt": xt, "Pt": Pt, "f1": f_p, "f2": st["f1"]}  # fmt: skip
+           "predicted": lag_p[0] * st["predicted"] + lag_p[1] * acting_p, "xf": xf, "Pf": Pf, "xt": xt, "Pt": Pt,
+           "f1": f_p, "f2": st["f1"]}  # fmt: skip
     z_out = ca.vertcat(*(ca.vec(ca.densify(new[k])) for k in lay))
     ok = ca.logic_and(_finite(ca.vertcat(ca.vec(x), ca.vec(P))), _finite(ca.vertcat(mv, mw)))
     wrench = ca.vertcat(xf[3:], xt[3:])
     info = ca.vertcat(ok, gated, appended, _finite(wrench), ca.dot(zw, zw))
     outs = [z_out, nu, S, nis, wrench, info, zw, d, sigma]
-    return ca.Function("estimation_chain", [z_in, y, F, acting, commands, flags, alpha, robust, qd, pu, rd, Vr, pr,
-                                            Vo, po], [ca.densify(o) for o in outs], list(CHAIN_INPUTS),
+    return ca.Function("estimation_chain", [z_in, y, F, acting, acting_p, commands, flags, alpha, robust, qd, pu, rd,
+                                            Vr, pr, Vo, po, lag_p], [ca.densify(o) for o in outs], list(CHAIN_INPUTS),
                        [f"{k}_out" for k in CHAIN_OUTPUTS])  # fmt: skip

@@ -100,7 +100,8 @@ class ClosedLoop:
             self.trajectory = dataclasses.replace(trajectory, stop_s=config.loop.dropout_stop_s)
         self._measured = False  # an estimate from measurements exists to predict from
         #: the built-in estimator, detector and observer in one native call per sample, where they are all there
-        self.chain = EstimationChain.of(self.estimator, self.detector, self.observer)
+        self.chain = EstimationChain.of(self.estimator, self.detector, self.observer,
+                                        None if self.predictor is None else self.predictor.rotors)  # fmt: skip
 
     def _unattainable(self) -> int:
         return int(getattr(self.allocator, "unattainable", 0))
@@ -114,8 +115,9 @@ class ClosedLoop:
 
     def _estimate(self, m: Measurement) -> None:
         body_force = self.command[:3] if self.controller.output == "wrench" else self._cam_force @ self.rotors
-        predicted = self._predict(m)
-        chained = None if self.chain is None or predicted is not None else self.chain.step(m, body_force, self.rotors)
+        chain, chained = self.chain, None
+        if chain is not None and m.valid and self.degraded_since is None:  # no drop-out flown on the model: the
+            chained = chain.step(m, body_force, self.rotors)  # chain may take the sample, the predictor's rotors too
         if chained is not None:  # the estimate (checked finite) and the detector's finding in one call
             est, rotor = chained
             self._measured = True
@@ -124,6 +126,7 @@ class ClosedLoop:
                 est = est.with_wrench(self._observed(est, m))
             self.estimate = est
             return
+        predicted = self._predict(m)
         est = self.estimator.step(m, body_force) if predicted is None else predicted
         finite = est is not None and est.finite
         self._measured = self._measured or (predicted is None and finite)
