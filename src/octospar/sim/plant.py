@@ -173,8 +173,9 @@ class PlantStepper:
         """Advance ``torques.shape[1]`` steps (``commands`` (N, n), or (N, 1) held); returns the states after
         each step (size, n) and aux (7, n)."""
         n = torques.shape[1]
-        fn = self.chunk_function(n)
+        fn = self._chunks.get(n) or self.chunk_function(n)
         if n == 1:  # CasADi's (k, 1) buffers are vectors: a chunk of one step has no column axis
-            commands, torques = commands[:, 0], torques[:, 0]
-        xs, aux = fn(x_aug, commands, torques)
-        return xs.reshape(-1, n, order="F").copy(), aux.reshape(-1, n, order="F").copy()
+            xs, aux = fn(x_aug, commands[:, 0], torques[:, 0])
+            return xs.reshape(-1, 1).copy(), aux.reshape(-1, 1).copy()
+        xs, aux = fn(x_aug, commands, torques)  # (size, n) and (7, n), column-major: copied as they lie
+        return xs.copy(order="F"), aux.copy(order="F")

@@ -168,11 +168,13 @@ class Simulator:
                     if u is not last_u:  # the same array again: the same command, nothing new to hold
                         last_u = u
                         u = np.asarray(u, dtype=float)
-                        if not math.isfinite(sum(u.tolist())):
+                        values = u.tolist()
+                        if not math.isfinite(sum(values)):
                             events.append(Event(EventKind.NONFINITE_COMMAND, start * dt))
-                            u = history_cmds[-1]
+                            u, values = history_cmds[-1], history_cmds[-1].tolist()
+                        inside = -kf <= min(values) and max(values) <= kf  # then the saturation is a copy
                         history_steps.append(start)
-                        history_cmds.append(np.minimum(np.maximum(u, -kf), kf))
+                        history_cmds.append(u.copy() if inside else np.minimum(np.maximum(u, -kf), kf))
                         issued_steps.append(start)
                         issued_cmds.append(history_cmds[-1])
                 # commands older than the dead time matter only through the last of them
