@@ -1,8 +1,9 @@
 """The default estimation blocks' sample in one native call: UKF, fault detector and wrench observer.
 
 With a position fix and every block running, a sample takes the UKF's prediction and update, the fault
-detector's residual, statistics and window and the wrench observer's step: four compiled calls, each with
-its Python around it, copying states in and out. :class:`EstimationChain` makes them one call
+detector's residual, statistics and window, the wrench observer's step and the drop-out predictor's rotor
+model: four compiled calls and the NumPy of the last, each with its Python around it, copying states in and
+out. :class:`EstimationChain` makes them one call
 (:func:`~octospar.estimation.symbolic.estimation_chain_function`, which calls the four as they are, so every
 number has the bits of the calls one by one) on one state vector. The blocks' state arrays are views of that
 vector, so each block still holds its own state, up to date, and steps on it itself where the chain does not
@@ -50,26 +51,25 @@ class EstimationChain:
         self.estimator, self.detector, self.observer, self.predictor = estimator, detector, observer, predictor
         n, window = observer.V.shape[1], len(detector._window)
         self._fn = fn = FastFunction(estimation_chain_function(n, window), kind="estimation")
-        residual = detector.residual._fast
-        assert residual is not None and observer._fast is not None
+        residual, observed = detector.residual._fast, observer._fast
+        assert residual is not None and observed is not None
         for k, src in (("V_residual", residual.inputs[7]), ("p_residual", residual.inputs[8]),
-                       ("V_observer", observer._fast.inputs[8]), ("p_observer", observer._fast.inputs[12])):  # fmt: skip
-            fn.inputs[_IN[k]][...] = src
+                       ("V_observer", observed.inputs[8]), ("p_observer", observed.inputs[12])):  # fmt: skip
+            fn.inputs[_IN[k]][...] = src  # the constants: the calls pass None for them
         if predictor is not None:
             fn.inputs[_IN["lag_predicted"]][...] = (predictor.a, predictor._b)
         self.state = fn.inputs[0]  #: the state vector (every block's state arrays are views of it)
-        self._out = fn.outputs[0]
         layout = chain_layout(n, window)
         view = lambda at, shape: self.state[at : at + int(np.prod(shape))].reshape(shape, order="F")  # noqa: E731
         self._views = {k: view(*layout[k]) for k in layout}
         self._linked = tuple(self._views[name] for _, _, name in _LINKS)
         self._observer_at = layout["xf"][0]
         self._ukf: UKF | None = None  # the filter whose constants are in the buffers
-        self._detected = False
 
     @classmethod
     def of(cls, estimator, detector, observer, predictor: RotorResponse | None = None) -> EstimationChain | None:
-        """The chain of these blocks, or None unless they are the three built-in ones, compiled."""
+        """The chain of these blocks (and the predictor's rotor model, if given), or None unless they are the three
+        built-in ones, compiled."""
         if (type(estimator) is UKFEstimator and type(detector) is FaultDetector and type(observer) is WrenchObserver
                 and estimator.compiled and detector._stats is not None and detector.residual._fast is not None
                 and observer._fast is not None):  # fmt: skip
@@ -125,9 +125,9 @@ class EstimationChain:
         Returns
         -------
         tuple or None
-            The estimate with the observer's external wrench (zero where it is not finite), and None; or, at the sample the detector names
-            a rotor (0-based), the estimate without a wrench and the rotor: the observer has not stepped then
-            (the loop corrects its rotor model first).
+            The estimate with the observer's external wrench (zero where it is not finite), and None; or, at
+            the sample the detector names a rotor (0-based), the estimate without a wrench and the rotor: the
+            observer has not stepped then (the loop corrects its rotor model first).
         """
         if not m.position_valid or not self._link():
             return None
@@ -170,5 +170,5 @@ class EstimationChain:
         if rotor is not None:
             return Estimate(m.t, x[:3], m.v, x[3:], m.w, covariance=ukf.P.copy()), rotor
         state[at:] = new[at:]
-        wrench = wrench.copy() if finite_wrench else np.zeros(6)  # the loop flies on without a wrench that is not
+        wrench = wrench.copy() if finite_wrench else np.zeros(6)  # as the loop takes the observer's: zero if not finite
         return Estimate(m.t, x[:3], m.v, x[3:], m.w, wrench, ukf.P.copy()), None

@@ -222,8 +222,6 @@ class FaultDetector:
 
         Parameters
         ----------
-        below
-            z is known to be well within the threshold (no rotor to look for).
         t
             Time of the sample [s].
         z
@@ -232,6 +230,8 @@ class FaultDetector:
             The sample's residual less the baseline, and the spread [N, N m].
         forces
             The rotor forces the commands give now [N].
+        below
+            z is known to be well within the threshold (no rotor to look for).
         """
         best = None if below or float(z @ z) <= self.settings.threshold**2 else self._best(z, sigma, forces)
         if best != self._candidate:

@@ -222,8 +222,8 @@ def chain_layout(n_rotors: int, window: int) -> dict[str, tuple[int, tuple[int, 
     """
     n = n_rotors
     shapes = {"x": (7,), "P": (7, 7), "v": (3,), "w": (3,), "w_prev": (3,), "forces": (n,), "mean": (6,),
-              "var": (6,), "window": (window, 6), "predicted": (n,), "xf": (6,), "Pf": (6, 6), "xt": (6,), "Pt": (6, 6), "f1": (n,),
-              "f2": (n,)}  # fmt: skip
+              "var": (6,), "window": (window, 6), "predicted": (n,), "xf": (6,), "Pf": (6, 6), "xt": (6,),
+              "Pt": (6, 6), "f1": (n,), "f2": (n,)}  # fmt: skip
     layout, at = {}, 0
     for k, shape in shapes.items():
         layout[k] = (at, shape)
@@ -255,20 +255,21 @@ def _window_mean_function(window: int) -> ca.Function:
 
 @cache
 def estimation_chain_function(n_rotors: int, window: int) -> ca.Function:
-    """One sample with a position fix through the UKF, the fault detector's residual, statistics and window and
-    the wrench observer, states in and out as one vector (:func:`chain_layout`).
+    """One sample with a position fix through the UKF, the fault detector's residual, statistics and window, the
+    drop-out predictor's rotor model and the wrench observer, states in and out as one vector (:func:`chain_layout`).
 
     It calls :func:`ukf_step_function` (with the update), :func:`residual_function`,
     :func:`residual_statistics_function` and :func:`wrench_step_function` as they are, so each number has the
     bits of the calls one by one. y is the measurement [p, v, a, w, q]; F the UKF's body force [N]; ``acting``
     and ``acting_predicted`` the rotor commands of the dead time ago in the detector's and in the drop-out
     predictor's rotor model, ``commands`` this sample's [N]; ``lag_predicted`` the latter's lag and its
-    complement over the sample [-] (:class:`~octospar.estimation.blocks.RotorResponse`'s); flags: [the detector watches
-    (no rotor found, armed for its statistics), armed for its window, no baseline yet (take the residual),
-    the window's rows in use]; alpha and robust the statistics'
+    complement over the sample [-] (:class:`~octospar.estimation.blocks.RotorResponse`'s); flags: [the detector
+    watches (no rotor found, armed for its statistics), armed for its window, no baseline yet (take the
+    residual), the window's rows in use]; alpha and robust the statistics'
     (:meth:`~octospar.estimation.fault.FaultDetector.statistics_inputs`). info: [every number finite (the UKF's
     estimate, the measured v and w), the statistics taken, the window taken (its rows in use then one more, at
-    most ``window``), the wrench finite, |z|^2 summed in order]; z the window's whitened mean times the square root of its length.
+    most ``window``), the wrench finite, |z|^2 summed in order]; z the window's whitened mean times the square
+    root of its length.
     """
     lay = chain_layout(n_rotors, window)
     size = sum(int(np.prod(shape)) for _, shape in lay.values())
@@ -288,7 +289,7 @@ def estimation_chain_function(n_rotors: int, window: int) -> ca.Function:
     alpha, robust = ca.MX.sym("alpha"), ca.MX.sym("robust")
     const = [ukf.sparsity_in(5), ukf.sparsity_in(6), ukf.sparsity_in(9), res.sparsity_in(7), res.sparsity_in(8),
              obs.sparsity_in(8), obs.sparsity_in(12)]  # fmt: skip
-    qd, pu, rd, Vr, pr, Vo, po = (ca.MX.sym(k, sp) for k, sp in zip(CHAIN_INPUTS[8:], const))
+    qd, pu, rd, Vr, pr, Vo, po = (ca.MX.sym(k, sp) for k, sp in zip(CHAIN_INPUTS[9:16], const))
     mp, mv, ma, mw, mq = y[0:3], y[3:6], y[6:9], y[9:12], y[12:16]
     x, P, nu, S, nis = ukf(st["x"], st["P"], st["v"], st["w"], F, qd, pu, mp, mq, rd, 1.0)
     q = x[3:]
