@@ -57,7 +57,7 @@ class EstimationChain:
                        ("V_observer", observed.inputs[8]), ("p_observer", observed.inputs[12])):  # fmt: skip
             fn.inputs[_IN[k]][...] = src  # the constants: the calls pass None for them
         if predictor is not None:
-            fn.inputs[_IN["lag_predicted"]][...] = (predictor.a, predictor._b)
+            fn.inputs[_IN["lag_predicted"]][...] = (predictor.a, 1 - predictor.a)  # RotorResponse's weights
         self.state = fn.inputs[0]  #: the state vector (every block's state arrays are views of it)
         layout = chain_layout(n, window)
         view = lambda at, shape: self.state[at : at + int(np.prod(shape))].reshape(shape, order="F")  # noqa: E731

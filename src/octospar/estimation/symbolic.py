@@ -272,7 +272,7 @@ def estimation_chain_function(n_rotors: int, window: int) -> ca.Function:
     root of its length.
     """
     lay = chain_layout(n_rotors, window)
-    size = sum(int(np.prod(shape)) for _, shape in lay.values())
+    size = sum(int(np.prod(shape)) for _, shape in lay.values())  # the vector's length
     ukf, res, stats, obs = (ukf_step_function(), residual_function(n_rotors), residual_statistics_function(),
                             wrench_step_function(n_rotors))  # fmt: skip
     z_in = ca.MX.sym("state", size)

@@ -103,15 +103,15 @@ class Differentiated:
         return (self.position(t + _H) - 2 * self.position(t) + self.position(t - _H)) / _H**2
 
     @functools.cached_property
-    def _grids(self) -> dict[int, tuple[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
-        """By grid step g [µs]: the index i0 of the first kept position, and the positions, velocities,
-        accelerations and previews ([0, p] and [v, p]) at (i0 + i) g (read-only; the derivatives NaN within H
-        of the block's ends)."""
+    def _grids(self) -> dict[int, tuple[int, np.ndarray, np.ndarray, np.ndarray]]:
+        """By grid step g [µs]: the index i0 of the first kept sample, and the velocities, accelerations and
+        previews ([0, p] and [v, p], so the positions too) at (i0 + i) g (read-only; the derivatives NaN within
+        H of the block's ends)."""
         return {}
 
     def _on_grid(self, t: float, n: int, step_s: float) -> tuple[np.ndarray, ...] | None:
-        """The positions [m], velocities [m/s] and accelerations [m/s²] (each (n + 1, 3)), and the previews
-        [0, p] and [v, p] ((n + 1, 2, 6)), read-only views, at
+        """The velocities [m/s] and accelerations [m/s²] (each (n + 1, 3)), and the previews [0, p] and [v, p]
+        of the positions p [m] ((n + 1, 2, 6)), read-only views, at
         t + k step_s, k = 0..n, read from those kept at the whole multiples of g, the greatest common divisor of
         step_s and H (None where t, step_s or H is off that grid, or g is under ``_GRID_MIN_US``). Each is
         computed once for ``_GRID_BLOCK`` samples ahead, the derivatives from the kept positions by the central
@@ -136,11 +136,11 @@ class Differentiated:
             previews = np.zeros((len(p), 2, 6))  # [0, p] and [v, p]: the lookahead's previews at each sample
             previews[:, :, 3:] = p[:, None]
             previews[:, 1, :3] = v
-            for arr in (p, v, acc, previews):
+            for arr in (v, acc, previews):
                 arr.flags.writeable = False
-            kept = self._grids[g_us] = (lo, p, v, acc, previews)
+            kept = self._grids[g_us] = (lo, v, acc, previews)
         at = slice(i0 - kept[0], i0 - kept[0] + a * n + 1, a)
-        return kept[1][at], kept[2][at], kept[3][at], kept[4][at]
+        return kept[1][at], kept[2][at], kept[3][at]
 
     def _lookahead(self, t: float, n: int, step_s: float, with_velocity: bool):
         """[v_ref (zero unless ``with_velocity``), p_ref] at t + k step_s, k = 1..n, and the velocity [m/s]
@@ -148,7 +148,7 @@ class Differentiated:
         read-only views) or, off it, from one evaluation of the position."""
         found = self._on_grid(t, n, step_s)
         if found is not None:
-            p, v, acc, previews = found
+            v, acc, previews = found
             return previews[1:, 1 if with_velocity else 0], v[:-1], acc[:-1]
         ts = t + _steps(n + 1, step_s)
         p_minus, p, p_plus = self.position(np.concatenate([ts - _H, ts, ts + _H])).reshape(3, n + 1, 3)
